@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.22)
+project(stance VERSION 0.1.0 LANGUAGES CXX)
+
+# stance: QP-based inverse-dynamics control with sticking and slipping contacts
+# (Zapolsky & Drumwright), as DDS-distributed components. See README.md.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(STANCE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(STANCE_BUILD_BENCH "Build stance-bench (needs Ipopt and ODE's LCP solver)" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# Libraries (pure: no DDS, no I/O in the tick) and their programs.
+add_subdirectory(components)
+add_subdirectory(simulator)
+
+if(STANCE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,85 @@
+// Phase I: the maximum-dissipation contact QP (paper eqs. 1–13), solved as an
+// LCP by Lemke's algorithm.
+//
+//     minimize_z  ½ zᵀ G z + cᵀ z
+//     G = R_bᵀ A⁻¹ R_b (5n × 5n, PSD, rank ≤ 6),  c = R_bᵀ (p + A⁻¹ B v_q⁺)
+//     s.t.  z ≥ 0
+//           μ_i c_N,i − (c_S⁺,i + c_S⁻,i + c_T⁺,i + c_T⁻,i) ≥ 0     (friction, n)
+//           N_bᵀ (Z z + p) + N_qᵀ v_q⁺ ≥ 0                          (no penetration, n)
+//
+// with A, B the base blocks of M, Z = A⁻¹ R_b and p = v_b + A⁻¹ h (f_b − B q̈_des).
+// Only the 6 × 6 base block is factorized; M⁻¹ is never formed. The optional
+// "1ᵀc_N ≤ κ" row of the paper is not used. The torques follow from the joint
+// rows of the dynamics:
+//
+//     x(z) = (Bᵀ (v_b⁺ − v_b) + h C q̈_des − R_q z) / h − f_q        (nq) [N·m]
+//
+// x is the whole joint actuation (inverse-dynamics torque included).
+#pragma once
+
+#include <cstdint>
+
+#include "stance/contact/contact_problem.hpp"
+#include "stance/lcp/lemke.hpp"
+
+namespace stance::contact {
+
+/// Outcome of a phase. Values travel on the bus: never renumber.
+enum class PhaseStatus : std::uint32_t {
+  kSolved = 0,          ///< Verified optimum.
+  kFallback = 1,        ///< (Phase II only) Phase II failed; Phase I's solution returned.
+  kSolverFailure = 2,   ///< The LCP solve failed (see lcp_status).
+  kVerifyFailure = 3,   ///< The LCP was solved but the contact solution failed its check.
+  kBadInput = 4,        ///< The problem is malformed (see Validate) or exceeds the workspace.
+  kSingularInertia = 5, ///< The base block A of M is not positive definite.
+};
+const char* ToString(PhaseStatus status);
+
+struct Phase1Parameters {
+  lcp::LemkeParameters lemke;
+  /// Reuse the previous tick's LCP basis (kept in the workspace).
+  bool warm_start = true;
+  /// Feasibility tolerance of the final check, relative to the problem's
+  /// velocity scale (for no penetration) and impulse scale (friction).
+  double verify_tolerance = 1e-7;
+};
+
+/// Solution of one Phase I solve. Sizes: z (5n), x (nq), v_b_plus (6).
+struct Phase1Result {
+  PhaseStatus status = PhaseStatus::kBadInput;
+  lcp::LcpResult lcp;     ///< Status, pivots, residual of the Lemke solve.
+  VectorX z;              ///< Contact impulses [N·s] (ordering: contact_problem.hpp).
+  VectorX x;              ///< Joint torques [N·m]; zero unless status == kSolved.
+  Vector6 v_b_plus;       ///< Base velocity after the step [m/s, rad/s].
+  double objective = 0.0; ///< ½ zᵀGz + cᵀz [J·s²/kg…: kinetic-energy units × mass⁻¹ scaled], see docs.
+  double max_violation = 0.0;  ///< Largest violation of the QP's constraints.
+  double seconds = 0.0;   ///< Wall time of the whole phase (assembly + solve) [s].
+};
+
+/// Scratch memory for problems with nv ≤ max_nv and n ≤ max_contacts, plus the
+/// warm-start basis carried from tick to tick.
+class Phase1Workspace {
+ public:
+  Phase1Workspace(Index max_nv, Index max_contacts);
+  Index max_nv() const { return max_nv_; }
+  Index max_contacts() const { return max_contacts_; }
+  /// Forget the warm-start basis (e.g. after the contact set changed).
+  void ResetWarmStart() { basis_.Clear(); }
+
+ private:
+  friend class Phase1Solver;
+  Index max_nv_, max_contacts_;
+  lcp::LcpWorkspace lcp_;
+  lcp::LcpBasis basis_;
+  std::vector<double> buffer_;
+};
+
+class Phase1Solver {
+ public:
+  /// Solves Phase I for `problem` into `result` (whose vectors are resized
+  /// only when the contact count changes). Never throws.
+  static void Solve(const ContactProblem& problem, const Phase1Parameters& params,
+                    Phase1Workspace& workspace, Phase1Result& result);
+};
+
+}  // namespace stance::contact

@@ -1,0 +1,37 @@
+// The two phases written out as explicit dense QPs, for reference solvers
+// (Ipopt, ODE's Dantzig), tests and benchmarks. Not for the tick: these
+// allocate and form every matrix.
+//
+//     minimize_x  ½ xᵀ H x + cᵀ x   s.t.  A x ≥ b,  and x ≥ 0 when `nonnegative`.
+#pragma once
+
+#include "stance/contact/contact_problem.hpp"
+#include "stance/contact/phase2.hpp"
+
+namespace stance::contact {
+
+struct DenseQp {
+  MatrixX H;  ///< (m × m) symmetric PSD
+  VectorX c;  ///< (m)
+  MatrixX A;  ///< (k × m)
+  VectorX b;  ///< (k)
+  bool nonnegative = true;
+
+  Index variables() const { return H.rows(); }
+  double Objective(const VectorX& x) const { return 0.5 * x.dot(H * x) + c.dot(x); }
+  /// Largest violation of A x ≥ b and (if nonnegative) x ≥ 0; 0 when feasible.
+  double MaxViolation(const VectorX& x) const;
+};
+
+/// Phase I in z (5n variables, z ≥ 0; rows: n friction then n no-penetration).
+/// Throws std::invalid_argument when Validate(problem) fails or A is not PD.
+DenseQp BuildPhase1Qp(const ContactProblem& problem);
+
+/// Phase II in w (free, dim null(R_b)) around the Phase I impulses z_star,
+/// exactly as Phase2Solver forms it (same P, same ε). Rows: 5n of
+/// z* + P w ≥ 0, then n friction rows. P (5n × dim) is returned through
+/// `nullspace` when non-null so that z = z* + P w can be recovered.
+DenseQp BuildPhase2Qp(const ContactProblem& problem, const VectorX& z_star,
+                      const Phase2Parameters& params, MatrixX* nullspace = nullptr);
+
+}  // namespace stance::contact

@@ -1,0 +1,25 @@
+// Plain-double linear-algebra vocabulary shared by every stance library.
+//
+// One scalar type (double), no templates on it: sizes are run-time, and
+// per-tick code works on views (Eigen::Map / Eigen::Ref) into workspaces that
+// were sized once, so the tick allocates nothing.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace stance {
+
+using Index = Eigen::Index;
+using VectorX = Eigen::VectorXd;
+using MatrixX = Eigen::MatrixXd;
+using Vector3 = Eigen::Vector3d;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix3 = Eigen::Matrix3d;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+using VectorMap = Eigen::Map<VectorX>;
+using MatrixMap = Eigen::Map<MatrixX>;
+using ConstVectorRef = Eigen::Ref<const VectorX>;
+using ConstMatrixRef = Eigen::Ref<const MatrixX>;
+
+}  // namespace stance

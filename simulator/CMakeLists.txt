@@ -1,0 +1,1 @@
+# The Simbody simulator library and process (issue 3/4).
