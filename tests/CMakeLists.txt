@@ -11,3 +11,11 @@ endfunction()
 
 add_subdirectory(support)
 add_subdirectory(lcp)
+add_subdirectory(contact)
+
+# Suites under construction by parallel work (see components/CMakeLists.txt).
+foreach(dir model estimator sim synthetic reference stand)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

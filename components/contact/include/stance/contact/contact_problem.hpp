@@ -58,4 +58,8 @@ struct ContactProblem {
 /// base block is checked by the solvers (it needs a factorization).
 std::string Validate(const ContactProblem& problem);
 
+/// The allocation-free subset of Validate() used inside the tick: sizes,
+/// finiteness, h > 0, μ ≥ 0, effort limits > 0.
+bool IsWellFormed(const ContactProblem& problem);
+
 }  // namespace stance::contact

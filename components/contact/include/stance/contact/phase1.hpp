@@ -8,9 +8,16 @@
 //           N_bᵀ (Z z + p) + N_qᵀ v_q⁺ ≥ 0                          (no penetration, n)
 //
 // with A, B the base blocks of M, Z = A⁻¹ R_b and p = v_b + A⁻¹ h (f_b − B q̈_des).
-// Only the 6 × 6 base block is factorized; M⁻¹ is never formed. The optional
-// "1ᵀc_N ≤ κ" row of the paper is not used. The torques follow from the joint
-// rows of the dynamics:
+// Only the 6 × 6 base block is factorized; M⁻¹ is never formed.
+//
+// The paper's optional row 1ᵀc_N ≤ κ, with κ the total normal impulse of the
+// frictionless problem, is used by default (Phase1Parameters::
+// limit_normal_impulse): without it, a sliding contact lets the QP buy extra
+// friction with extra normal impulse (for a body sliding at 1 m/s on μ = 0.2
+// the normal impulses came out 20× its weight), which no physical contact
+// does. The frictionless problem is one more LCP of 2n rows.
+//
+// The torques follow from the joint rows of the dynamics:
 //
 //     x(z) = (Bᵀ (v_b⁺ − v_b) + h C q̈_des − R_q z) / h − f_q        (nq) [N·m]
 //
@@ -20,6 +27,7 @@
 #include <cstdint>
 
 #include "stance/contact/contact_problem.hpp"
+#include "stance/core/arena.hpp"
 #include "stance/lcp/lemke.hpp"
 
 namespace stance::contact {
@@ -39,6 +47,8 @@ struct Phase1Parameters {
   lcp::LemkeParameters lemke;
   /// Reuse the previous tick's LCP basis (kept in the workspace).
   bool warm_start = true;
+  /// Add the row 1ᵀc_N ≤ κ (κ from the frictionless problem), see above.
+  bool limit_normal_impulse = true;
   /// Feasibility tolerance of the final check, relative to the problem's
   /// velocity scale (for no penetration) and impulse scale (friction).
   double verify_tolerance = 1e-7;
@@ -48,10 +58,14 @@ struct Phase1Parameters {
 struct Phase1Result {
   PhaseStatus status = PhaseStatus::kBadInput;
   lcp::LcpResult lcp;     ///< Status, pivots, residual of the Lemke solve.
+  /// The frictionless solve that gives κ (when limit_normal_impulse).
+  lcp::LcpResult frictionless;
+  double kappa = 0.0;     ///< κ: bound on the total normal impulse [N·s] (0 when unused).
   VectorX z;              ///< Contact impulses [N·s] (ordering: contact_problem.hpp).
   VectorX x;              ///< Joint torques [N·m]; zero unless status == kSolved.
   Vector6 v_b_plus;       ///< Base velocity after the step [m/s, rad/s].
-  double objective = 0.0; ///< ½ zᵀGz + cᵀz [J·s²/kg…: kinetic-energy units × mass⁻¹ scaled], see docs.
+  /// ½ zᵀGz + cᵀz: the kinetic energy after the step up to a constant [J].
+  double objective = 0.0;
   double max_violation = 0.0;  ///< Largest violation of the QP's constraints.
   double seconds = 0.0;   ///< Wall time of the whole phase (assembly + solve) [s].
 };
@@ -64,14 +78,18 @@ class Phase1Workspace {
   Index max_nv() const { return max_nv_; }
   Index max_contacts() const { return max_contacts_; }
   /// Forget the warm-start basis (e.g. after the contact set changed).
-  void ResetWarmStart() { basis_.Clear(); }
+  void ResetWarmStart() {
+    basis_.Clear();
+    frictionless_basis_.Clear();
+  }
 
  private:
   friend class Phase1Solver;
   Index max_nv_, max_contacts_;
   lcp::LcpWorkspace lcp_;
   lcp::LcpBasis basis_;
-  std::vector<double> buffer_;
+  lcp::LcpBasis frictionless_basis_;
+  Arena arena_;
 };
 
 class Phase1Solver {

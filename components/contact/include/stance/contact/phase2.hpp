@@ -12,9 +12,15 @@
 // The ε term breaks the ties that the torque leaves open (opposite friction
 // components growing together; contacts on one rigid foot) by picking the
 // smallest impulses, so the optimum is unique: equal inputs give equal
-// outputs, nearby inputs nearby outputs. ε = regularization · σ_max(W)².
-// w is eliminated through the KKT system (H = WᵀW + εI is positive definite),
-// leaving an LCP in the 6n constraint multipliers, solved by Lemke.
+// outputs, nearby inputs nearby outputs. ε = regularization · ‖R_q / h‖_F².
+//
+// The solver works in z rather than w: the same QP, with z* + P w written as
+// z ≥ 0 plus E (z − z*) = 0, where the rows of E (r = rank R_b) are the
+// orthonormal row-space basis from the same SVD. Its KKT LCP has blocks of
+// order one (WᵀW, not (WᵀW + εI)⁻¹, whose condition number 1/ε made the dual
+// LCP in w fail numerically on 40 % of random problems), and it needs the
+// r ≤ 6 row-space vectors instead of the 5n − r nullspace ones. The equality
+// enters the LCP as both E z ≥ E z* and −E z ≥ −E z*.
 //
 // Failure policy: when Phase II fails, the result carries Phase I's z and x
 // with status kFallback and the reason in lcp/failure; it never returns zero
@@ -22,12 +28,13 @@
 #pragma once
 
 #include "stance/contact/phase1.hpp"
+#include "stance/core/arena.hpp"
 
 namespace stance::contact {
 
 struct Phase2Parameters {
   lcp::LemkeParameters lemke;
-  /// Tie-breaking weight relative to σ_max(W)² (dimensionless).
+  /// Tie-breaking weight relative to ‖R_q / h‖_F² (dimensionless).
   double regularization = 1e-6;
   /// Singular values of R_b below this fraction of the largest count as zero.
   double rank_tolerance = 1e-9;
@@ -65,7 +72,7 @@ class Phase2Workspace {
   Index max_nv_, max_contacts_;
   lcp::LcpWorkspace lcp_;
   lcp::LcpBasis basis_;
-  std::vector<double> buffer_;
+  Arena arena_;
 };
 
 class Phase2Solver {

@@ -23,15 +23,18 @@ struct DenseQp {
   double MaxViolation(const VectorX& x) const;
 };
 
-/// Phase I in z (5n variables, z ≥ 0; rows: n friction then n no-penetration).
+/// Phase I in z (5n variables, z ≥ 0; rows: n friction, n no-penetration,
+/// then, when kappa ≥ 0, the row κ − 1ᵀc_N ≥ 0 — pass Phase1Result::kappa to
+/// get the QP Phase1Solver solved with limit_normal_impulse).
 /// Throws std::invalid_argument when Validate(problem) fails or A is not PD.
-DenseQp BuildPhase1Qp(const ContactProblem& problem);
+DenseQp BuildPhase1Qp(const ContactProblem& problem, double kappa = -1.0);
 
-/// Phase II in w (free, dim null(R_b)) around the Phase I impulses z_star,
-/// exactly as Phase2Solver forms it (same P, same ε). Rows: 5n of
-/// z* + P w ≥ 0, then n friction rows. P (5n × dim) is returned through
-/// `nullspace` when non-null so that z = z* + P w can be recovered.
-DenseQp BuildPhase2Qp(const ContactProblem& problem, const VectorX& z_star,
+/// Phase II in w (free, dim null(R_b)) around Phase I's impulses z_star (5n)
+/// and torques x_star (nq), exactly as Phase2Solver forms it (same P, same ε),
+/// without the constant term: objective = ½‖x* − Ww‖² + ½ε‖z* + Pw‖² − const.
+/// Rows: 5n of z* + P w ≥ 0, then n friction rows. P (5n × dim) is returned
+/// through `nullspace` when non-null so that z = z* + P w can be recovered.
+DenseQp BuildPhase2Qp(const ContactProblem& problem, const VectorX& z_star, const VectorX& x_star,
                       const Phase2Parameters& params, MatrixX* nullspace = nullptr);
 
 }  // namespace stance::contact

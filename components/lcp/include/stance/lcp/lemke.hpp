@@ -59,7 +59,7 @@ struct LemkeParameters {
   int max_pivots = 0;
   /// A column entry counts as a blocking pivot only above this fraction of
   /// the column's max-norm (on the scaled problem).
-  double pivot_tolerance = 1e-10;
+  double pivot_tolerance = 1e-9;
   /// Ratios within this relative distance of the minimum are ties and go to
   /// the lexicographic test.
   double tie_tolerance = 1e-11;

@@ -1,0 +1,269 @@
+// Tests of Phase I (phase1.hpp) and of the identities marked (check) in
+// docs/contact-qp.md that Phase I relies on.
+#include "stance/contact/phase1.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <random>
+
+#include "allocation_counter.hpp"
+#include "contact_fixtures.hpp"
+#include "stance/contact/qp_form.hpp"
+
+namespace stance::contact {
+namespace {
+
+constexpr double kGravity = 9.81;
+
+Phase1Result SolvePhase1(const ContactProblem& p, Phase1Workspace* ws = nullptr, Phase1Parameters params = {}) {
+  Phase1Workspace own(p.nv(), std::max<Index>(p.contacts(), 1));
+  Phase1Result r;
+  Phase1Solver::Solve(p, params, ws ? *ws : own, r);
+  return r;
+}
+
+MatrixX RMatrix(const ContactProblem& p) {
+  const Index n = p.contacts();
+  MatrixX R(p.nv(), 5 * n);
+  R << p.N, p.S, -p.S, p.T, -p.T;
+  return R;
+}
+
+TEST(ContactQpIdentities, SchurReductionEqualsPaperFormOfZ) {
+  // Z = ([D E] − E F⁻¹ [Eᵀ F]) R  with M⁻¹ = [D E; Eᵀ F]  equals  A⁻¹ R_b.
+  std::mt19937 rng(1);
+  const ContactProblem p = testing::RandomContactProblem(rng, 4, 12);
+  const MatrixX Minv = p.M.inverse();
+  const MatrixX D = Minv.topLeftCorner(6, 6), E = Minv.topRightCorner(6, 12), F = Minv.bottomRightCorner(12, 12);
+  MatrixX DE(6, 18), EtF(12, 18);
+  DE << D, E;
+  EtF << E.transpose(), F;
+  const MatrixX R = RMatrix(p);
+  const MatrixX paper = (DE - E * F.inverse() * EtF) * R;
+  const MatrixX ours = p.M.topLeftCorner(6, 6).llt().solve(R.topRows(6));
+  EXPECT_LT((paper - ours).cwiseAbs().maxCoeff(), 1e-9 * (1 + ours.cwiseAbs().maxCoeff()));
+}
+
+TEST(ContactQpIdentities, TorqueFormulaSatisfiesTheDynamicsAndEqualsPaperForm) {
+  std::mt19937 rng(2);
+  const ContactProblem p = testing::RandomContactProblem(rng, 4, 12);
+  const Index nq = 12;
+  const double h = p.h;
+  const MatrixX R = RMatrix(p);
+  std::uniform_real_distribution<double> u(0.0, 0.01);
+  VectorX z(20);
+  for (Index i = 0; i < 20; ++i) z[i] = u(rng);
+  const MatrixX A = p.M.topLeftCorner(6, 6), B = p.M.topRightCorner(6, nq), C = p.M.bottomRightCorner(nq, nq);
+  const VectorX vq_plus = p.v.tail(nq) + h * p.qdd_des;
+  const VectorX pv = p.v.head(6) + A.llt().solve(h * (p.f.head(6) - B * p.qdd_des));
+  const VectorX vb_plus = A.llt().solve(R.topRows(6)) * z + pv;
+  const VectorX x = (B.transpose() * (vb_plus - p.v.head(6)) + h * C * p.qdd_des - R.bottomRows(nq) * z) / h -
+                    p.f.tail(nq);
+  // M (v⁺ − v) = R z + h (f + [0; x])
+  VectorX v_plus(18), force(18);
+  v_plus << vb_plus, vq_plus;
+  force << VectorX::Zero(6), x;
+  const VectorX lhs = p.M * (v_plus - p.v), rhs = R * z + h * (p.f + force);
+  EXPECT_LT((lhs - rhs).cwiseAbs().maxCoeff(), 1e-10);
+  // Paper: x = F⁻¹ (v_q⁺ − k − [Eᵀ F] R z) / h with k = v_q + h [Eᵀ F] f.
+  const MatrixX Minv = p.M.inverse();
+  const MatrixX EtF = Minv.bottomRows(nq);
+  const MatrixX F = Minv.bottomRightCorner(nq, nq);
+  const VectorX k = p.v.tail(nq) + h * EtF * p.f;
+  const VectorX paper = F.inverse() * (vq_plus - k - EtF * R * z) / h;
+  EXPECT_LT((paper - x).cwiseAbs().maxCoeff(), 1e-6 * (1 + x.cwiseAbs().maxCoeff()));
+}
+
+TEST(ContactQpIdentities, HessianIsPsdWithRankAtMostSixAndNullspaceOfRb) {
+  std::mt19937 rng(3);
+  for (Index n : {1, 2, 4, 8}) {
+    const ContactProblem p = testing::RandomContactProblem(rng, std::max<Index>(n, 3), 12);
+    const DenseQp qp = BuildPhase1Qp(p);
+    Eigen::SelfAdjointEigenSolver<MatrixX> eig(qp.H);
+    const double top = eig.eigenvalues().maxCoeff();
+    EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-12 * top);
+    Index rank = 0;
+    for (Index i = 0; i < qp.H.rows(); ++i) rank += eig.eigenvalues()[i] > 1e-10 * top;
+    EXPECT_LE(rank, 6);
+    // null(G) = null(R_b): same rank, and G annihilates a basis of null(R_b).
+    const MatrixX Rb = RMatrix(p).topRows(6);
+    Eigen::JacobiSVD<MatrixX> svd(Rb, Eigen::ComputeFullV);
+    const Index rb_rank = svd.rank();
+    EXPECT_EQ(rank, rb_rank);
+    const MatrixX P = svd.matrixV().rightCols(Rb.cols() - rb_rank);
+    EXPECT_LT((qp.H * P).cwiseAbs().maxCoeff(), 1e-10 * top);
+  }
+}
+
+TEST(Phase1, BodyAtRestOnFourContactsCarriesItsWeight) {
+  // A rigid body without joints (nv = 6) resting on four points.
+  ContactProblem p;
+  p.h = 0.001;
+  const double mass = 12.0;
+  p.M = MatrixX::Zero(6, 6);
+  p.M.diagonal() << 0.3, 0.5, 0.6, mass, mass, mass;
+  p.f = VectorX::Zero(6);
+  p.f[5] = -mass * kGravity;
+  p.v = VectorX::Zero(6);
+  p.qdd_des.resize(0);
+  p.N.resize(6, 4), p.S.resize(6, 4), p.T.resize(6, 4);
+  int i = 0;
+  for (double x : {0.3, -0.3})
+    for (double y : {0.2, -0.2}) {
+      const Vector3 r(x, y, -0.1);
+      // Point velocity = v + ω × r: column for direction d is [r × d; d].
+      p.N.col(i) << r.cross(Vector3::UnitZ()), Vector3::UnitZ();
+      p.S.col(i) << r.cross(Vector3::UnitX()), Vector3::UnitX();
+      p.T.col(i) << r.cross(Vector3::UnitY()), Vector3::UnitY();
+      ++i;
+    }
+  p.mu = VectorX::Constant(4, 0.5);
+  const Phase1Result r = SolvePhase1(p);
+  ASSERT_EQ(r.status, PhaseStatus::kSolved) << ToString(r.status);
+  EXPECT_NEAR(r.z.head(4).sum(), mass * kGravity * p.h, 1e-9);
+  EXPECT_LT(r.v_b_plus.norm(), 1e-9) << "the body stays at rest";
+  EXPECT_EQ(r.x.size(), 0);
+}
+
+TEST(Phase1, PointFootQuadrupedAtRestCarriesItsWeightWithoutFriction) {
+  const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  const ContactProblem p = robot.Problem();
+  const Phase1Result r = SolvePhase1(p);
+  ASSERT_EQ(r.status, PhaseStatus::kSolved);
+  EXPECT_NEAR(r.z.head(4).sum(), robot.TotalMass() * kGravity * p.h, 1e-9);
+  EXPECT_LT(r.v_b_plus.norm(), 1e-9);
+  // Net tangential impulse vanishes (no sliding to resist).
+  EXPECT_NEAR((r.z.segment(4, 4) - r.z.segment(8, 4)).sum(), 0.0, 1e-9);
+  EXPECT_NEAR((r.z.segment(12, 4) - r.z.segment(16, 4)).sum(), 0.0, 1e-9);
+}
+
+TEST(Phase1, SlidingContactsGetFrictionOnTheConeBoundaryOpposingTheSlip) {
+  // A base sliding along +x at 1 m/s on μ = 0.2: one step cannot stop it, so
+  // maximum dissipation puts every contact's friction on the boundary, along −x.
+  testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  robot.mu = 0.2;
+  Vector6 v_base = Vector6::Zero();
+  v_base[3] = 1.0;
+  ContactProblem p = robot.Problem(v_base);
+  p.v.tail(12).setZero();
+  const Phase1Result r = SolvePhase1(p);
+  ASSERT_EQ(r.status, PhaseStatus::kSolved);
+  const VectorX cN = r.z.head(4), sPlus = r.z.segment(4, 4), sMinus = r.z.segment(8, 4);
+  const VectorX tPlus = r.z.segment(12, 4), tMinus = r.z.segment(16, 4);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(sMinus[i] - sPlus[i], robot.mu * cN[i], 1e-9) << "contact " << i;
+    EXPECT_NEAR(tPlus[i] - tMinus[i], 0.0, 1e-9) << "contact " << i;
+  }
+  EXPECT_NEAR(cN.sum(), robot.TotalMass() * kGravity * p.h, 1e-9);
+  EXPECT_NEAR(r.v_b_plus[3], 1.0 - robot.mu * kGravity * p.h, 1e-9) << "decelerates by μ g h";
+}
+
+TEST(Phase1, SatisfiesKktConditionsOnRandomFeasibleProblems) {
+  std::mt19937 rng(17);
+  int checked = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const Index n = 3 + trial % 10, nq = 3 * (1 + trial % 4);
+    const ContactProblem p = testing::RandomContactProblem(rng, n, nq);
+    const Phase1Result r = SolvePhase1(p);
+    ASSERT_EQ(r.status, PhaseStatus::kSolved) << "trial " << trial << ": " << ToString(r.status)
+                                              << " / " << lcp::ToString(r.lcp.status);
+    const DenseQp qp = BuildPhase1Qp(p, r.kappa);
+    EXPECT_GE(r.kappa, 0.0);
+    EXPECT_LT(testing::KktResidual(qp, r.z, 1e-9), 1e-7) << "trial " << trial;
+    EXPECT_NEAR(qp.Objective(r.z), r.objective, 1e-9 * (1 + std::abs(r.objective)));
+    ++checked;
+  }
+  EXPECT_EQ(checked, 120);
+}
+
+TEST(Phase1, WarmStartAgreesWithColdStartOnNearbyTicks) {
+  const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  Phase1Workspace warm_ws(18, 4);
+  int warm_pivots = 0, cold_pivots = 0, accepted = 0;
+  for (int tick = 0; tick < 50; ++tick) {
+    Vector6 v_base = Vector6::Zero();
+    v_base[4] = 0.02 * std::sin(0.1 * tick);  // slow sideways sway
+    const ContactProblem p = robot.Problem(v_base);
+    Phase1Result warm;
+    Phase1Solver::Solve(p, {}, warm_ws, warm);
+    Phase1Parameters cold_params;
+    cold_params.warm_start = false;
+    const Phase1Result cold = SolvePhase1(p, nullptr, cold_params);
+    ASSERT_EQ(warm.status, PhaseStatus::kSolved);
+    ASSERT_EQ(cold.status, PhaseStatus::kSolved);
+    EXPECT_NEAR(warm.objective, cold.objective, 1e-12 + 1e-9 * std::abs(cold.objective));
+    EXPECT_LT((warm.v_b_plus - cold.v_b_plus).norm(), 1e-9) << "v⁺ is unique";
+    if (tick > 0) {
+      warm_pivots += warm.lcp.pivots + warm.frictionless.pivots;
+      cold_pivots += cold.lcp.pivots + cold.frictionless.pivots;
+      accepted += warm.lcp.warm_start == lcp::WarmStart::kAccepted;
+    }
+  }
+  EXPECT_GE(accepted, 40) << "the basis is refused only when its transform is ill-conditioned";
+  EXPECT_LT(warm_pivots, cold_pivots / 4) << "the previous basis is close to the next tick's";
+  RecordProperty("warm_pivots", warm_pivots);
+  RecordProperty("cold_pivots", cold_pivots);
+}
+
+TEST(Phase1, ReportsInfeasibleProblemAsSolverFailureWithZeroTorques) {
+  // A contact moved only by a joint (no base component), driven into the
+  // ground faster than any impulse can stop it within the prescribed motion.
+  testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  ContactProblem p = robot.Problem();
+  p.N.col(0).head(6).setZero();
+  p.S.col(0).head(6).setZero();
+  p.T.col(0).head(6).setZero();
+  p.qdd_des[2] = -100.0;  // leg 0 z-joint accelerates down; its normal velocity is prescribed
+  const Phase1Result r = SolvePhase1(p);
+  EXPECT_EQ(r.status, PhaseStatus::kSolverFailure);
+  EXPECT_EQ(r.frictionless.status, lcp::LcpStatus::kRayTermination) << "the κ problem fails first";
+  EXPECT_TRUE(r.x.isZero());
+  EXPECT_EQ(r.x.size(), 12);
+}
+
+TEST(Phase1, RejectsMalformedProblemsAndSingularInertia) {
+  const ContactProblem good = testing::PointFootRobot::Quadruped().Problem();
+  ContactProblem p = good;
+  p.M(0, 1) = std::nan("");
+  EXPECT_EQ(SolvePhase1(p).status, PhaseStatus::kBadInput);
+  EXPECT_NE(Validate(p).find("M"), std::string::npos);
+  p = good;
+  p.mu[2] = -0.1;
+  EXPECT_EQ(SolvePhase1(p).status, PhaseStatus::kBadInput);
+  EXPECT_EQ(Validate(p).rfind("mu[2]", 0), 0u) << Validate(p);
+  p = good;
+  p.S.resize(18, 3);
+  EXPECT_EQ(Validate(p), "S: expected 18 x 4, got 18 x 3");
+  p = good;
+  p.M.topLeftCorner(3, 3).setZero();
+  EXPECT_EQ(SolvePhase1(p).status, PhaseStatus::kSingularInertia);
+  EXPECT_EQ(Validate(good), "");
+}
+
+TEST(Phase1, SolveDoesNotAllocateAtConstantContactCount) {
+  const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  Phase1Workspace ws(18, 4);
+  Phase1Result r;
+  std::vector<ContactProblem> ticks;
+  for (int k = 0; k < 20; ++k) {
+    Vector6 v = Vector6::Zero();
+    v[4] = 0.01 * k;
+    ticks.push_back(robot.Problem(v));
+  }
+  Phase1Solver::Solve(ticks[0], {}, ws, r);  // sizes the result once
+  std::size_t allocations = 0;
+  {
+    testing::CountAllocations count;
+    for (const auto& p : ticks) Phase1Solver::Solve(p, {}, ws, r);
+    allocations = count.count();
+  }
+  EXPECT_EQ(r.status, PhaseStatus::kSolved);
+  EXPECT_EQ(allocations, 0u);
+}
+
+}  // namespace
+}  // namespace stance::contact

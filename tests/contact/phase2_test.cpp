@@ -1,0 +1,234 @@
+// Tests of Phase II (phase2.hpp): the nullspace identities of
+// docs/contact-qp.md, KKT optimality, symmetry, determinism, continuity and
+// the failure policy.
+#include "stance/contact/phase2.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <random>
+
+#include "allocation_counter.hpp"
+#include "contact_fixtures.hpp"
+#include "stance/contact/qp_form.hpp"
+
+namespace stance::contact {
+namespace {
+
+constexpr double kGravity = 9.81;
+
+struct Both {
+  Phase1Result phase1;
+  Phase2Result phase2;
+};
+
+Both SolveBoth(const ContactProblem& p, Phase2Parameters params2 = {}) {
+  Phase1Workspace ws1(p.nv(), p.contacts());
+  Phase2Workspace ws2(p.nv(), p.contacts());
+  Both b;
+  Phase1Solver::Solve(p, {}, ws1, b.phase1);
+  Phase2Solver::Solve(p, b.phase1, params2, ws2, b.phase2);
+  return b;
+}
+
+TEST(ContactQpIdentities, TorquesAreAffineAlongTheNullspace) {
+  // x(z* + P w) = x(z*) − (R_q P / h) w, and v⁺ does not change.
+  std::mt19937 rng(4);
+  const ContactProblem p = testing::RandomContactProblem(rng, 5, 9);
+  const Both b = SolveBoth(p);
+  ASSERT_EQ(b.phase1.status, PhaseStatus::kSolved);
+  MatrixX P;
+  const DenseQp qp = BuildPhase2Qp(p, b.phase1.z, b.phase1.x, {}, &P);
+  ASSERT_EQ(P.cols(), 25 - 6);
+  const Index n = p.contacts(), nq = p.nq();
+  MatrixX R(p.nv(), 5 * n);
+  R << p.N, p.S, -p.S, p.T, -p.T;
+  EXPECT_LT((R.topRows(6) * P).cwiseAbs().maxCoeff(), 1e-12) << "P spans null(R_b)";
+  EXPECT_LT((P.transpose() * P - MatrixX::Identity(P.cols(), P.cols())).cwiseAbs().maxCoeff(), 1e-12);
+  std::normal_distribution<double> g(0.0, 1e-3);
+  VectorX w(P.cols());
+  for (Index i = 0; i < w.size(); ++i) w[i] = g(rng);
+  // Torques for an arbitrary z from the dynamics' joint rows.
+  auto torque = [&](const VectorX& z) {
+    const MatrixX A = p.M.topLeftCorner(6, 6), B = p.M.topRightCorner(6, nq), C = p.M.bottomRightCorner(nq, nq);
+    const VectorX pv = p.v.head(6) + A.llt().solve(p.h * (p.f.head(6) - B * p.qdd_des));
+    const VectorX vb_plus = A.llt().solve(R.topRows(6) * z) + pv;
+    return VectorX((B.transpose() * (vb_plus - p.v.head(6)) + p.h * C * p.qdd_des - R.bottomRows(nq) * z) / p.h -
+                   p.f.tail(nq));
+  };
+  const VectorX z1 = b.phase1.z + P * w;
+  const VectorX predicted = b.phase1.x - R.bottomRows(nq) * P * w / p.h;
+  EXPECT_LT((torque(z1) - predicted).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_LT((torque(b.phase1.z) - b.phase1.x).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(Phase2, SatisfiesKktConditionsOnRandomFeasibleProblems) {
+  std::mt19937 rng(23);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Index n = 3 + trial % 8, nq = 3 * (1 + trial % 4);
+    const ContactProblem p = testing::RandomContactProblem(rng, n, nq);
+    const Both b = SolveBoth(p);
+    ASSERT_EQ(b.phase1.status, PhaseStatus::kSolved) << "trial " << trial;
+    ASSERT_EQ(b.phase2.status, PhaseStatus::kSolved)
+        << "trial " << trial << ": failure " << ToString(b.phase2.failure) << " / "
+        << lcp::ToString(b.phase2.lcp.status);
+    MatrixX P;
+    const DenseQp qp = BuildPhase2Qp(p, b.phase1.z, b.phase1.x, {}, &P);
+    const VectorX w = P.transpose() * (b.phase2.z - b.phase1.z);
+    EXPECT_LT((b.phase1.z + P * w - b.phase2.z).cwiseAbs().maxCoeff(), 1e-9) << "z stays in z* + range(P)";
+    EXPECT_LT(testing::KktResidual(qp, w, 1e-9), 1e-6) << "trial " << trial;
+    EXPECT_LE(b.phase2.torque_norm, b.phase1.x.norm() * (1 + 1e-9) + 1e-9) << "trial " << trial;
+    // Same base motion as Phase I: the optimum of Phase I is kept.
+    const DenseQp qp1 = BuildPhase1Qp(p, b.phase1.kappa);
+    EXPECT_NEAR(qp1.Objective(b.phase2.z), b.phase1.objective, 1e-9 * (1 + std::abs(b.phase1.objective)));
+    EXPECT_LT(qp1.MaxViolation(b.phase2.z), 1e-9);
+  }
+}
+
+TEST(Phase2, SymmetricStanceGetsSymmetricForcesAndAnalyticTorques) {
+  // Point-foot quadruped at rest, feet at (±a, ±b): the least-torque
+  // distribution carries a quarter of the weight on each foot, without
+  // friction, and each leg's vertical joint holds m_leg g − W/4.
+  const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  const ContactProblem p = robot.Problem();
+  const Both b = SolveBoth(p);
+  ASSERT_EQ(b.phase2.status, PhaseStatus::kSolved);
+  const double weight = robot.TotalMass() * kGravity;
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(b.phase2.z[i], weight * p.h / 4, 1e-6 * weight * p.h) << "foot " << i;
+    for (int k = 1; k <= 4; ++k) EXPECT_NEAR(b.phase2.z[k * 4 + i], 0.0, 1e-8) << "friction " << i;
+    EXPECT_NEAR(b.phase2.x[3 * i + 0], 0.0, 1e-4);
+    EXPECT_NEAR(b.phase2.x[3 * i + 1], 0.0, 1e-4);
+    EXPECT_NEAR(b.phase2.x[3 * i + 2], robot.leg_mass * kGravity - weight / 4, 1e-3);
+  }
+}
+
+TEST(Phase2, IsDeterministicAndIndependentOfPhaseOneDistribution) {
+  // Phase I's optimum is not unique; Phase II's is. Two different Phase I
+  // distributions of the same problem (cold start, and warm start from a
+  // different history) must give the same Phase II answer.
+  std::mt19937 rng(31);
+  const ContactProblem p = testing::RandomContactProblem(rng, 6, 12);
+  const Both cold = SolveBoth(p);
+  ASSERT_EQ(cold.phase2.status, PhaseStatus::kSolved);
+  const Both again = SolveBoth(p);
+  EXPECT_EQ(cold.phase2.x, again.phase2.x) << "bitwise repeatable";
+
+  Phase1Workspace ws1(p.nv(), 6);
+  Phase2Workspace ws2(p.nv(), 6);
+  Phase1Result r1;
+  Phase2Result r2;
+  for (int k = 0; k < 5; ++k) {  // a different history
+    ContactProblem other = p;
+    other.v *= 1.0 + 0.5 * k;
+    Phase1Solver::Solve(other, {}, ws1, r1);
+    Phase2Solver::Solve(other, r1, {}, ws2, r2);
+  }
+  Phase1Solver::Solve(p, {}, ws1, r1);
+  Phase2Solver::Solve(p, r1, {}, ws2, r2);
+  ASSERT_EQ(r2.status, PhaseStatus::kSolved);
+  EXPECT_LT((r2.x - cold.phase2.x).cwiseAbs().maxCoeff(), 1e-6 * (1 + cold.phase2.x.norm()));
+  EXPECT_LT((r2.z - cold.phase2.z).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
+  // The point-foot quadruped stands still while its body sways sideways over
+  // its feet (the feet shift by up to 5 cm under the COM over a 2 s cycle):
+  // the problem changes a little every tick. Phase II's torques follow it
+  // smoothly; Phase I's jump between equally optimal distributions.
+  const testing::PointFootRobot base = testing::PointFootRobot::Quadruped();
+  Phase1Workspace ws1(18, 4);
+  Phase2Workspace ws2(18, 4);
+  Phase1Result r1;
+  Phase2Result r2;
+  VectorX previous1, previous2;
+  double max_jump1 = 0.0, max_jump2 = 0.0;
+  for (int tick = 0; tick < 1000; ++tick) {
+    testing::PointFootRobot robot = base;
+    const double shift = 0.05 * std::sin(2 * M_PI * 0.001 * tick / 2.0);
+    for (auto& foot : robot.feet) foot.y() += shift;
+    const ContactProblem p = robot.Problem();
+    Phase1Solver::Solve(p, {}, ws1, r1);
+    Phase2Solver::Solve(p, r1, {}, ws2, r2);
+    ASSERT_EQ(r2.status, PhaseStatus::kSolved) << "tick " << tick;
+    if (tick > 0) {
+      max_jump1 = std::max(max_jump1, (r1.x - previous1).cwiseAbs().maxCoeff());
+      max_jump2 = std::max(max_jump2, (r2.x - previous2).cwiseAbs().maxCoeff());
+    }
+    previous1 = r1.x;
+    previous2 = r2.x;
+  }
+  // Statics: a 0.16 mm shift per tick moves ~0.3 % of the weight (~0.1 N).
+  EXPECT_LT(max_jump2, 0.2);
+  EXPECT_GT(max_jump1, 10 * max_jump2);
+  RecordProperty("phase1_max_torque_step", std::to_string(max_jump1));
+  RecordProperty("phase2_max_torque_step", std::to_string(max_jump2));
+}
+
+TEST(Phase2, FailureFallsBackToPhaseOneSolution) {
+  const ContactProblem p = testing::PointFootRobot::Quadruped().Problem();
+  Phase2Parameters starved;
+  starved.lemke.max_pivots = 1;
+  starved.warm_start = false;
+  const Both b = SolveBoth(p, starved);
+  ASSERT_EQ(b.phase1.status, PhaseStatus::kSolved);
+  EXPECT_EQ(b.phase2.status, PhaseStatus::kFallback);
+  EXPECT_EQ(b.phase2.failure, PhaseStatus::kSolverFailure);
+  EXPECT_EQ(b.phase2.lcp.status, lcp::LcpStatus::kPivotCap);
+  EXPECT_EQ(b.phase2.x, b.phase1.x) << "Phase I's torques, not zeros";
+  EXPECT_GT(b.phase2.x.norm(), 1.0);
+  EXPECT_TRUE(b.phase2.x.allFinite());
+}
+
+TEST(Phase2, RefusesAFailedPhaseOneResult) {
+  const ContactProblem p = testing::PointFootRobot::Quadruped().Problem();
+  Phase1Result failed;
+  failed.status = PhaseStatus::kSolverFailure;
+  failed.z = VectorX::Zero(20);
+  failed.x = VectorX::Zero(12);
+  Phase2Workspace ws(18, 4);
+  Phase2Result r;
+  Phase2Solver::Solve(p, failed, {}, ws, r);
+  EXPECT_EQ(r.status, PhaseStatus::kBadInput);
+}
+
+TEST(Phase2, SingleContactHasOnlyTheOppositeFrictionPairsInItsNullspace) {
+  testing::PointFootRobot robot;
+  robot.feet = {Vector3(0, 0, -0.4)};
+  const ContactProblem p = robot.Problem();
+  const Both b = SolveBoth(p);
+  ASSERT_EQ(b.phase2.status, PhaseStatus::kSolved);
+  EXPECT_EQ(b.phase2.nullspace_dim, 2) << "5 impulse entries, rank-3 base map";
+  EXPECT_NEAR(b.phase2.z[0], robot.TotalMass() * kGravity * p.h, 1e-9);
+  EXPECT_NEAR(b.phase2.z.tail(4).sum(), 0.0, 1e-9) << "the ε term removes cancelling friction";
+}
+
+TEST(Phase2, SolveDoesNotAllocateAtConstantContactCount) {
+  const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  Phase1Workspace ws1(18, 4);
+  Phase2Workspace ws2(18, 4);
+  Phase1Result r1;
+  Phase2Result r2;
+  std::vector<ContactProblem> ticks;
+  for (int k = 0; k < 20; ++k) {
+    Vector6 v = Vector6::Zero();
+    v[4] = 0.01 * k;
+    ticks.push_back(robot.Problem(v));
+  }
+  Phase1Solver::Solve(ticks[0], {}, ws1, r1);
+  Phase2Solver::Solve(ticks[0], r1, {}, ws2, r2);
+  std::size_t allocations = 0;
+  {
+    testing::CountAllocations count;
+    for (const auto& p : ticks) {
+      Phase1Solver::Solve(p, {}, ws1, r1);
+      Phase2Solver::Solve(p, r1, {}, ws2, r2);
+    }
+    allocations = count.count();
+  }
+  EXPECT_EQ(r2.status, PhaseStatus::kSolved);
+  EXPECT_EQ(allocations, 0u);
+}
+
+}  // namespace
+}  // namespace stance::contact
