@@ -12,6 +12,7 @@ endfunction()
 add_subdirectory(support)
 add_subdirectory(lcp)
 add_subdirectory(contact)
+add_subdirectory(tools)
 
 # Suites under construction by parallel work (see components/CMakeLists.txt).
 foreach(dir model estimator sim synthetic reference stand)

@@ -7,3 +7,7 @@ add_library(stance_contact
 )
 target_include_directories(stance_contact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stance_contact PUBLIC stance_lcp stance_core)
+
+# JSON form of problems and results (for stance-solve and the tests; not the tick).
+add_library(stance_contact_json src/contact_json.cpp)
+target_link_libraries(stance_contact_json PUBLIC stance_contact nlohmann_json::nlohmann_json)

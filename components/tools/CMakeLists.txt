@@ -1,0 +1,8 @@
+# Command-line programs over the libraries.
+add_executable(stance-solve stance_solve.cpp)
+target_link_libraries(stance-solve PRIVATE stance_lcp_text stance_contact_json CLI11::CLI11)
+install(TARGETS stance-solve RUNTIME DESTINATION bin)
+
+if(STANCE_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,28 @@
+# Command-line behaviour of stance-solve: outputs, exit codes, error messages.
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
+set(DATA ${CMAKE_SOURCE_DIR}/tests/data)
+function(stance_cli_test name code out_re err_re)
+  add_test(NAME ${name} COMMAND ${EXPECT} ${code} "${out_re}" "${err_re}" -- ${ARGN})
+endfunction()
+
+set(SOLVE $<TARGET_FILE:stance-solve>)
+stance_cli_test(stance_solve.help 0 "Usage:.*SUBCOMMAND" "" ${SOLVE} --help)
+stance_cli_test(stance_solve.lcp_textbook 0 "\"status\":\"solved\".*\"z\":\\[1\\.333333333333333[0-9]*,2\\.333333333333333" ""
+                ${SOLVE} lcp ${DATA}/lcp/textbook_2x2.lcp)
+stance_cli_test(stance_solve.lcp_infeasible 1 "\"status\":\"ray_termination\"" "" ${SOLVE} lcp ${DATA}/lcp/infeasible_psd.lcp)
+stance_cli_test(stance_solve.lcp_pivot_cap 1 "\"pivots\":100,.*\"status\":\"pivot_cap\"" ""
+                ${SOLVE} lcp ${DATA}/lcp/murty_12.lcp --max-pivots 100)
+stance_cli_test(stance_solve.lcp_murty_exponential 0 "\"pivots\":4096,.*\"status\":\"solved\"" ""
+                ${SOLVE} lcp ${DATA}/lcp/murty_12.lcp --max-pivots 10000)
+stance_cli_test(stance_solve.lcp_repeat 0 "\"timing\":\\{\"max_s\":[0-9.e-]+,\"median_s\":[0-9.e-]+,\"min_s\":[0-9.e-]+,\"repeat\":20\\}" ""
+                ${SOLVE} lcp ${DATA}/lcp/textbook_2x2.lcp --repeat 20)
+stance_cli_test(stance_solve.lcp_bad_row 2 "" "bad_row\\.lcp:4: expected 3 numbers in row 2 of M, got 2" ${SOLVE} lcp ${DATA}/lcp/bad_row.lcp)
+stance_cli_test(stance_solve.lcp_bad_token 2 "" "bad_token\\.lcp:3: 'x' is not a finite number" ${SOLVE} lcp ${DATA}/lcp/bad_token.lcp)
+stance_cli_test(stance_solve.lcp_missing_q 2 "" "missing_q\\.lcp:4: end of input: expected q" ${SOLVE} lcp ${DATA}/lcp/missing_q.lcp)
+stance_cli_test(stance_solve.lcp_missing_file 2 "" "no_such\\.lcp:0: cannot open file" ${SOLVE} lcp ${DATA}/lcp/no_such.lcp)
+stance_cli_test(stance_solve.contact_quadruped 0 "\"phase1\":.*\"status\":\"solved\".*\"phase2\":.*\"status\":\"solved\"" ""
+                ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json)
+stance_cli_test(stance_solve.contact_bad_field 2 "" "bad_contact\\.json: field 'contacts\\[1\\]\\.n': expected 18 numbers, got 17"
+                ${SOLVE} contact ${DATA}/contact/bad_contact.json)
+stance_cli_test(stance_solve.contact_bad_syntax 2 "" "bad_syntax\\.json: .*parse error.*line 3" ${SOLVE} contact ${DATA}/contact/bad_syntax.json)
+stance_cli_test(stance_solve.bad_flag 2 "" "" ${SOLVE} lcp ${DATA}/lcp/textbook_2x2.lcp --repeat 0)
