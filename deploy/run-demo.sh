@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The README's main command: installs the Debian packages, builds stance and
+# runs the main job, printing a summary at the end.
+#
+# Until the distributed component set lands (issue 4), the main job is the
+# contact-solver demo: Phase I + Phase II on the point-foot quadruped problem
+# in tests/data, then the solver benchmark when it is built.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+"$here/deploy/install-deps.sh"
+build="${STANCE_BUILD_DIR:-$here/build}"
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build" -j"$(nproc)"
+
+echo "== Phase I + Phase II on the standing point-foot quadruped (1000 solves) =="
+"$build/components/tools/stance-solve" contact "$here/tests/data/contact/point_foot_quadruped.json" --repeat 1000 |
+  python3 -c '
+import json, sys
+r = json.load(sys.stdin)
+p1, p2, t = r["phase1"], r["phase2"], r["timing"]
+print("phase1: %s, %d pivots, normal impulses %s N*s" % (p1["status"], p1["lcp"]["pivots"], ["%.5f" % c for c in p1["impulses"]["normal"]]))
+print("phase2: %s, torque norm %.3f N*m (phase1 %.3f), normal impulses %s N*s" % (p2["status"], p2["torque_norm"], p2["torque_norm_phase1"], ["%.5f" % c for c in p2["impulses"]["normal"]]))
+for k in ("phase1", "phase2"):
+    print("%s time (cold start): min %.1f us, median %.1f us, max %.1f us over %d solves" % (k, 1e6 * t[k]["min_s"], 1e6 * t[k]["median_s"], 1e6 * t[k]["max_s"], t[k]["repeat"]))
+'
+if [ -x "$build/components/tools/bench/stance-bench" ]; then
+  echo "== stance-bench =="
+  "$build/components/tools/bench/stance-bench"
+fi
