@@ -310,16 +310,18 @@ bool PrincipalPivotTransform(Index n, const std::vector<std::uint8_t>& z_basic, 
   auto mab = mp.topRightCorner(k, m);
   auto mba = mp.bottomLeftCorner(m, k);
   auto mbb = mp.bottomRightCorner(m, m);
+  // lazyProduct: Eigen's blocked products put their packing buffers on the
+  // heap above 128 KiB (about 40 contacts); the coefficient-wise kernel never does.
   MatrixMap x(mw.data(), k, m);  // mw is rebuilt from mp below
-  x.noalias() = ainv * mab;
+  x.noalias() = ainv.lazyProduct(mab);
   VectorMap y(tmp.data() + n, k);
   y.noalias() = ainv * qp.head(k);
   qp.tail(m).noalias() -= mba * y;
   qp.head(k) = -y;
-  mbb.noalias() -= mba * x;
+  mbb.noalias() -= mba.lazyProduct(x);
   mab = -x;
   MatrixMap yba(lu.data(), m, k);
-  yba.noalias() = mba * ainv;
+  yba.noalias() = mba.lazyProduct(ainv);
   mba = yba;
   maa = ainv;
 

@@ -1,0 +1,129 @@
+// See alloc_counter.hpp. The C allocator is interposed by defining malloc and
+// friends in the executable and forwarding to glibc's __libc_* entry points;
+// the global operator new/delete are replaced by versions that count and call
+// malloc/free.
+#include "alloc_counter.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <new>
+
+// glibc's own entry points (reserved names, by design of the interposition).
+// NOLINTBEGIN(bugprone-reserved-identifier)
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
+// NOLINTEND(bugprone-reserved-identifier)
+
+namespace {
+thread_local bool g_active = false;
+thread_local std::size_t g_heap = 0;
+thread_local std::size_t g_new = 0;
+// STANCE_BENCH_TRAP_ALLOCATION=1 traps on the first counted allocation, so
+// that a debugger shows where the tick path allocates.
+const bool g_trap = [] {
+  const char* v = std::getenv("STANCE_BENCH_TRAP_ALLOCATION");
+  return v != nullptr && v[0] == '1';
+}();
+inline void CountHeap() {
+  if (g_active) {
+    ++g_heap;
+    if (g_trap) __builtin_trap();
+  }
+}
+inline void CountNew() {
+  if (g_active) ++g_new;
+}
+
+void* NewOrThrow(std::size_t size) {
+  CountNew();
+  for (;;) {
+    if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+    std::new_handler handler = std::get_new_handler();
+    if (!handler) throw std::bad_alloc();
+    handler();
+  }
+}
+
+void* AlignedNewOrThrow(std::size_t size, std::align_val_t align) {
+  CountNew();
+  void* p = nullptr;
+  const std::size_t a = std::max(static_cast<std::size_t>(align), sizeof(void*));
+  if (posix_memalign(&p, a, size == 0 ? 1 : size) != 0) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+
+extern "C" {
+void* malloc(std::size_t size) {
+  CountHeap();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t count, std::size_t size) {
+  CountHeap();
+  return __libc_calloc(count, size);
+}
+void* realloc(void* p, std::size_t size) {
+  CountHeap();
+  return __libc_realloc(p, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) {
+  CountHeap();
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) {
+  CountHeap();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  CountHeap();
+  void* p = __libc_memalign(alignment, size);
+  if (!p) return ENOMEM;
+  *out = p;
+  return 0;
+}
+void free(void* p) { __libc_free(p); }
+}
+
+void* operator new(std::size_t size) { return NewOrThrow(size); }
+void* operator new[](std::size_t size) { return NewOrThrow(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return NewOrThrow(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return NewOrThrow(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new(std::size_t size, std::align_val_t a) { return AlignedNewOrThrow(size, a); }
+void* operator new[](std::size_t size, std::align_val_t a) { return AlignedNewOrThrow(size, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace stance::bench {
+
+AllocationScope::AllocationScope() : heap_start_(g_heap), new_start_(g_new), was_active_(g_active) {
+  g_active = true;
+}
+AllocationScope::~AllocationScope() { g_active = was_active_; }
+std::size_t AllocationScope::heap_allocations() const { return g_heap - heap_start_; }
+std::size_t AllocationScope::operator_new_calls() const { return g_new - new_start_; }
+
+}  // namespace stance::bench

@@ -1,0 +1,400 @@
+#include "bench_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "alloc_counter.hpp"
+#include "bench_check.hpp"
+#include "stance/contact/phase2.hpp"
+#include "stance/contact/qp_form.hpp"
+#include "stance/core/clock.hpp"
+#include "stance/reference/dantzig_qp.hpp"
+#include "stance/reference/ipopt_qp.hpp"
+#include "stance/synthetic/generators.hpp"
+
+namespace stance::bench {
+namespace {
+
+using contact::ContactProblem;
+constexpr std::size_t kMaxNotes = 5;
+/// A sample where a (feasible) reference beats Lemke's objective by more than
+/// this fraction of the objective's scale counts as a suboptimal Lemke answer.
+/// (ODE's regularized answers differ from the optimum by up to ~1e-6.)
+constexpr double kSuboptimal = 1e-5;
+
+/// Lemke's answers at a sample tick, for the side-by-side comparison.
+struct StoredSample {
+  Index tick = 0;
+  VectorX z1, x1, z2;
+  double kappa = -1.0;  // κ of Lemke's Phase I, -1 when the row was not used
+  bool phase2_ok = false;
+  double phase2_objective = 0.0;  // ½‖x‖² + ½ε‖z‖² of Lemke's Phase II
+};
+
+struct LemkeRun {
+  std::vector<double> t1, t2, tt, p1, p2, pt;  // µs and pivots per tick
+  long fail1 = 0, fail2 = 0, fail_total = 0, fallbacks = 0, warm1 = 0, warm2 = 0;
+  std::size_t alloc1 = 0, alloc2 = 0, new_calls = 0, alloc_max = 0, alloc_ticks = 0;
+  bool truncated = false;
+  std::vector<StoredSample> samples;
+};
+
+synthetic::StandingSequence MakeSequence(const CaseSpec& spec) {
+  synthetic::SwayParameters sway;
+  sway.ticks = spec.ticks;
+  sway.layout.points_per_foot = spec.points_per_foot;
+  return synthetic::StandingSequence(sway);
+}
+
+Index FirstTick(const synthetic::StandingSequence& seq, const BenchOptions& o) {
+  return static_cast<Index>(std::llround(StartTime(o.seed) / seq.sway().h));
+}
+
+contact::Phase1Parameters Phase1Params(const BenchOptions& o) {
+  contact::Phase1Parameters p;
+  p.warm_start = o.warm_start;
+  p.limit_normal_impulse = o.limit_normal_impulse;
+  return p;
+}
+contact::Phase2Parameters Phase2Params(const BenchOptions& o) {
+  contact::Phase2Parameters p;
+  p.warm_start = o.warm_start;
+  return p;
+}
+
+void Note(CaseLog& log, const std::string& text) {
+  if (log.notes.size() < 4 * kMaxNotes) log.notes.push_back(text);
+}
+
+LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
+                  const BenchOptions& o, CaseLog& log) {
+  const Index n = seq.contacts(), nv = seq.robot().nv(), nq = seq.robot().nq();
+  const Index k0 = FirstTick(seq, o);
+  contact::Phase1Workspace ws1(nv, n);
+  contact::Phase2Workspace ws2(nv, n);
+  const contact::Phase1Parameters params1 = Phase1Params(o);
+  const contact::Phase2Parameters params2 = Phase2Params(o);
+  contact::Phase1Result r1;
+  contact::Phase2Result r2;
+  r1.z.setZero(5 * n);  // sized once, as a control loop would
+  r1.x.setZero(nq);
+  r2.z.setZero(5 * n);
+  r2.x.setZero(nq);
+  ContactProblem problem;
+  const Index stride =
+      std::max<Index>(1, spec.ticks / std::max<Index>(1, std::max(o.ipopt_samples, o.ode_samples)));
+
+  LemkeRun run;
+  for (auto* v : {&run.t1, &run.t2, &run.tt, &run.p1, &run.p2, &run.pt}) {
+    v->reserve(static_cast<std::size_t>(spec.ticks));
+  }
+  std::size_t notes = 0;
+  const Stopwatch budget;
+  for (Index k = 0; k < spec.ticks; ++k) {
+    seq.Fill(k0 + k, problem);
+    double s1 = 0, s2 = 0;
+    std::size_t a1 = 0, a2 = 0;
+    {
+      const AllocationScope scope;
+      const Stopwatch w1;
+      contact::Phase1Solver::Solve(problem, params1, ws1, r1);
+      s1 = w1.Seconds();
+      a1 = scope.heap_allocations();
+      const Stopwatch w2;
+      contact::Phase2Solver::Solve(problem, r1, params2, ws2, r2);
+      s2 = w2.Seconds();
+      a2 = scope.heap_allocations() - a1;
+      run.new_calls += scope.operator_new_calls();
+    }
+    run.t1.push_back(1e6 * s1);
+    run.t2.push_back(1e6 * s2);
+    run.tt.push_back(1e6 * (s1 + s2));
+    run.p1.push_back(r1.lcp.pivots);
+    run.p2.push_back(r2.lcp.pivots);
+    run.pt.push_back(r1.lcp.pivots + r2.lcp.pivots);
+    run.alloc1 += a1;
+    run.alloc2 += a2;
+    run.alloc_max = std::max(run.alloc_max, a1 + a2);
+    if (a1 + a2 > 0) ++run.alloc_ticks;
+    if (r1.lcp.warm_start == lcp::WarmStart::kAccepted) ++run.warm1;
+    if (r2.lcp.warm_start == lcp::WarmStart::kAccepted) ++run.warm2;
+    if (r2.status == contact::PhaseStatus::kFallback) ++run.fallbacks;
+
+    const std::string e1 = CheckPhase1(problem, r1, o.check_tolerance);
+    const std::string e2 = e1.empty() ? CheckPhase2(problem, r1, r2, o.check_tolerance)
+                                      : std::string("phase2: not run on a failed phase1");
+    run.fail1 += !e1.empty();
+    run.fail2 += !e2.empty();
+    run.fail_total += !(e1.empty() && e2.empty());
+    if (!(e1.empty() && e2.empty()) && notes++ < kMaxNotes) {
+      Note(log,
+           spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(k) + ": " + e1 + e2);
+    }
+    if (k % stride == 0 && e1.empty()) {
+      StoredSample s;
+      s.tick = k;
+      s.kappa = params1.limit_normal_impulse ? r1.kappa : -1.0;
+      s.z1 = r1.z;
+      s.x1 = r1.x;
+      s.z2 = r2.z;
+      s.phase2_ok = e2.empty();
+      s.phase2_objective = r2.objective;
+      run.samples.push_back(std::move(s));
+    }
+    if (budget.Seconds() > o.lemke_budget) {
+      run.truncated = k + 1 < spec.ticks;
+      break;
+    }
+  }
+  return run;
+}
+
+void AddLemkeRecords(const CaseSpec& spec, Index n, const LemkeRun& run, const BenchOptions& o,
+                     std::vector<Record>& records) {
+  struct Row {
+    const char* phase;
+    const std::vector<double>& t;
+    const std::vector<double>& p;
+    long failures;
+  };
+  for (const Row& row :
+       {Row{"phase1", run.t1, run.p1, run.fail1}, Row{"phase2", run.t2, run.p2, run.fail2},
+        Row{"total", run.tt, run.pt, run.fail_total}}) {
+    Record r;
+    r.case_name = spec.name;
+    r.contacts = static_cast<long>(n);
+    r.solver = "lemke";
+    r.phase = row.phase;
+    r.time_us = Summarize(row.t);
+    r.work = Summarize(row.p);
+    r.failures = row.failures;
+    r.extra["warm_start"] = o.warm_start;
+    r.extra["normal_impulse_limit"] = o.limit_normal_impulse;
+    r.extra["check_tolerance"] = o.check_tolerance;
+    if (run.truncated) r.extra["truncated_by_budget"] = true;
+    const std::string p(row.phase);
+    if (p == "phase1") {
+      r.extra["allocations_total"] = run.alloc1;
+      r.extra["warm_start_accepted"] = run.warm1;
+    } else if (p == "phase2") {
+      r.extra["allocations_total"] = run.alloc2;
+      r.extra["warm_start_accepted"] = run.warm2;
+      r.extra["fallbacks"] = run.fallbacks;
+    } else {
+      r.extra["allocations_total"] = run.alloc1 + run.alloc2;
+      r.extra["allocations_max_per_tick"] = run.alloc_max;
+      r.extra["ticks_with_allocations"] = run.alloc_ticks;
+      r.extra["operator_new_calls"] = run.new_calls;
+    }
+    records.push_back(std::move(r));
+  }
+}
+
+bool Succeeded(const reference::ReferenceResult& r) {
+  return r.status == reference::ReferenceStatus::kSolved ||
+         r.status == reference::ReferenceStatus::kAcceptable;
+}
+
+/// A reference answer counts as correct when its solver reports success and
+/// it is feasible to 1e-6 of the QP's scale.
+bool Accept(const contact::DenseQp& qp, const reference::ReferenceResult& r) {
+  const double scale = std::max({qp.b.size() > 0 ? qp.b.lpNorm<Eigen::Infinity>() : 0.0,
+                                 r.x.size() > 0 ? r.x.lpNorm<Eigen::Infinity>() : 0.0, 1e-12});
+  return Succeeded(r) && r.max_violation <= 1e-6 * scale;
+}
+
+double Max(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
+template <typename Solver>
+void RunReference(const char* name, Solver& solver, Index cap, const CaseSpec& spec,
+                  const synthetic::StandingSequence& seq, const LemkeRun& lemke,
+                  const BenchOptions& o, std::vector<Record>& records, CaseLog& log) {
+  const Index n = seq.contacts();
+  const Index k0 = FirstTick(seq, o);
+  const contact::Phase2Parameters params2 = Phase2Params(o);
+  const std::size_t every =
+      std::max<std::size_t>(1, (lemke.samples.size() + static_cast<std::size_t>(cap) - 1) /
+                                   static_cast<std::size_t>(std::max<Index>(cap, 1)));
+  std::vector<double> t1, t2, tt, i1, i2, it, rel1, rel2, ex1, ex2, call1, call2, viol, nullres;
+  long fail1 = 0, fail2 = 0, failt = 0, worse1 = 0, worse2 = 0;
+  std::size_t notes = 0;
+  bool budget_hit = false;
+  ContactProblem problem;
+  const Stopwatch budget;
+  for (std::size_t j = 0; j < lemke.samples.size(); j += every) {
+    if (budget.Seconds() > o.reference_budget) {
+      budget_hit = true;
+      break;
+    }
+    const StoredSample& s = lemke.samples[j];
+    seq.Fill(k0 + s.tick, problem);
+    // The same QP Lemke solved: with the row 1ᵀc_N ≤ κ when Phase I used it.
+    const contact::DenseQp qp1 = contact::BuildPhase1Qp(problem, s.kappa);
+    const reference::ReferenceResult a = solver.Solve(qp1);
+    const bool ok1 = Accept(qp1, a);
+    const double f1 = qp1.Objective(s.z1);
+    const double scale1 =
+        0.5 * std::abs(s.z1.dot(qp1.H * s.z1)) + std::abs(qp1.c.dot(s.z1)) + 1e-300;
+    if (ok1) {
+      rel1.push_back(std::abs(a.objective - f1) / scale1);
+      ex1.push_back((f1 - a.objective) / scale1);
+      if (ex1.back() > kSuboptimal) {
+        ++worse1;
+        if (notes++ < kMaxNotes) {
+          Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
+                        std::to_string(s.tick) +
+                        " phase1: Lemke's objective exceeds the reference's by " +
+                        std::to_string(ex1.back()) + " of its scale");
+        }
+      }
+    }
+    viol.push_back(a.max_violation);
+    t1.push_back(1e6 * a.seconds);
+    call1.push_back(1e6 * a.solver_seconds);
+    i1.push_back(a.iterations);
+    fail1 += !ok1;
+    if (!ok1 && notes++ < kMaxNotes) {
+      Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
+                    std::to_string(s.tick) + " phase1: " + reference::ToString(a.status) + " " +
+                    a.message + " violation " + std::to_string(a.max_violation));
+    }
+    if (!s.phase2_ok) continue;
+    MatrixX P;
+    const contact::DenseQp qp2 = contact::BuildPhase2Qp(problem, s.z1, s.x1, params2, &P);
+    const reference::ReferenceResult b = solver.Solve(qp2);
+    const bool ok2 = Accept(qp2, b);
+    const VectorX w = P.transpose() * (s.z2 - s.z1);
+    nullres.push_back((s.z1 + P * w - s.z2).lpNorm<Eigen::Infinity>() /
+                      std::max(s.z2.lpNorm<Eigen::Infinity>(), 1e-12));
+    const double f2 = qp2.Objective(w);
+    const double scale2 = std::abs(s.phase2_objective) + 1e-300;  // ½‖x‖² + ½ε‖z‖²
+    if (ok2) {
+      rel2.push_back(std::abs(b.objective - f2) / scale2);
+      ex2.push_back((f2 - b.objective) / scale2);
+      if (ex2.back() > kSuboptimal) {
+        ++worse2;
+        if (notes++ < kMaxNotes) {
+          Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
+                        std::to_string(s.tick) +
+                        " phase2: Lemke's objective exceeds the reference's by " +
+                        std::to_string(ex2.back()) + " of its scale");
+        }
+      }
+    }
+    viol.push_back(b.max_violation);
+    t2.push_back(1e6 * b.seconds);
+    call2.push_back(1e6 * b.solver_seconds);
+    i2.push_back(b.iterations);
+    tt.push_back(1e6 * (a.seconds + b.seconds));
+    it.push_back(a.iterations + b.iterations);
+    fail2 += !ok2;
+    failt += !(ok1 && ok2);
+    if (!ok2 && notes++ < kMaxNotes) {
+      Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
+                    std::to_string(s.tick) + " phase2: " + reference::ToString(b.status) + " " +
+                    b.message + " violation " + std::to_string(b.max_violation));
+    }
+  }
+  const Summary l1 = Summarize(lemke.t1), l2 = Summarize(lemke.t2), lt = Summarize(lemke.tt);
+  struct Row {
+    const char* phase;
+    const std::vector<double>& t;
+    const std::vector<double>& it;
+    long failures;
+    double lemke_median;
+    const std::vector<double>* rel;
+    const std::vector<double>* excess;
+    const std::vector<double>* call;
+    long worse;
+  };
+  for (const Row& row :
+       {Row{"phase1", t1, i1, fail1, l1.median, &rel1, &ex1, &call1, worse1},
+        Row{"phase2", t2, i2, fail2, l2.median, &rel2, &ex2, &call2, worse2},
+        Row{"total", tt, it, failt, lt.median, nullptr, nullptr, nullptr, worse1 + worse2}}) {
+    Record r;
+    r.case_name = spec.name;
+    r.contacts = static_cast<long>(n);
+    r.solver = name;
+    r.phase = row.phase;
+    r.time_us = Summarize(row.t);
+    r.work = Summarize(row.it);
+    r.failures = row.failures;
+    if (row.lemke_median > 0 && r.time_us.count > 0)
+      r.extra["ratio_vs_lemke"] = r.time_us.median / row.lemke_median;
+    if (row.rel && !row.rel->empty()) {
+      r.extra["objective_rel_diff_max"] = Max(*row.rel);
+      r.extra["objective_rel_diff_median"] = Summarize(*row.rel).median;
+      r.extra["lemke_excess_max"] = Max(*row.excess);
+    }
+    if (row.call && !row.call->empty())
+      r.extra["solver_call_median_us"] = Summarize(*row.call).median;
+    if (std::string(row.phase) == "phase2" && !nullres.empty())
+      r.extra["lemke_nullspace_residual_max"] = Max(nullres);
+    if (std::string(row.phase) == "total") r.extra["max_violation_max"] = Max(viol);
+    r.extra["lemke_suboptimal"] = row.worse;
+    r.extra["samples_cap"] = cap;
+    if (budget_hit) r.extra["stopped_by_budget"] = true;
+    records.push_back(std::move(r));
+  }
+}
+
+}  // namespace
+
+std::string AddGrowthExponents(std::vector<Record>& records) {
+  std::string summary;
+  for (const char* phase : {"phase1", "phase2", "total"}) {
+    std::vector<Record*> rows;
+    for (Record& r : records) {
+      if (r.case_name == "sole_contacts" && r.solver == "lemke" && r.phase == phase)
+        rows.push_back(&r);
+    }
+    if (rows.size() < 2) continue;
+    auto slope = [&](auto value) {
+      double sx = 0, sy = 0, sxx = 0, sxy = 0;
+      for (const Record* r : rows) {
+        const double x = std::log(static_cast<double>(r->contacts));
+        const double y = std::log(std::max(value(*r), 1e-3));
+        sx += x, sy += y, sxx += x * x, sxy += x * y;
+      }
+      const double k = static_cast<double>(rows.size());
+      return (k * sxy - sx * sy) / (k * sxx - sx * sx);
+    };
+    const double a = slope([](const Record& r) { return r.time_us.median; });
+    const double b = slope([](const Record& r) { return r.time_us.max; });
+    for (Record* r : rows) {
+      r->extra["growth_exponent_median"] = a;
+      r->extra["growth_exponent_max"] = b;
+    }
+    char line[160];
+    std::snprintf(line, sizeof line, "%s%s ~ n^%.2f (median), n^%.2f (max)",
+                  summary.empty() ? "" : "; ", phase, a, b);
+    summary += line;
+  }
+  return summary.empty()
+             ? summary
+             : "Lemke cost growth over sole_contacts (log-log slope): " + summary + "\n";
+}
+
+double StartTime(std::uint64_t seed) {
+  if (seed == 0) return 0.0;
+  std::mt19937_64 rng(seed);
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 4.0;  // within two sway periods
+}
+
+void RunCase(const CaseSpec& spec, const BenchOptions& o, std::vector<Record>& records,
+             CaseLog& log) {
+  const synthetic::StandingSequence seq = MakeSequence(spec);
+  const LemkeRun lemke = RunLemke(spec, seq, o, log);
+  AddLemkeRecords(spec, seq.contacts(), lemke, o, records);
+  if (!o.references) return;
+  reference::IpoptQpSolver ipopt;
+  RunReference("ipopt", ipopt, o.ipopt_samples, spec, seq, lemke, o, records, log);
+  reference::DantzigQpSolver dantzig;
+  RunReference("ode_dantzig", dantzig, o.ode_samples, spec, seq, lemke, o, records, log);
+}
+
+}  // namespace stance::bench

@@ -1,0 +1,178 @@
+// stance-bench: timing and correctness of the two-phase contact solve.
+//
+// Cases (synthetic problems from stance_synthetic, no simulator):
+//   quadruped_sway  the 12-joint quadruped standing on 4 point feet while its
+//                   base sways, --ticks consecutive 1 ms ticks (default 10000);
+//   sole_contacts   the same robot with disc soles, n = 4k contact points
+//                   (--contacts, default 4,8,16,32,40,64), --contact-ticks each.
+// Every tick: Phase I (warm-started from the previous tick) then Phase II by
+// Lemke, timed around each call, heap allocations counted inside the calls,
+// every answer checked independently (bench_check.hpp). Then, in the same
+// run, Ipopt and ODE's Dantzig solve the same Phase I and Phase II QPs
+// (qp_form.hpp) at evenly spaced sample ticks; their objectives are compared
+// with Lemke's on the same QP.
+//
+// Output: a table, or with --json a JSON list of records with case, contacts,
+// solver, phase, count, min_us, median_us, p99_us, max_us, failures, pivots
+// (Lemke) or iterations (references), ratio_vs_lemke, objective agreement and
+// allocation counts. Notes (first failures) go to stderr.
+//
+// Exit code: 0 when every Lemke answer passed its checks and no reference
+// found a lower objective (by > 1e-5 of its scale), 1 otherwise,
+// 2 for bad options, 3 when a problem could not be generated or formed.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "bench_run.hpp"
+
+namespace {
+
+constexpr const char* kNotes = R"(
+Objective agreement: obj_rel = |f_ref - f_lemke| / scale on the same QP, with
+scale = |½zᵀHz| + |cᵀz| at Lemke's z for Phase I, and Lemke's full Phase II
+objective ½‖x‖² + ½ε‖z‖² for Phase II. lemke_excess_max > 0 means the
+reference found a lower objective than Lemke (by that fraction of the scale).
+Times: Lemke phases are timed around Phase1Solver::Solve / Phase2Solver::Solve
+(assembly included). Reference times include each solver's own setup (Ipopt's
+TNLP, ODE's dual) but not BuildPhase1Qp/BuildPhase2Qp. A reference answer is
+a failure when its solver does not report success or it violates the QP's
+constraints by more than 1e-6 of the QP's scale.
+Exit code: 0 all Lemke answers verified and none beaten by a reference, 1 otherwise,\n2 bad options, 3 setup error.)";
+
+std::vector<int> ParseList(const std::string& text) {
+  std::vector<int> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(std::stoi(item));
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  stance::bench::BenchOptions o;
+  bool json = false;
+  std::string cases = "quadruped,contacts";
+  std::string contacts = "4,8,16,32,40,64";
+  bool cold = false, no_reference = false;
+
+  CLI::App app{
+      "stance-bench: Phase I + Phase II (Lemke) timing and checks on synthetic contact "
+      "problems, side by side with Ipopt and ODE's Dantzig LCP solver."};
+  app.footer(kNotes);
+  app.add_flag("--json", json, "Print a JSON list of records instead of a table");
+  std::string json_file;
+  app.add_option("--json-file", json_file, "Also write the JSON list to this file");
+  app.add_option("--ticks", o.ticks, "Ticks of the quadruped_sway case")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--contact-ticks", o.contact_ticks, "Ticks of each sole_contacts case")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--cases", cases, "Comma-separated cases: quadruped, contacts")
+      ->capture_default_str();
+  app.add_option("--contacts", contacts,
+                 "Contact counts of the sole_contacts cases (multiples of 4)")
+      ->capture_default_str();
+  app.add_option("--seed", o.seed,
+                 "0: the sway starts at t = 0; otherwise a seeded start time in [0, 4) s")
+      ->capture_default_str();
+  app.add_option("--ipopt-samples", o.ipopt_samples, "Cap on Ipopt samples per case")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--ode-samples", o.ode_samples, "Cap on ODE Dantzig samples per case")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--reference-budget", o.reference_budget,
+                 "Wall-time cap per case and reference solver [s]")
+      ->capture_default_str();
+  app.add_option("--lemke-budget", o.lemke_budget, "Wall-time cap of one case's Lemke loop [s]")
+      ->capture_default_str();
+  app.add_option("--check-tolerance", o.check_tolerance,
+                 "Relative tolerance of the independent answer checks")
+      ->capture_default_str();
+  app.add_flag("--cold", cold, "Disable the tick-to-tick warm start");
+  app.add_flag("--no-reference", no_reference, "Skip Ipopt and ODE");
+  bool no_limit = false;
+  app.add_flag(
+      "--no-normal-limit", no_limit,
+      "Solve Phase I without the optional row 1ᵀc_N ≤ κ (Phase1Parameters::limit_normal_impulse)");
+  CLI11_PARSE(app, argc, argv);
+
+  o.warm_start = !cold;
+  o.references = !no_reference;
+  o.limit_normal_impulse = !no_limit;
+  o.quadruped = o.sole_contacts = false;
+  {
+    std::stringstream in(cases);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      if (item == "quadruped") {
+        o.quadruped = true;
+      } else if (item == "contacts") {
+        o.sole_contacts = true;
+      } else if (!item.empty()) {
+        std::cerr << "stance-bench: --cases: unknown case '" << item << "' (quadruped, contacts)\n";
+        return 2;
+      }
+    }
+  }
+  try {
+    o.contacts = ParseList(contacts);
+  } catch (const std::exception&) {
+    std::cerr << "stance-bench: --contacts: expected a comma-separated list of integers, got '"
+              << contacts << "'\n";
+    return 2;
+  }
+  for (int n : o.contacts) {
+    if (n < 4 || n % 4 != 0) {
+      std::cerr << "stance-bench: --contacts: " << n
+                << " is not a positive multiple of 4 (4 feet)\n";
+      return 2;
+    }
+  }
+
+  std::vector<stance::bench::CaseSpec> specs;
+  if (o.quadruped) specs.push_back({"quadruped_sway", 1, o.ticks});
+  if (o.sole_contacts) {
+    for (int n : o.contacts) specs.push_back({"sole_contacts", n / 4, o.contact_ticks});
+  }
+  std::vector<stance::bench::Record> records;
+  stance::bench::CaseLog log;
+  for (const auto& spec : specs) {
+    stance::bench::RunCase(spec, o, records, log);
+    if (!json)
+      std::cerr << "stance-bench: done " << spec.name << " n=" << 4 * spec.points_per_foot << "\n";
+  }
+  for (const std::string& note : log.notes) std::cerr << "note: " << note << "\n";
+  const std::string growth = stance::bench::AddGrowthExponents(records);
+
+  long failures = 0, suboptimal = 0;
+  for (const auto& r : records) {
+    if (r.solver == "lemke" && r.phase == "total") failures += r.failures;
+    if (r.solver != "lemke" && r.phase == "total")
+      suboptimal += r.extra.value("lemke_suboptimal", 0L);
+  }
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& r : records) list.push_back(stance::bench::ToJson(r));
+  if (!json_file.empty()) {
+    std::ofstream file(json_file);
+    file << list.dump(1) << "\n";
+    if (!file) std::cerr << "stance-bench: cannot write " << json_file << "\n";
+  }
+  if (json) {
+    std::cout << list.dump(1) << "\n";
+  } else {
+    std::cout << stance::bench::ToTable(records) << growth;
+    std::cout << "Lemke failures (ticks with a failed or unverified answer): " << failures << "\n";
+    std::cout << "Lemke suboptimal (sampled solves where a feasible reference found an objective "
+                 "lower by > 1e-5 of its scale): "
+              << suboptimal << "\n";
+  }
+  return failures == 0 && suboptimal == 0 ? 0 : 1;
+}

@@ -1,0 +1,2 @@
+stance_add_test(reference_solvers_test SOURCES reference_solvers_test.cpp
+  LIBS stance_reference stance_synthetic stance_contact)

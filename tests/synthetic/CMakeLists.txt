@@ -1,0 +1,2 @@
+stance_add_test(quadruped_test SOURCES quadruped_test.cpp LIBS stance_synthetic)
+stance_add_test(generators_test SOURCES generators_test.cpp LIBS stance_synthetic stance_contact)
