@@ -1,0 +1,15 @@
+# stance_model: URDF (urdfdom) → floating-base Simbody model (issue 3).
+find_package(Simbody REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+
+add_library(stance_model
+  src/robot_description.cpp
+  src/simbody_builder.cpp
+  src/model.cpp
+)
+target_include_directories(stance_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(stance_model
+  PUBLIC stance_core SimTKsimbody SimTKmath SimTKcommon
+  PRIVATE PkgConfig::URDFDOM
+)

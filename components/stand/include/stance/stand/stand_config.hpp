@@ -1,0 +1,77 @@
+// The configuration of a standing run (stance-stand --config FILE): which
+// robot, how it stands, the ground, the desired motion, the controller and
+// simulator settings, and the pass criteria. JSON; docs/stand-config.md
+// documents every key. Unknown keys are errors (a typo must not silently
+// fall back to a default).
+#pragma once
+
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "stance/estimator/desired_motion.hpp"
+#include "stance/estimator/estimator.hpp"
+#include "stance/model/robot_description.hpp"
+#include "stance/sim/simulator.hpp"
+
+namespace stance::stand {
+
+/// Bad configuration: what() names the file and the key ("a.json: standing.base_height: ...").
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class MotionType { kStand = 0, kSway = 1 };
+const char* ToString(MotionType type);
+
+/// What counts as standing, measured from `settle` seconds after every foot
+/// first touched the ground until the end.
+struct Criteria {
+  double height = 0.01;     ///< |base z − nominal| ≤ height [m]
+  double tilt_deg = 1.0;    ///< angle between the base z axis and the vertical [deg]
+  double slip = 0.001;      ///< horizontal motion of each foot's contact point [m]
+  double settle = 0.25;     ///< [s]
+  /// Beyond these the robot has fallen and the run stops early.
+  double fall_height = 0.05;    ///< [m]
+  double fall_tilt_deg = 20.0;  ///< [deg]
+};
+
+struct StandConfig {
+  std::string source;      ///< The config file (or name), for messages.
+  std::string model_path;  ///< URDF, resolved against the config's directory.
+  model::FootOptions feet;
+  /// Standing joint angles by joint name [rad, m]; joints not listed stand at 0.
+  std::map<std::string, double> joint_angles;
+  /// Nominal height of the base origin [m]; absent: the height at which the
+  /// lowest foot sphere just touches the ground in the standing posture.
+  std::optional<double> base_height;
+  double mu = 0.8;          ///< Ground friction (simulator and controller).
+  double duration = 10.0;   ///< Simulated time [s].
+  double drop_height = 0.0; ///< Start this much above the nominal height [m].
+  MotionType motion = MotionType::kStand;
+  estimator::SwayParameters sway;
+  // Controller.
+  double h = 0.001;         ///< Control period [s].
+  estimator::PdGains gains;
+  estimator::ContactDetection detection;
+  bool phase2 = true;       ///< Run Phase II (else Phase I's torques are applied).
+  // Simulator (h and μ are copied from above).
+  sim::SimulatorParameters simulator;
+  Criteria criteria;
+};
+
+/// Parses JSON text. `source` names it in messages; relative model paths are
+/// resolved against `base_dir`. Throws ConfigError.
+StandConfig ParseStandConfig(const std::string& json_text, const std::string& source,
+                             const std::string& base_dir);
+
+/// Reads and parses a config file (the library's one file read besides the
+/// URDF). Throws ConfigError.
+StandConfig LoadStandConfigFile(const std::string& path);
+
+/// The robot every program uses by default: deploy/robots/quadruped.json.
+std::string DefaultConfigPath();
+
+}  // namespace stance::stand

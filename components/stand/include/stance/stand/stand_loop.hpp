@@ -1,0 +1,115 @@
+// The first closed loop, in one process and without DDS:
+//
+//   simulator → estimator → Phase I → Phase II → actuation → simulator,  every h.
+//
+// Per tick k (time t_k): the estimator turns the simulated state and the
+// desired motion into a ContactProblem; Phase I solves it; Phase II smooths
+// Phase I's solution (when it fails, its result carries Phase I's); the
+// actuation clamps the torques to the effort limits; the simulator holds them
+// over [t_k, t_k + h]. When Phase I fails the previous tick's torques are held
+// (never zero, never NaN) and the tick is counted as a safe-mode tick.
+//
+// The loop measures what the issue asks for (StandReport): base height error
+// and tilt, foot slip, torques as a fraction of their limits, the error of
+// the predicted contact forces (z / h) against the simulator's tick-average
+// forces, solver failures and fallbacks, and the time spent, from which the
+// real-time factors follow.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "stance/model/model.hpp"
+#include "stance/stand/stand_config.hpp"
+
+namespace stance::stand {
+
+enum class Verdict : std::uint32_t {
+  kStood = 0,       ///< Every criterion held over the evaluation window.
+  kOutOfBounds = 1, ///< Did not fall, but a criterion was violated.
+  kFell = 2,        ///< Beyond the fall limits (the run stopped early), or never landed.
+  kDiverged = 3,    ///< The simulation produced non-finite numbers.
+};
+const char* ToString(Verdict verdict);
+
+/// Once per simulated second.
+struct Progress {
+  double time = 0.0;                ///< [s]
+  double base_height_error = 0.0;   ///< Now [m].
+  double tilt_deg = 0.0;            ///< Now.
+  int contacts_predicted = 0;       ///< Active feet in the estimator.
+  int contacts_true = 0;            ///< Touching feet in the simulator.
+  double max_torque_fraction = 0.0; ///< So far, whole run.
+  long solver_failures = 0;         ///< Phase I failures so far.
+};
+using ProgressCallback = std::function<void(const Progress&)>;
+
+struct StandReport {
+  Verdict verdict = Verdict::kFell;
+  std::string reason;               ///< Which criterion failed, when one did.
+  std::string robot;
+  double simulated = 0.0;           ///< [s]
+  double window_start = 0.0;        ///< Evaluation window start [s] (landing + settle).
+  double nominal_height = 0.0;      ///< [m]
+  // Over the evaluation window:
+  double max_height_error = 0.0;    ///< [m]
+  double max_tilt_deg = 0.0;
+  double max_foot_slip = 0.0;       ///< Horizontal contact-point motion [m].
+  double max_foot_slide = 0.0;      ///< Friction-anchor drag, i.e. true sliding [m].
+  double max_torque_fraction = 0.0; ///< max |τ_k| / limit_k of the requested torques.
+  // Over the whole run (a landing's first ticks included):
+  double peak_torque_fraction = 0.0;
+  long saturated_ticks = 0;         ///< Ticks where a torque had to be clamped.
+  long ticks = 0;
+  long phase1_failures = 0;
+  long phase2_fallbacks = 0;
+  long safe_ticks = 0;              ///< Previous torques held (Phase I failed).
+  long contact_set_mismatch = 0;    ///< Ticks where estimator and simulator disagree on touching feet.
+  // Predicted vs true contact forces, over the window [N]:
+  double force_rms_error = 0.0;     ///< Per foot, RMS of ‖F_pred − F_true‖.
+  double force_max_error = 0.0;
+  double total_force_rms_error = 0.0;  ///< RMS of ‖Σ F_pred − Σ F_true‖.
+  double weight = 0.0;              ///< m g [N], to read the errors against.
+  // Slipping (window): feet the simulator shows slipping, and how many of
+  // them the controller predicted on the friction cone's boundary.
+  long slip_samples = 0;
+  long slip_on_cone = 0;
+  long cone_samples = 0;            ///< Predicted on the boundary (any sim state).
+  // Time:
+  double wall_seconds = 0.0;
+  double sim_seconds = 0.0;         ///< Inside Simulator::Step.
+  double controller_seconds = 0.0;  ///< Estimator + Phase I + Phase II + actuation.
+  double phase1_max_seconds = 0.0;
+  double phase2_max_seconds = 0.0;
+  double real_time_factor() const { return wall_seconds > 0 ? simulated / wall_seconds : 0.0; }
+  double sim_real_time_factor() const { return sim_seconds > 0 ? simulated / sim_seconds : 0.0; }
+};
+
+/// One JSON object on one line (the summary stance-stand prints).
+std::string ToJson(const StandReport& report);
+
+class StandLoop {
+ public:
+  /// Loads the model and builds every stage. Throws model::ModelError or
+  /// ConfigError (bad input: unknown joint names, unreachable posture, ...).
+  explicit StandLoop(const StandConfig& config);
+  StandLoop(StandLoop&&) noexcept;
+  StandLoop& operator=(StandLoop&&) noexcept;
+  ~StandLoop();
+
+  const model::Model& model() const;
+  /// The standing posture at the nominal height (before any drop).
+  const model::RobotState& nominal_state() const;
+  double nominal_height() const;
+
+  /// Runs config.duration seconds (or until the robot falls).
+  StandReport Run(const ProgressCallback& progress = {});
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace stance::stand

@@ -1,0 +1,72 @@
+// stance-stand: runs the in-process closed loop (simulator → estimator →
+// Phase I → Phase II → actuation) for the robot a config describes.
+//
+// Reads:  --config FILE (JSON, docs/stand-config.md; default deploy/robots/quadruped.json)
+// Writes: a progress line per simulated second on stderr, and one JSON
+//         summary line on stdout.
+// Exit:   0 the robot stood (every criterion held), 1 it did not (fell, out of
+//         bounds, diverged), 2 bad input (flags, config, URDF).
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "stance/model/robot_description.hpp"
+#include "stance/stand/stand_config.hpp"
+#include "stance/stand/stand_loop.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"stance-stand: closed-loop standing test of a legged robot in one process"};
+  std::string config_path = stance::stand::DefaultConfigPath();
+  double duration = -1.0;
+  bool quiet = false;
+  app.add_option("--config", config_path, "Stand config (JSON)")->capture_default_str();
+  app.add_option("--duration", duration, "Override the config's duration [s]");
+  app.add_flag("--quiet", quiet, "No progress lines");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+
+  stance::stand::StandReport report;
+  try {
+    stance::stand::StandConfig config = stance::stand::LoadStandConfigFile(config_path);
+    if (duration >= 0.0) config.duration = duration;
+    stance::stand::StandLoop loop(config);
+    for (const std::string& w : loop.model().description().warnings) {
+      std::fprintf(stderr, "stance-stand: warning: %s\n", w.c_str());
+    }
+    std::fprintf(stderr, "stance-stand: %s, %ld joints, %ld feet, %.2f kg, nominal height %.4f m\n",
+                 loop.model().name().c_str(), static_cast<long>(loop.model().nq()),
+                 static_cast<long>(loop.model().num_feet()), loop.model().total_mass(),
+                 loop.nominal_height());
+    auto print = [quiet](const stance::stand::Progress& p) {
+      if (quiet) return;
+      std::fprintf(stderr,
+                   "t %6.2f s  height error %+8.5f m  tilt %6.3f deg  feet %d/%d  "
+                   "max torque %5.1f%%  failures %ld\n",
+                   p.time, p.base_height_error, p.tilt_deg, p.contacts_predicted, p.contacts_true,
+                   100.0 * p.max_torque_fraction, p.solver_failures);
+    };
+    report = loop.Run(print);
+  } catch (const stance::stand::ConfigError& e) {
+    std::fprintf(stderr, "stance-stand: %s\n", e.what());
+    return 2;
+  } catch (const stance::model::ModelError& e) {
+    std::fprintf(stderr, "stance-stand: %s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "stance-stand: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stance-stand: internal error: %s\n", e.what());
+    return 1;
+  }
+  std::printf("%s\n", stance::stand::ToJson(report).c_str());
+  return report.verdict == stance::stand::Verdict::kStood ? 0 : 1;
+}

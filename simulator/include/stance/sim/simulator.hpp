@@ -1,0 +1,135 @@
+// The world the controller acts in: the robot (same URDF model, same q/v
+// layout as the estimator) on a flat ground with compliant, frictional foot
+// contact. Simbody provides the multibody dynamics (M, bias, Jacobians,
+// kinematics); the contact is integrated implicitly, per time step dt:
+//
+//   M (u⁺ − u) = dt (f + [0; τ]) + Σ_i J_iᵀ λ_i,   q⁺ = q + dt N(q) u⁺
+//
+// with f = gravity − Coriolis (Simbody) and λ_i the impulse of foot i,
+// J_i (3 × nv) the station Jacobian of its contact point P = C − r ẑ.
+// docs/simulator.md explains the choice; in short, each touching foot is a
+// spring-damper evaluated at the end of the step (implicit Euler):
+//
+//   normal      F_n = k δ^{3/2} + d_n δ̇   (Hertz sphere on a plane,
+//               k = 4/3 E* √r, plus linear pad damping d_n), F_n ≥ 0
+//   tangential  F_t = −k_t (P_t − a) − d_t v_t,  |F_t| ≤ μ F_n
+//               with the anchor a laid where the foot touched down and
+//               dragged along only when the friction limit is reached
+//               (stiction without creep, Coulomb sliding above the limit).
+//
+// Linearized at the start of the step, this is a small convex-cone problem in
+// the impulses (3 per touching foot) with a positive definite matrix
+// W + R (W = J M⁻¹ Jᵀ, R from the springs and dampers), solved by projected
+// block Gauss–Seidel. Being implicit it is stable for any stiffness and
+// damping at dt = 1 ms; with the damping of a real rubber pad the feet stop
+// within a control tick, the regime a rigid-contact controller expects.
+//
+// The joint torques are held constant over each control tick h, split into
+// `substeps` steps. The tick-average contact force reported is exactly the
+// impulse the simulator applied over the tick divided by h.
+//
+// Joint limits (finite URDF position limits) are soft stops: a spring-damper
+// of natural frequency stop_frequency on the joint's own inertia (the
+// diagonal of M at Reset) acting only beyond the limit.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "stance/core/types.hpp"
+#include "stance/model/model.hpp"
+#include "stance/model/robot_state.hpp"
+
+namespace stance::sim {
+
+/// Defaults: a hard foot (nylon or hard polyurethane, E* ≈ 1 GPa) on
+/// concrete, with a dead (non-bouncing) contact. docs/simulator.md explains
+/// why a rigid-contact controller needs d · h well above the robot's mass.
+struct ContactParameters {
+  double modulus = 1e9;            ///< E*: plane-strain modulus of foot on floor [Pa].
+  double damping = 3e4;            ///< d_n: normal contact damping per foot [N·s/m].
+  double tangential_stiffness = 1e6;  ///< k_t per foot [N/m].
+  double tangential_damping = 3e4;    ///< d_t per foot [N·s/m].
+  double mu = 0.8;                 ///< Coulomb friction (static = kinetic).
+};
+
+struct SimulatorParameters {
+  double h = 0.001;       ///< Control tick [s]: torques are constant over it.
+  int substeps = 2;       ///< Integration steps per tick (dt = h / substeps).
+  double ground_height = 0.0;  ///< [m]
+  ContactParameters contact;
+  double joint_damping = 0.0;     ///< Viscous joint friction [N·m·s/rad].
+  bool joint_limit_stops = true;
+  double stop_frequency = 200.0;  ///< [rad/s]
+  double stop_damping_ratio = 0.5;
+  int max_iterations = 200;       ///< Gauss–Seidel sweeps per step.
+  double tolerance = 1e-10;       ///< Sweep stops when no impulse moves more than this, relative.
+  /// A foot "slips" in a tick when its friction was saturated in at least half
+  /// of the steps and its contact point moved faster than this [m/s].
+  double slip_speed = 1e-3;
+};
+
+/// The ground's action on one foot over the last tick.
+struct FootContact {
+  bool touching = false;        ///< In contact at the end of the tick.
+  double penetration = 0.0;     ///< δ at the end of the tick [m] (< 0: gap).
+  Vector3 force = Vector3::Zero();      ///< Tick-average force on the robot, in W [N] (impulse / h).
+  Vector3 p_WC = Vector3::Zero();       ///< Sphere centre at the end of the tick [m].
+  Vector3 p_WP = Vector3::Zero();       ///< Contact point (lowest sphere point) [m].
+  Vector3 p_WA = Vector3::Zero();       ///< Friction anchor: where the foot sticks on the ground [m].
+  double slide = 0.0;               ///< Distance the anchor was dragged since touchdown [m].
+  double saturated_fraction = 0.0;  ///< Share of steps with |F_t| = μ F_n.
+  double slip_speed = 0.0;          ///< Tick-average tangential speed of P [m/s].
+  bool slipping = false;            ///< See SimulatorParameters::slip_speed.
+};
+
+enum class StepStatus : std::uint32_t {
+  kOk = 0,
+  kBadInput = 1,  ///< Torque vector of the wrong size or not finite: not stepped.
+  kDiverged = 2,  ///< The state became non-finite; Reset() before stepping again.
+};
+const char* ToString(StepStatus status);
+
+/// Counters of the contact solver.
+struct SimulatorStats {
+  long steps = 0;
+  long sweeps = 0;          ///< Gauss–Seidel sweeps, summed.
+  int max_sweeps = 0;
+  long unconverged = 0;     ///< Steps that hit max_iterations.
+};
+
+class Simulator {
+ public:
+  /// `model` must outlive the simulator. Throws std::invalid_argument on bad
+  /// parameters.
+  Simulator(const model::Model& model, const SimulatorParameters& params);
+  Simulator(Simulator&&) noexcept;
+  Simulator& operator=(Simulator&&) noexcept;
+  ~Simulator();
+
+  /// Puts the robot in `initial` (sizes nq, nv) with no contact history.
+  void Reset(const model::RobotState& initial);
+  /// Advances one tick h with joint torques `tau` (nq) [N·m, N] held constant.
+  StepStatus Step(const VectorX& tau);
+
+  const model::RobotState& state() const { return state_; }
+  const std::vector<FootContact>& contacts() const { return contacts_; }
+  double time() const { return state_.time; }
+  const SimulatorParameters& parameters() const { return params_; }
+  const SimulatorStats& stats() const { return stats_; }
+  /// Kinetic + gravitational energy [J], for tests.
+  double MechanicalEnergy() const;
+
+ private:
+  struct Simbody;
+  void Substep(double dt);
+  const model::Model* model_;
+  SimulatorParameters params_;
+  std::unique_ptr<Simbody> simbody_;
+  model::RobotState state_;
+  std::vector<FootContact> contacts_;
+  SimulatorStats stats_;
+};
+
+}  // namespace stance::sim

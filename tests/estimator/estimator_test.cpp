@@ -1,0 +1,306 @@
+// Estimate(): M and f against Simbody's forward dynamics, contact Jacobians
+// against finite differences, static torques of a standing robot against a
+// hand calculation, the contact set's hysteresis, allocations.
+#include "stance/estimator/estimator.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <gtest/gtest.h>
+
+#include "allocation_counter.hpp"
+#include "stance/contact/contact_problem.hpp"
+#include "stance/model/simbody.hpp"
+#include "stance/model/simbody_builder.hpp"
+
+namespace stance::estimator {
+namespace {
+
+const std::string kSource = STANCE_SOURCE_DIR;
+const std::string kQuadruped = kSource + "/deploy/robots/quadruped.urdf";
+const std::string kLarge = kSource + "/tests/data/quadruped_large.urdf";
+constexpr double kG = 9.81;
+
+model::RobotState RandomState(const model::Model& model, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  model::RobotState s = model.MakeRobotState();
+  s.p_WB = Vector3(u(rng), u(rng), 0.5 + u(rng));
+  s.q_WB = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized();
+  for (Index k = 0; k < model.nq(); ++k) s.q[k] = u(rng);
+  for (Index k = 0; k < model.nv(); ++k) s.v[k] = 2.0 * u(rng);
+  return s;
+}
+
+/// Standing posture of deploy/robots/quadruped.urdf (HFE = θ, KFE = −2θ),
+/// base level at the height where the feet just touch z = 0.
+model::RobotState Standing(const model::Model& model, double theta) {
+  model::RobotState s = model.MakeRobotState();
+  for (const char* leg : {"LF", "RF", "LH", "RH"}) {
+    s.q[model.JointIndex(std::string(leg) + "_HFE")] = theta;
+    s.q[model.JointIndex(std::string(leg) + "_KFE")] = -2.0 * theta;
+  }
+  s.p_WB.z() = 2 * 0.22 * std::cos(theta) + 0.02;
+  return s;
+}
+
+EstimatorParameters AllFeetActive() {
+  EstimatorParameters p;
+  p.detection.activate_gap = 1e3;
+  p.detection.release_gap = 1e3;
+  p.detection.max_approach_speed = 1e3;
+  p.detection.max_activate_speed = 1e3;
+  p.detection.release_speed = 1e3;
+  return p;
+}
+
+TEST(Estimator, MassMatrixAndBiasAgreeWithSimbodyForwardDynamics) {
+  const model::Model model = model::Model::FromUrdfFile(kLarge);
+  // A second Simbody system with the same bodies, gravity, and random applied
+  // generalized forces τ (base included): M u̇ − f must give back τ.
+  SimTK::MultibodySystem system;
+  SimTK::SimbodyMatterSubsystem matter(system);
+  SimTK::GeneralForceSubsystem forces(system);
+  SimTK::Force::Gravity gravity(forces, matter, model::ToSimTK(model.description().gravity));
+  SimTK::Force::DiscreteForces applied(forces, matter);
+  model::AddBodies(model.description(), matter);
+  system.realizeTopology();
+  SimTK::State s = system.getDefaultState();
+
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-5.0, 5.0);
+  Workspace ws(model);
+  contact::ContactProblem problem;
+  const DesiredMotion motion = DesiredMotion::Posture(VectorX::Zero(model.nq()));
+  const MotionSample desired = motion.MakeSample();
+  for (int trial = 0; trial < 10; ++trial) {
+    const model::RobotState robot = RandomState(model, rng);
+    VectorX tau(model.nv());
+    for (Index i = 0; i < tau.size(); ++i) tau[i] = u(rng);
+    SimTK::Vector tau_s(static_cast<int>(tau.size()));
+    for (int i = 0; i < tau_s.size(); ++i) tau_s[i] = tau[i];
+    model::ToSimbody(robot, s);
+    applied.setAllMobilityForces(s, tau_s);
+    system.realize(s, SimTK::Stage::Acceleration);
+    VectorX udot(model.nv());
+    for (int i = 0; i < udot.size(); ++i) udot[i] = s.getUDot()[i];
+
+    ASSERT_EQ(Estimate(model, EstimatorParameters(), robot, desired, ws, problem),
+              EstimateStatus::kOk);
+    const VectorX residual = problem.M * udot - problem.f - tau;
+    EXPECT_LT(residual.norm(), 1e-9 * (1.0 + tau.norm())) << residual.transpose();
+    EXPECT_LT((problem.M - problem.M.transpose()).norm(), 1e-12 * problem.M.norm());
+    EXPECT_EQ(Eigen::LLT<MatrixX>(problem.M).info(), Eigen::Success);
+  }
+}
+
+TEST(Estimator, ContactJacobiansMatchFiniteDifferencesOfFootPoints) {
+  const model::Model model = model::Model::FromUrdfFile(kQuadruped);
+  std::mt19937 rng(11);
+  const EstimatorParameters params = AllFeetActive();
+  const MotionSample desired = DesiredMotion::Posture(VectorX::Zero(model.nq())).MakeSample();
+  double worst = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const model::RobotState robot = RandomState(model, rng);
+    Workspace ws(model);
+    contact::ContactProblem problem;
+    ASSERT_EQ(Estimate(model, params, robot, desired, ws, problem), EstimateStatus::kOk);
+    ASSERT_EQ(problem.contacts(), model.num_feet());
+    // Body-fixed contact points P (at ε = 0), then their positions along
+    // q(ε) = q ⊕ ε v (base: p += ε v_lin, R = exp(ε ω) R; joints: q += ε q̇).
+    SimTK::State s = model.default_state();
+    auto place = [&](double eps) {
+      model::RobotState r = robot;
+      r.p_WB += eps * robot.v.segment<3>(3);
+      const Vector3 w = robot.v.head<3>();
+      r.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(eps * w.norm(), w.normalized())) * robot.q_WB;
+      r.q += eps * robot.v.tail(model.nq());
+      model::ToSimbody(r, s);
+      model.system().realize(s, SimTK::Stage::Position);
+    };
+    place(0.0);
+    std::vector<SimTK::Vec3> p_BP;
+    for (Index i = 0; i < problem.contacts(); ++i) {
+      const auto& foot = model.description().feet[static_cast<std::size_t>(i)];
+      p_BP.push_back(model.mobilized_body(foot.body)
+                         .findStationAtGroundPoint(s, model::ToSimTK(ws.feet()[static_cast<std::size_t>(i)].p_WP)));
+    }
+    const double eps = 1e-6;
+    for (Index i = 0; i < problem.contacts(); ++i) {
+      const auto& foot = model.description().feet[static_cast<std::size_t>(i)];
+      const SimTK::MobilizedBody& body = model.mobilized_body(foot.body);
+      place(+eps);
+      const Vector3 pp = model::ToEigen(body.findStationLocationInGround(s, p_BP[static_cast<std::size_t>(i)]));
+      place(-eps);
+      const Vector3 pm = model::ToEigen(body.findStationLocationInGround(s, p_BP[static_cast<std::size_t>(i)]));
+      const Vector3 v_fd = (pp - pm) / (2 * eps);
+      const Matrix3& R = ws.feet()[static_cast<std::size_t>(i)].R_WK;
+      const Vector3 v_J = R * Vector3(problem.S.col(i).dot(robot.v), problem.T.col(i).dot(robot.v),
+                                      problem.N.col(i).dot(robot.v));
+      const double err = (v_fd - v_J).norm() / (1.0 + v_fd.norm());
+      worst = std::max(worst, err);
+      EXPECT_LT(err, 1e-6) << "foot " << i << " fd " << v_fd.transpose() << " J " << v_J.transpose();
+    }
+  }
+  std::printf("[ jacobian ] worst relative FD error %.2e (central differences, eps 1e-6)\n", worst);
+}
+
+TEST(Estimator, StaticTorquesOfStandingRobotMatchHandCalculation) {
+  const model::Model model = model::Model::FromUrdfFile(kQuadruped);
+  const double theta = 0.75, s = std::sin(theta);
+  const model::RobotState robot = Standing(model, theta);
+  Workspace ws(model);
+  contact::ContactProblem problem;
+  const MotionSample desired = DesiredMotion::Posture(robot.q).MakeSample();
+  ASSERT_EQ(Estimate(model, EstimatorParameters(), robot, desired, ws, problem), EstimateStatus::kOk);
+  ASSERT_EQ(problem.contacts(), 4);
+  EXPECT_EQ(contact::Validate(problem), "");
+
+  // Hand: masses hip 0.6, thigh 1.0 (COM 0.06 down the thigh), shank 0.25
+  // (0.10 down the shank), foot 0.05 (at the shank's end). Feet lie under the
+  // hips (x = ±0.22); the bent legs move the COM back to
+  const double m = 15.6, mt = 1.0, ms = 0.25, mf = 0.05;
+  const double x_com = 4 * (mt * (-0.06 * s) + ms * (-0.12 * s)) / m;
+  // vertical forces only, left = right: moments about the y axis balance when
+  const double f_front = m * kG / 2 * (x_com + 0.22) / 0.44;
+  const double f_hind = m * kG / 2 - f_front;
+  // Joint torques that hold each leg (equilibrium of the subtree below each joint):
+  auto knee = [&](double F) { return 0.22 * s * F - (0.10 * ms + 0.22 * mf) * kG * s; };
+  const double hfe = kG * s * (0.06 * mt + 0.12 * ms);
+  auto haa = [&](double F, double side) { return side * (-0.08 * F + kG * (0.6 * 0.04 + 1.3 * 0.08)); };
+
+  VectorX F(4);
+  VectorX expected(12);
+  for (Index i = 0; i < 4; ++i) {
+    const std::string link = model.description().feet[static_cast<std::size_t>(ws.active()[static_cast<std::size_t>(i)])].link;
+    F[i] = link[1] == 'F' ? f_front : f_hind;
+    const std::string leg = link.substr(0, 2);
+    const double side = leg[0] == 'L' ? 1.0 : -1.0;
+    expected[model.JointIndex(leg + "_HAA")] = haa(F[i], side);
+    expected[model.JointIndex(leg + "_HFE")] = hfe;
+    expected[model.JointIndex(leg + "_KFE")] = knee(F[i]);
+  }
+  // Statics: 0 = f + N F + [0; τ].
+  const VectorX generalized = problem.f + problem.N * F;
+  EXPECT_LT(generalized.head<6>().norm(), 1e-9) << "hand forces not in equilibrium: "
+                                                << generalized.head<6>().transpose();
+  const VectorX tau = -generalized.tail(12);
+  std::printf("[ statics ] front foot %.3f N, hind %.3f N; LF knee %.4f N·m (hand %.4f)\n",
+              f_front, f_hind, tau[model.JointIndex("LF_KFE")], knee(f_front));
+  EXPECT_LT((tau - expected).cwiseAbs().maxCoeff(), 1e-9) << (tau - expected).transpose();
+}
+
+TEST(Estimator, ContactSetHasHysteresis) {
+  const model::Model model = model::Model::FromUrdfFile(kQuadruped);
+  const EstimatorParameters params;  // activate ≤ 2 mm, release > 6 mm
+  const model::RobotState touching = Standing(model, 0.75);
+  const MotionSample desired = DesiredMotion::Posture(touching.q).MakeSample();
+  contact::ContactProblem problem;
+  auto lifted = [&](double dz, double vz) {
+    model::RobotState r = touching;
+    r.p_WB.z() += dz;
+    r.v[5] = vz;
+    return r;
+  };
+  Workspace ws(model);
+  ASSERT_EQ(Estimate(model, params, lifted(0.0, 0.0), desired, ws, problem), EstimateStatus::kOk);
+  EXPECT_EQ(problem.contacts(), 4);
+  EXPECT_NEAR(ws.feet()[0].gap, 0.0, 1e-12);
+  Estimate(model, params, lifted(0.004, 0.0), desired, ws, problem);
+  EXPECT_EQ(problem.contacts(), 4) << "inside the band an active foot stays active";
+  Estimate(model, params, lifted(0.008, 0.0), desired, ws, problem);
+  EXPECT_EQ(problem.contacts(), 0) << "above release_gap it is released";
+  Estimate(model, params, lifted(0.004, 0.0), desired, ws, problem);
+  EXPECT_EQ(problem.contacts(), 0) << "inside the band an inactive foot stays inactive";
+  Estimate(model, params, lifted(0.001, -0.5), desired, ws, problem);
+  EXPECT_EQ(problem.contacts(), 0) << "a foot still hitting the ground fast is not activated";
+  Estimate(model, params, lifted(0.001, -0.01), desired, ws, problem);
+  EXPECT_EQ(problem.contacts(), 4);
+  EXPECT_TRUE(ws.contact_set_changed());
+  Estimate(model, params, lifted(0.001, 0.5), desired, ws, problem);
+  EXPECT_EQ(problem.contacts(), 0) << "fast separation releases";
+}
+
+TEST(Estimator, DesiredAccelerationIsReferencePlusPd) {
+  const model::Model model = model::Model::FromUrdfFile(kQuadruped);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  model::RobotState robot = RandomState(model, rng);
+  MotionSample desired = DesiredMotion::Posture(VectorX::Zero(12)).MakeSample();
+  for (Index k = 0; k < 12; ++k) {
+    desired.q[k] = u(rng);
+    desired.qd[k] = u(rng);
+    desired.qdd[k] = u(rng);
+  }
+  EstimatorParameters params;
+  params.gains.kp = 100.0;
+  params.gains.kd = 20.0;
+  Workspace ws(model);
+  contact::ContactProblem problem;
+  ASSERT_EQ(Estimate(model, params, robot, desired, ws, problem), EstimateStatus::kOk);
+  const VectorX expected =
+      desired.qdd + 100.0 * (desired.q - robot.q) + 20.0 * (desired.qd - robot.v.tail(12));
+  EXPECT_TRUE(problem.qdd_des.isApprox(expected));
+  EXPECT_TRUE(problem.v.isApprox(robot.v));
+  EXPECT_DOUBLE_EQ(problem.h, params.h);
+  EXPECT_TRUE(problem.effort_limit.isApprox(model.effort_limits()));
+}
+
+TEST(Estimator, BadStateIsAStatusNotAnException) {
+  const model::Model model = model::Model::FromUrdfFile(kQuadruped);
+  model::RobotState robot = Standing(model, 0.75);
+  robot.v[3] = std::nan("");
+  Workspace ws(model);
+  contact::ContactProblem problem;
+  const MotionSample desired = DesiredMotion::Posture(robot.q).MakeSample();
+  EXPECT_EQ(Estimate(model, EstimatorParameters(), robot, desired, ws, problem),
+            EstimateStatus::kBadState);
+  robot.v.resize(3);
+  EXPECT_EQ(Estimate(model, EstimatorParameters(), robot, desired, ws, problem),
+            EstimateStatus::kBadState);
+  EXPECT_STREQ(ToString(EstimateStatus::kBadState), "bad_state");
+}
+
+TEST(Estimator, ContactForcesUseTheContactFrames) {
+  const model::Model model = model::Model::FromUrdfFile(kQuadruped);
+  const model::RobotState robot = Standing(model, 0.75);
+  Workspace ws(model);
+  contact::ContactProblem problem;
+  Estimate(model, EstimatorParameters(), robot, DesiredMotion::Posture(robot.q).MakeSample(), ws,
+           problem);
+  ASSERT_EQ(problem.contacts(), 4);
+  VectorX z = VectorX::Zero(20);
+  z[1] = 0.04;        // c_N of contact 1
+  z[4 + 1] = 0.003;   // c_S⁺
+  z[8 + 1] = 0.001;   // c_S⁻
+  z[16 + 1] = 0.002;  // c_T⁻
+  std::vector<Vector3> forces;
+  ContactForces(ws, z, 0.001, forces);
+  const std::size_t foot = static_cast<std::size_t>(ws.active()[1]);
+  EXPECT_TRUE(forces[foot].isApprox(Vector3(2.0, -2.0, 40.0), 1e-12)) << forces[foot].transpose();
+  EXPECT_TRUE(forces[static_cast<std::size_t>(ws.active()[0])].isZero());
+}
+
+TEST(Estimator, TickAllocationsAreCounted) {
+  const model::Model model = model::Model::FromUrdfFile(kQuadruped);
+  const model::RobotState robot = Standing(model, 0.75);
+  Workspace ws(model);
+  contact::ContactProblem problem;
+  const MotionSample desired = DesiredMotion::Posture(robot.q).MakeSample();
+  Estimate(model, EstimatorParameters(), robot, desired, ws, problem);  // sizes everything
+  model::RobotState moved = robot;
+  moved.v[0] = 0.01;
+  std::size_t count = 0;
+  {
+    const testing::CountAllocations allocations;
+    Estimate(model, EstimatorParameters(), moved, desired, ws, problem);
+    count = allocations.count();
+  }
+  std::printf("[ allocations ] %zu heap allocations in one Estimate() (all inside Simbody)\n", count);
+  // Our own code allocates nothing; Simbody's realize()/calcM() may. Keep it bounded.
+  EXPECT_LE(count, 200u);
+}
+
+}  // namespace
+}  // namespace stance::estimator
