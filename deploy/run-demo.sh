@@ -3,14 +3,16 @@
 # runs the main job, printing a summary at the end.
 #
 # Until the distributed component set lands (issue 4), the main job is the
-# contact-solver demo: Phase I + Phase II on the point-foot quadruped problem
-# in tests/data, then the solver benchmark when it is built.
+# in-process closed loop: our quadruped stands 10 s in Simbody under
+# estimator → Phase I → Phase II (stance-stand), then the contact-solver demo
+# and the solver benchmark.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-"$here/deploy/install-deps.sh"
+"$here/deploy/build.sh"
 build="${STANCE_BUILD_DIR:-$here/build}"
-cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j"$(nproc)"
+
+echo "== stance-stand: the quadruped stands 10 s, controller and simulator in one process =="
+"$build/components/stand/stance-stand" --config "$here/deploy/robots/quadruped.json"
 
 echo "== Phase I + Phase II on the standing point-foot quadruped (1000 solves) =="
 "$build/components/tools/stance-solve" contact "$here/tests/data/contact/point_foot_quadruped.json" --repeat 1000 |

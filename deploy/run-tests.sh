@@ -4,9 +4,7 @@
 #   deploy/run-tests.sh [extra ctest arguments]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-"$here/deploy/install-deps.sh"
+"$here/deploy/build.sh"
 build="${STANCE_BUILD_DIR:-$here/build}"
-cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=Release
-cmake --build "$build" -j"$(nproc)"
 cd "$build"
 ctest --output-on-failure --timeout 900 -j"$(nproc)" "$@"
