@@ -1,12 +1,11 @@
 // Simbody world: robot + flat compliant ground, implicit contact; see simulator.hpp.
 #include "stance/sim/simulator.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
-
-#include <Eigen/Cholesky>
 
 #include "stance/model/simbody.hpp"
 #include "stance/model/simbody_builder.hpp"
@@ -19,8 +18,8 @@ struct Simulator::Simbody {
   std::vector<SimTK::MobilizedBodyIndex> bodies;
   std::vector<double> masses;
   SimTK::State state;
-  SimTK::Matrix M_s;                          // nv × nv
-  SimTK::Matrix J_s;                          // 3 × nv
+  SimTK::Matrix M_s;  // nv × nv
+  SimTK::Matrix J_s;  // 3 × nv
   SimTK::Vector residual, mobility, qdot, no_udot;
   SimTK::Vector_<SimTK::SpatialVec> gravity;  // one per Simbody body, Ground first
 
@@ -28,7 +27,7 @@ struct Simulator::Simbody {
   MatrixX M;
   Eigen::LLT<MatrixX> llt;
   VectorX f, u_free, u;
-  MatrixX J, MinvJt, W;     // (3nf × nv), (nv × 3nf), (3nf × 3nf)
+  MatrixX J, MinvJt, W;          // (3nf × nv), (nv × 3nf), (3nf × 3nf)
   VectorX c_free, lambda, b, r;  // (3nf)
   VectorX tau, stop_k, stop_d;   // (nq)
 
@@ -81,9 +80,12 @@ struct Simulator::Simbody {
 
 const char* ToString(StepStatus status) {
   switch (status) {
-    case StepStatus::kOk: return "ok";
-    case StepStatus::kBadInput: return "bad_input";
-    case StepStatus::kDiverged: return "diverged";
+    case StepStatus::kOk:
+      return "ok";
+    case StepStatus::kBadInput:
+      return "bad_input";
+    case StepStatus::kDiverged:
+      return "diverged";
   }
   return "unknown";
 }
@@ -121,8 +123,8 @@ void Simulator::Reset(const model::RobotState& initial) {
   const double w = params_.stop_frequency;
   for (Index k = 0; k < model_->nq(); ++k) {
     const double inertia = sb.M_s(static_cast<int>(6 + k), static_cast<int>(6 + k));
-    const bool limited = std::isfinite(model_->lower_limits()[k]) ||
-                         std::isfinite(model_->upper_limits()[k]);
+    const bool limited =
+        std::isfinite(model_->lower_limits()[k]) || std::isfinite(model_->upper_limits()[k]);
     const bool on = params_.joint_limit_stops && limited;
     sb.stop_k[k] = on ? w * w * inertia : 0.0;
     sb.stop_d[k] = on ? 2.0 * params_.stop_damping_ratio * w * inertia : 0.0;
@@ -162,11 +164,13 @@ void Simulator::Substep(double dt) {
   for (std::size_t b = 0; b < sb.bodies.size(); ++b) {
     const SimTK::MobilizedBody& mobod = sb.matter.getMobilizedBody(sb.bodies[b]);
     const SimTK::Vec3 p_WBo = mobod.getBodyOriginLocation(s);
-    const SimTK::Vec3 p_WCom = mobod.findStationLocationInGround(s, mobod.getBodyMassCenterStation(s));
+    const SimTK::Vec3 p_WCom =
+        mobod.findStationLocationInGround(s, mobod.getBodyMassCenterStation(s));
     const SimTK::Vec3 force = sb.masses[b] * g;
     sb.gravity[sb.bodies[b]] = SimTK::SpatialVec((p_WCom - p_WBo) % force, force);
   }
-  sb.matter.calcResidualForceIgnoringConstraints(s, sb.mobility, sb.gravity, sb.no_udot, sb.residual);
+  sb.matter.calcResidualForceIgnoringConstraints(s, sb.mobility, sb.gravity, sb.no_udot,
+                                                 sb.residual);
   sb.matter.calcM(s, sb.M_s);
   for (Index i = 0; i < nv; ++i) {
     sb.f[i] = -sb.residual[static_cast<int>(i)];
@@ -185,8 +189,10 @@ void Simulator::Substep(double dt) {
   for (std::size_t k = 0; k < d.feet.size(); ++k) {
     const model::FootDescription& foot = d.feet[k];
     Simbody::Foot& ft = sb.feet[k];
-    const SimTK::MobilizedBody& mobod = sb.matter.getMobilizedBody(sb.bodies[static_cast<std::size_t>(foot.body)]);
-    const Vector3 C = model::ToEigen(mobod.findStationLocationInGround(s, model::ToSimTK(foot.p_BC)));
+    const SimTK::MobilizedBody& mobod =
+        sb.matter.getMobilizedBody(sb.bodies[static_cast<std::size_t>(foot.body)]);
+    const Vector3 C =
+        model::ToEigen(mobod.findStationLocationInGround(s, model::ToSimTK(foot.p_BC)));
     const double delta = foot.radius - (C.z() - params_.ground_height);
     ft.row = -1;
     if (delta <= 0.0) {
@@ -288,8 +294,10 @@ void Simulator::Substep(double dt) {
       ++ft.saturated;
       // Sliding: the spring alone carries the friction force after the step.
       const model::FootDescription& foot = d.feet[k];
-      const SimTK::MobilizedBody& mobod = sb.matter.getMobilizedBody(sb.bodies[static_cast<std::size_t>(foot.body)]);
-      const Vector3 C = model::ToEigen(mobod.findStationLocationInGround(s, model::ToSimTK(foot.p_BC)));
+      const SimTK::MobilizedBody& mobod =
+          sb.matter.getMobilizedBody(sb.bodies[static_cast<std::size_t>(foot.body)]);
+      const Vector3 C =
+          model::ToEigen(mobod.findStationLocationInGround(s, model::ToSimTK(foot.p_BC)));
       // The anchor trails the slip velocity, so the spring pulls against the
       // slip from the next step on (Coulomb: friction opposes sliding).
       const Eigen::Vector2d P_next = C.head<2>() + dt * v_P.head<2>();
@@ -339,7 +347,8 @@ StepStatus Simulator::Step(const VectorX& tau) {
     FootContact& out = contacts_[k];
     const SimTK::MobilizedBody& mobod =
         sb.matter.getMobilizedBody(sb.bodies[static_cast<std::size_t>(foot.body)]);
-    out.p_WC = model::ToEigen(mobod.findStationLocationInGround(sb.state, model::ToSimTK(foot.p_BC)));
+    out.p_WC =
+        model::ToEigen(mobod.findStationLocationInGround(sb.state, model::ToSimTK(foot.p_BC)));
     out.p_WP = out.p_WC - Vector3(0.0, 0.0, foot.radius);
     out.penetration = foot.radius - (out.p_WC.z() - params_.ground_height);
     out.touching = out.penetration > 0.0;

@@ -2,9 +2,9 @@
 // the feet where they stand, with consistent time derivatives.
 #include "stance/estimator/desired_motion.hpp"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "allocation_counter.hpp"
 
@@ -66,7 +66,8 @@ TEST(DesiredMotion, SwayKeepsFeetInPlaceAndDerivativesAgree) {
     r.p_WB += m.Offset(t) * m.direction();
     r.q = b.q;
     const std::vector<Vector3> feet = model.FootCentres(r);
-    for (std::size_t k = 0; k < feet.size(); ++k) worst_foot = std::max(worst_foot, (feet[k] - feet0[k]).norm());
+    for (std::size_t k = 0; k < feet.size(); ++k)
+      worst_foot = std::max(worst_foot, (feet[k] - feet0[k]).norm());
     m.Evaluate(t - dt, a);
     m.Evaluate(t + dt, c);
     worst_qd = std::max(worst_qd, ((c.q - a.q) / (2 * dt) - b.qd).cwiseAbs().maxCoeff());
@@ -76,7 +77,7 @@ TEST(DesiredMotion, SwayKeepsFeetInPlaceAndDerivativesAgree) {
               worst_foot, worst_qd, worst_qdd);
   EXPECT_LT(worst_foot, 2e-6);  // cubic Hermite table error
   EXPECT_LT(worst_qd, 1e-4);
-  EXPECT_LT(worst_qdd, 5e-2);   // q'' is piecewise linear in d: small jumps at nodes
+  EXPECT_LT(worst_qdd, 5e-2);                  // q'' is piecewise linear in d: small jumps at nodes
   EXPECT_NEAR(m.Offset(1.5625), 0.03, 1e-12);  // sin = 1, after the ramp
 }
 

@@ -3,12 +3,12 @@
 // hand calculation, the contact set's hysteresis, allocations.
 #include "stance/estimator/estimator.hpp"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <cstdio>
 #include <random>
-
-#include <Eigen/Cholesky>
-#include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
 #include "stance/contact/contact_problem.hpp"
@@ -123,24 +123,27 @@ TEST(Estimator, ContactJacobiansMatchFiniteDifferencesOfFootPoints) {
     std::vector<SimTK::Vec3> p_BP;
     for (Index i = 0; i < problem.contacts(); ++i) {
       const auto& foot = model.description().feet[static_cast<std::size_t>(i)];
-      p_BP.push_back(model.mobilized_body(foot.body)
-                         .findStationAtGroundPoint(s, model::ToSimTK(ws.feet()[static_cast<std::size_t>(i)].p_WP)));
+      p_BP.push_back(model.mobilized_body(foot.body).findStationAtGroundPoint(
+          s, model::ToSimTK(ws.feet()[static_cast<std::size_t>(i)].p_WP)));
     }
     const double eps = 1e-6;
     for (Index i = 0; i < problem.contacts(); ++i) {
       const auto& foot = model.description().feet[static_cast<std::size_t>(i)];
       const SimTK::MobilizedBody& body = model.mobilized_body(foot.body);
       place(+eps);
-      const Vector3 pp = model::ToEigen(body.findStationLocationInGround(s, p_BP[static_cast<std::size_t>(i)]));
+      const Vector3 pp =
+          model::ToEigen(body.findStationLocationInGround(s, p_BP[static_cast<std::size_t>(i)]));
       place(-eps);
-      const Vector3 pm = model::ToEigen(body.findStationLocationInGround(s, p_BP[static_cast<std::size_t>(i)]));
+      const Vector3 pm =
+          model::ToEigen(body.findStationLocationInGround(s, p_BP[static_cast<std::size_t>(i)]));
       const Vector3 v_fd = (pp - pm) / (2 * eps);
       const Matrix3& R = ws.feet()[static_cast<std::size_t>(i)].R_WK;
       const Vector3 v_J = R * Vector3(problem.S.col(i).dot(robot.v), problem.T.col(i).dot(robot.v),
                                       problem.N.col(i).dot(robot.v));
       const double err = (v_fd - v_J).norm() / (1.0 + v_fd.norm());
       worst = std::max(worst, err);
-      EXPECT_LT(err, 1e-6) << "foot " << i << " fd " << v_fd.transpose() << " J " << v_J.transpose();
+      EXPECT_LT(err, 1e-6) << "foot " << i << " fd " << v_fd.transpose() << " J "
+                           << v_J.transpose();
     }
   }
   std::printf("[ jacobian ] worst relative FD error %.2e (central differences, eps 1e-6)\n", worst);
@@ -153,7 +156,8 @@ TEST(Estimator, StaticTorquesOfStandingRobotMatchHandCalculation) {
   Workspace ws(model);
   contact::ContactProblem problem;
   const MotionSample desired = DesiredMotion::Posture(robot.q).MakeSample();
-  ASSERT_EQ(Estimate(model, EstimatorParameters(), robot, desired, ws, problem), EstimateStatus::kOk);
+  ASSERT_EQ(Estimate(model, EstimatorParameters(), robot, desired, ws, problem),
+            EstimateStatus::kOk);
   ASSERT_EQ(problem.contacts(), 4);
   EXPECT_EQ(contact::Validate(problem), "");
 
@@ -168,12 +172,17 @@ TEST(Estimator, StaticTorquesOfStandingRobotMatchHandCalculation) {
   // Joint torques that hold each leg (equilibrium of the subtree below each joint):
   auto knee = [&](double F) { return 0.22 * s * F - (0.10 * ms + 0.22 * mf) * kG * s; };
   const double hfe = kG * s * (0.06 * mt + 0.12 * ms);
-  auto haa = [&](double F, double side) { return side * (-0.08 * F + kG * (0.6 * 0.04 + 1.3 * 0.08)); };
+  auto haa = [&](double F, double side) {
+    return side * (-0.08 * F + kG * (0.6 * 0.04 + 1.3 * 0.08));
+  };
 
   VectorX F(4);
   VectorX expected(12);
   for (Index i = 0; i < 4; ++i) {
-    const std::string link = model.description().feet[static_cast<std::size_t>(ws.active()[static_cast<std::size_t>(i)])].link;
+    const std::string link =
+        model.description()
+            .feet[static_cast<std::size_t>(ws.active()[static_cast<std::size_t>(i)])]
+            .link;
     F[i] = link[1] == 'F' ? f_front : f_hind;
     const std::string leg = link.substr(0, 2);
     const double side = leg[0] == 'L' ? 1.0 : -1.0;
@@ -183,11 +192,11 @@ TEST(Estimator, StaticTorquesOfStandingRobotMatchHandCalculation) {
   }
   // Statics: 0 = f + N F + [0; τ].
   const VectorX generalized = problem.f + problem.N * F;
-  EXPECT_LT(generalized.head<6>().norm(), 1e-9) << "hand forces not in equilibrium: "
-                                                << generalized.head<6>().transpose();
+  EXPECT_LT(generalized.head<6>().norm(), 1e-9)
+      << "hand forces not in equilibrium: " << generalized.head<6>().transpose();
   const VectorX tau = -generalized.tail(12);
-  std::printf("[ statics ] front foot %.3f N, hind %.3f N; LF knee %.4f N·m (hand %.4f)\n",
-              f_front, f_hind, tau[model.JointIndex("LF_KFE")], knee(f_front));
+  std::printf("[ statics ] front foot %.3f N, hind %.3f N; LF knee %.4f N·m (hand %.4f)\n", f_front,
+              f_hind, tau[model.JointIndex("LF_KFE")], knee(f_front));
   EXPECT_LT((tau - expected).cwiseAbs().maxCoeff(), 1e-9) << (tau - expected).transpose();
 }
 
@@ -247,6 +256,51 @@ TEST(Estimator, DesiredAccelerationIsReferencePlusPd) {
   EXPECT_TRUE(problem.effort_limit.isApprox(model.effort_limits()));
 }
 
+TEST(Estimator, BaseTaskMakesDesiredAccelerationsConsistentWithTheStance) {
+  const model::Model model = model::Model::FromUrdfFile(kQuadruped);
+  const model::RobotState nominal = Standing(model, 0.75);
+  // Perturbed: base 1 mm high and drifting, joints off, feet still touching.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  model::RobotState robot = nominal;
+  robot.p_WB.z() -= 0.0005;
+  for (Index i = 0; i < model.nv(); ++i) robot.v[i] = 0.01 * u(rng);
+  for (Index k = 0; k < model.nq(); ++k) robot.q[k] += 0.002 * u(rng);
+  const DesiredMotion motion = DesiredMotion::Posture(nominal);
+  const MotionSample desired = motion.MakeSample();
+  EstimatorParameters params;
+  Workspace ws(model);
+  contact::ContactProblem problem;
+  ASSERT_EQ(Estimate(model, params, robot, desired, ws, problem), EstimateStatus::kOk);
+  ASSERT_TRUE(ws.base_task_active());
+  ASSERT_EQ(problem.contacts(), 4);
+  // The base acceleration the task asked for (small errors: no saturation).
+  const PdGains& g = params.base_task.gains;
+  Vector6 a_b;
+  const Eigen::AngleAxisd rot(nominal.q_WB * robot.q_WB.conjugate());
+  a_b.head<3>() = g.kp * rot.angle() * rot.axis() - g.kd * robot.v.head<3>();
+  a_b.tail<3>() = g.kp * (nominal.p_WB - robot.p_WB) - g.kd * robot.v.segment<3>(3);
+  ASSERT_LT(a_b.tail<3>().norm(), params.base_task.max_acceleration);
+  // After the step the active feet do not move: J (v + h [a_b; q̈_des]) = 0.
+  VectorX v_plus = robot.v;
+  v_plus.head<6>() += params.h * a_b;
+  v_plus.tail(12) += params.h * problem.qdd_des;
+  double worst = 0.0;
+  for (Index i = 0; i < 4; ++i) {
+    worst =
+        std::max({worst, std::abs(problem.N.col(i).dot(v_plus)),
+                  std::abs(problem.S.col(i).dot(v_plus)), std::abs(problem.T.col(i).dot(v_plus))});
+  }
+  EXPECT_LT(worst, 1e-9) << "foot velocity after the step";
+  // Without the base task the joint PD alone is not consistent.
+  params.base_task.enabled = false;
+  Workspace ws2(model);
+  contact::ContactProblem plain;
+  Estimate(model, params, robot, desired, ws2, plain);
+  EXPECT_FALSE(ws2.base_task_active());
+  EXPECT_GT((plain.qdd_des - problem.qdd_des).norm(), 1e-3);
+}
+
 TEST(Estimator, BadStateIsAStatusNotAnException) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
   model::RobotState robot = Standing(model, 0.75);
@@ -287,8 +341,9 @@ TEST(Estimator, TickAllocationsAreCounted) {
   const model::RobotState robot = Standing(model, 0.75);
   Workspace ws(model);
   contact::ContactProblem problem;
-  const MotionSample desired = DesiredMotion::Posture(robot.q).MakeSample();
-  Estimate(model, EstimatorParameters(), robot, desired, ws, problem);  // sizes everything
+  const MotionSample desired = DesiredMotion::Posture(robot).MakeSample();  // base task on
+  Estimate(model, EstimatorParameters(), robot, desired, ws, problem);      // sizes everything
+  ASSERT_TRUE(ws.base_task_active());
   model::RobotState moved = robot;
   moved.v[0] = 0.01;
   std::size_t count = 0;
@@ -297,7 +352,8 @@ TEST(Estimator, TickAllocationsAreCounted) {
     Estimate(model, EstimatorParameters(), moved, desired, ws, problem);
     count = allocations.count();
   }
-  std::printf("[ allocations ] %zu heap allocations in one Estimate() (all inside Simbody)\n", count);
+  std::printf("[ allocations ] %zu heap allocations in one Estimate() (all inside Simbody)\n",
+              count);
   // Our own code allocates nothing; Simbody's realize()/calcM() may. Keep it bounded.
   EXPECT_LE(count, 200u);
 }

@@ -2,11 +2,11 @@
 // calculations; the Simbody system's mass matrix.
 #include "stance/model/model.hpp"
 
-#include <cmath>
-#include <random>
+#include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-#include <gtest/gtest.h>
+#include <cmath>
+#include <random>
 
 #include "stance/model/simbody.hpp"
 #include "stance/model/simbody_builder.hpp"
@@ -75,9 +75,9 @@ TEST(Model, FootPositionsFollowTheJointAxesByHand) {
   const Eigen::Matrix3d Rx = Eigen::AngleAxisd(haa, Vector3::UnitX()).toRotationMatrix();
   const Eigen::Matrix3d Ry1 = Eigen::AngleAxisd(hfe, Vector3::UnitY()).toRotationMatrix();
   const Eigen::Matrix3d Ry2 = Eigen::AngleAxisd(hfe + kfe, Vector3::UnitY()).toRotationMatrix();
-  const Vector3 expected = Vector3(0.22, 0.09, 0) +
-                           Rx * (Vector3(0, 0.08, 0) + Ry1 * Vector3(0, 0, -0.22) +
-                                 Ry2 * Vector3(0, 0, -0.22));
+  const Vector3 expected =
+      Vector3(0.22, 0.09, 0) +
+      Rx * (Vector3(0, 0.08, 0) + Ry1 * Vector3(0, 0, -0.22) + Ry2 * Vector3(0, 0, -0.22));
   const std::vector<Vector3> feet = model.FootCentres(s);
   const auto& d = model.description();
   for (std::size_t f = 0; f < d.feet.size(); ++f) {
@@ -111,7 +111,7 @@ TEST(Model, BaseVelocityIsAngularThenLinearInWorld) {
   RobotState robot = model.MakeRobotState();
   robot.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Vector3(1, 2, 3).normalized()));
   robot.p_WB = Vector3(0.1, -0.2, 0.4);
-  robot.v.head<3>() = Vector3(0.3, -0.1, 0.2);     // ω_WB in W
+  robot.v.head<3>() = Vector3(0.3, -0.1, 0.2);      // ω_WB in W
   robot.v.segment<3>(3) = Vector3(1.0, 2.0, -0.5);  // v_WBo in W
   SimTK::State s = model.default_state();
   ToSimbody(robot, s);

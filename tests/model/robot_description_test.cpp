@@ -2,10 +2,10 @@
 // file, massless links, and malformed input that must name the element.
 #include "stance/model/robot_description.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace stance::model {
 namespace {
@@ -17,21 +17,25 @@ const std::string kForeign = kSource + "/tests/data/foreign_quadruped.urdf";
 
 /// A small valid robot: base + one revolute leg with a sphere foot; `extra`
 /// is pasted inside <robot>.
-std::string TinyUrdf(const std::string& extra = "", const std::string& joint_type = "revolute",
-                     const std::string& limit = "<limit lower=\"-1\" upper=\"1\" effort=\"5\" velocity=\"3\"/>") {
+std::string TinyUrdf(
+    const std::string& extra = "", const std::string& joint_type = "revolute",
+    const std::string& limit = "<limit lower=\"-1\" upper=\"1\" effort=\"5\" velocity=\"3\"/>") {
   return R"(<?xml version="1.0"?>
 <robot name="tiny">
   <link name="base">
     <inertial><mass value="2"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
   </link>
-  <joint name="j1" type=")" + joint_type + R"(">
+  <joint name="j1" type=")" +
+         joint_type + R"(">
     <parent link="base"/><child link="leg"/>
-    <origin xyz="0 0 -0.1"/><axis xyz="0 1 0"/>)" + limit + R"(
+    <origin xyz="0 0 -0.1"/><axis xyz="0 1 0"/>)" +
+         limit + R"(
   </joint>
   <link name="leg">
     <inertial><origin xyz="0 0 -0.1"/><mass value="0.5"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.0001"/></inertial>
     <collision><origin xyz="0 0 -0.2"/><geometry><sphere radius="0.02"/></geometry></collision>
-  </link>)" + extra + R"(
+  </link>)" +
+         extra + R"(
 </robot>)";
 }
 
@@ -61,7 +65,8 @@ TEST(RobotDescription, OwnQuadrupedHasTwelveJointsInDepthFirstNameOrder) {
   for (int k = 0; k < 12; ++k) {
     EXPECT_EQ(d.joints[static_cast<std::size_t>(k)].name, expected[k]);
     // joints[k] moves bodies[k + 1], whose link is the joint's child.
-    EXPECT_EQ(d.bodies[static_cast<std::size_t>(k + 1)].link, d.joints[static_cast<std::size_t>(k)].child_link);
+    EXPECT_EQ(d.bodies[static_cast<std::size_t>(k + 1)].link,
+              d.joints[static_cast<std::size_t>(k)].child_link);
   }
   EXPECT_EQ(d.bodies[0].link, "base");
 }
@@ -86,7 +91,8 @@ TEST(RobotDescription, FixedChildrenAreMergedAndTheirFramesKept) {
   EXPECT_NEAR(shank.com_B.z(), (0.25 * -0.10 + 0.05 * -0.22) / 0.30, 1e-12);
   // Parallel axis: Ixx about the merged COM.
   const double c = shank.com_B.z();
-  const double ixx = 0.0010 + 0.25 * std::pow(-0.10 - c, 2) + 0.000008 + 0.05 * std::pow(-0.22 - c, 2);
+  const double ixx =
+      0.0010 + 0.25 * std::pow(-0.10 - c, 2) + 0.000008 + 0.05 * std::pow(-0.22 - c, 2);
   EXPECT_NEAR(shank.inertia_com_B(0, 0), ixx, 1e-12);
   const LinkFrame* foot = d.FindLink("LF_foot");
   ASSERT_NE(foot, nullptr);
@@ -136,7 +142,8 @@ TEST(RobotDescription, ForeignStyleFileLoadsUnchanged) {
   // The massless lidar rotor on its continuous joint is regularized.
   ASSERT_EQ(d.regularized_bodies.size(), 1u);
   EXPECT_EQ(d.regularized_bodies[0], "lidar_rotor");
-  const JointDescription& spin = d.joints[static_cast<std::size_t>(d.FindJoint("lidar_spin_joint"))];
+  const JointDescription& spin =
+      d.joints[static_cast<std::size_t>(d.FindJoint("lidar_spin_joint"))];
   EXPECT_EQ(spin.type, JointType::kContinuous);
   EXPECT_TRUE(std::isinf(spin.lower) && std::isinf(spin.upper) && std::isinf(spin.effort_limit));
   // The rotated HFE frame: axis x of the yawed frame is the base's y.
@@ -167,7 +174,8 @@ TEST(RobotDescription, MasslessLeafLinkOnMovingJointGetsTinySphere) {
   const BodyDescription& b = d.bodies[static_cast<std::size_t>(k + 1)];
   EXPECT_TRUE(b.regularized);
   EXPECT_DOUBLE_EQ(b.mass, options.massless_mass);
-  EXPECT_NEAR(b.inertia_com_B(2, 2), 0.4 * options.massless_mass * std::pow(options.massless_radius, 2), 1e-18);
+  EXPECT_NEAR(b.inertia_com_B(2, 2),
+              0.4 * options.massless_mass * std::pow(options.massless_radius, 2), 1e-18);
   EXPECT_EQ(d.regularized_bodies.size(), 1u);
 }
 
@@ -190,23 +198,29 @@ TEST(RobotDescriptionErrors, MissingFileNamesTheFile) {
   }
 }
 
-TEST(RobotDescriptionErrors, NotXml) { ExpectError("<robot name='x'><link name=", {"not a valid URDF"}); }
+TEST(RobotDescriptionErrors, NotXml) {
+  ExpectError("<robot name='x'><link name=", {"not a valid URDF"});
+}
 
 TEST(RobotDescriptionErrors, JointWithUnknownChildNamesIt) {
-  ExpectError(TinyUrdf(R"(<joint name="dangling" type="fixed"><parent link="base"/><child link="ghost"/></joint>)"),
-              {"ghost"});
+  ExpectError(
+      TinyUrdf(
+          R"(<joint name="dangling" type="fixed"><parent link="base"/><child link="ghost"/></joint>)"),
+      {"ghost"});
 }
 
 TEST(RobotDescriptionErrors, NegativeMassNamesTheLink) {
-  ExpectError(TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="heavy"/></joint>
+  ExpectError(
+      TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="heavy"/></joint>
   <link name="heavy"><inertial><mass value="-1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)"),
-              {"link 'heavy'", "mass"});
+      {"link 'heavy'", "mass"});
 }
 
 TEST(RobotDescriptionErrors, ImpossibleInertiaNamesTheLink) {
-  ExpectError(TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="odd"/></joint>
+  ExpectError(
+      TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="odd"/></joint>
   <link name="odd"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="1"/></inertial></link>)"),
-              {"link 'odd'", "triangle"});
+      {"link 'odd'", "triangle"});
 }
 
 TEST(RobotDescriptionErrors, PlanarJointIsUnsupported) {
@@ -227,8 +241,10 @@ TEST(RobotDescriptionErrors, RevoluteWithoutLimitNamesTheJoint) {
 }
 
 TEST(RobotDescriptionErrors, FixedToWorldIsRejected) {
-  ExpectError(TinyUrdf(R"(<link name="world"/><joint name="bolt" type="fixed"><parent link="world"/><child link="base"/></joint>)"),
-              {"joint 'bolt'", "floating base"});
+  ExpectError(
+      TinyUrdf(
+          R"(<link name="world"/><joint name="bolt" type="fixed"><parent link="world"/><child link="base"/></joint>)"),
+      {"joint 'bolt'", "floating base"});
 }
 
 TEST(RobotDescriptionErrors, UnknownFootLinkIsNamed) {

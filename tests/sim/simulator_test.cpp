@@ -3,12 +3,12 @@
 // equal to the momentum the ground gave, and the speed of a standing robot.
 #include "stance/sim/simulator.hpp"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-
-#include <Eigen/Cholesky>
-#include <gtest/gtest.h>
 
 #include "stance/model/simbody.hpp"
 #include "stance/model/simbody_builder.hpp"
@@ -26,8 +26,9 @@ model::Model Box(const Vector3& gravity = Vector3(0, 0, -kG)) {
   const char* names[] = {"a", "b", "c", "d"};
   const double xy[4][2] = {{0.1, 0.08}, {0.1, -0.08}, {-0.1, 0.08}, {-0.1, -0.08}};
   for (int i = 0; i < 4; ++i) {
-    xml += std::string("<joint name=\"j") + names[i] + "\" type=\"fixed\"><parent link=\"box\"/><child link=\"" +
-           names[i] + "\"/><origin xyz=\"" + std::to_string(xy[i][0]) + " " + std::to_string(xy[i][1]) +
+    xml += std::string("<joint name=\"j") + names[i] +
+           "\" type=\"fixed\"><parent link=\"box\"/><child link=\"" + names[i] +
+           "\"/><origin xyz=\"" + std::to_string(xy[i][0]) + " " + std::to_string(xy[i][1]) +
            " -0.05\"/></joint><link name=\"" + names[i] +
            "\"><collision><geometry><sphere radius=\"0.02\"/></geometry></collision></link>";
   }
@@ -128,7 +129,10 @@ TEST(Simulator, SlidesAboveTheFrictionAngleWithCoulombDeceleration) {
   for (int k = 0; k < n; ++k) {
     sim.Step(none);
     const double t = sim.time(), v = sim.state().v[3];
-    st += t; sv += v; stt += t * t; stv += t * v;
+    st += t;
+    sv += v;
+    stt += t * t;
+    stv += t * v;
   }
   const double a = (n * stv - st * sv) / (n * stt - st * st);
   const double expected = kG * (std::sin(alpha) - 0.5 * std::cos(alpha));
@@ -192,7 +196,12 @@ TEST(Simulator, BadTorquesAreRejected) {
   tau[2] = std::nan("");
   EXPECT_EQ(sim.Step(tau), StepStatus::kBadInput);
   EXPECT_EQ(sim.time(), 0.0);
-  EXPECT_THROW(Simulator(model, [] { SimulatorParameters p; p.h = 0; return p; }()),
+  EXPECT_THROW(Simulator(model,
+                         [] {
+                           SimulatorParameters p;
+                           p.h = 0;
+                           return p;
+                         }()),
                std::invalid_argument);
 }
 
@@ -208,9 +217,11 @@ TEST(Simulator, StandingQuadrupedUnderJointPdRunsFasterThanRealTime) {
     tau = 300.0 * (s.q - sim.state().q) - 5.0 * sim.state().v.tail(12);
     ASSERT_EQ(sim.Step(tau), StepStatus::kOk);
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("[ speed ] %d ticks (%.1f s simulated, %d substeps each) in %.3f s: %.1fx real time\n",
-              ticks, ticks * 0.001, SimulatorParameters().substeps, wall, ticks * 0.001 / wall);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf(
+      "[ speed ] %d ticks (%.1f s simulated, %d substeps each) in %.3f s: %.1fx real time\n", ticks,
+      ticks * 0.001, SimulatorParameters().substeps, wall, ticks * 0.001 / wall);
   Vector3 total = Vector3::Zero();
   for (const FootContact& f : sim.contacts()) total += f.force;
   EXPECT_NEAR(total.z(), model.total_mass() * kG, 0.02 * model.total_mass() * kG);

@@ -1,14 +1,13 @@
 // Posture and sway references; the feet's inverse kinematics behind the sway.
 #include "stance/estimator/desired_motion.hpp"
 
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include <Eigen/QR>
 #include "stance/model/simbody.hpp"
-
 #include "stance/model/simbody_builder.hpp"
 
 namespace stance::estimator {
@@ -31,8 +30,8 @@ void FootKinematics(const model::Model& model, SimTK::State& s, const model::Rob
     const SimTK::MobilizedBody& mobod = model.mobilized_body(foot.body);
     p.segment<3>(3 * k) =
         model::ToEigen(mobod.findStationLocationInGround(s, model::ToSimTK(foot.p_BC)));
-    model.matter().calcStationJacobian(s, mobod.getMobilizedBodyIndex(),
-                                       model::ToSimTK(foot.p_BC), Js);
+    model.matter().calcStationJacobian(s, mobod.getMobilizedBodyIndex(), model::ToSimTK(foot.p_BC),
+                                       Js);
     for (int r = 0; r < 3; ++r) {
       for (Index c = 0; c < nq; ++c) J(3 * k + r, c) = Js(r, static_cast<int>(6 + c));
     }
@@ -42,15 +41,15 @@ void FootKinematics(const model::Model& model, SimTK::State& s, const model::Rob
 }  // namespace
 
 VectorX SolveFootIk(const model::Model& model, const model::RobotState& guess,
-                    const std::vector<Vector3>& p_WC_target, double tolerance,
-                    int max_iterations) {
+                    const std::vector<Vector3>& p_WC_target, double tolerance, int max_iterations) {
   const Index nf = model.num_feet();
   if (static_cast<Index>(p_WC_target.size()) != nf || guess.q.size() != model.nq()) {
     throw std::invalid_argument("SolveFootIk: expected " + std::to_string(nf) + " targets and " +
                                 std::to_string(model.nq()) + " joints");
   }
   VectorX target(3 * nf);
-  for (Index k = 0; k < nf; ++k) target.segment<3>(3 * k) = p_WC_target[static_cast<std::size_t>(k)];
+  for (Index k = 0; k < nf; ++k)
+    target.segment<3>(3 * k) = p_WC_target[static_cast<std::size_t>(k)];
   SimTK::State s = model.default_state();
   model::RobotState robot = guess;
   robot.v = VectorX::Zero(model.nv());

@@ -1,14 +1,12 @@
 // Estimate(): M, f, contact set, frames and Jacobians → ContactProblem.
 #include "stance/estimator/estimator.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Geometry>
-
 #include "stance/model/simbody.hpp"
-
 #include "stance/model/simbody_builder.hpp"
 
 namespace stance::estimator {
@@ -24,9 +22,9 @@ struct Workspace::Simbody {
   std::vector<double> masses;
   VectorX effort_limit;  // nq, or empty when no joint is limited
   // Base task scratch (3nf rows at most).
-  MatrixX Jc;            // (3nf × nv) contact rows [ŝᵀ; t̂ᵀ; n̂ᵀ] J
-  MatrixX JJt;           // (3nf × 3nf)
-  VectorX rhs, y;        // (3nf)
+  MatrixX Jc;      // (3nf × nv) contact rows [ŝᵀ; t̂ᵀ; n̂ᵀ] J
+  MatrixX JJt;     // (3nf × 3nf)
+  VectorX rhs, y;  // (3nf)
   Eigen::LLT<MatrixX> llt;
 };
 
@@ -51,8 +49,10 @@ Matrix3 ContactFrame(const Vector3& n) {
 
 const char* ToString(EstimateStatus status) {
   switch (status) {
-    case EstimateStatus::kOk: return "ok";
-    case EstimateStatus::kBadState: return "bad_state";
+    case EstimateStatus::kOk:
+      return "ok";
+    case EstimateStatus::kBadState:
+      return "bad_state";
   }
   return "unknown";
 }
@@ -177,7 +177,8 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
     const model::FootDescription& foot = d.feet[k];
     const SimTK::MobilizedBodyIndex mi = sb.mobods[static_cast<std::size_t>(foot.body)];
     const SimTK::MobilizedBody& mobod = matter.getMobilizedBody(mi);
-    const SimTK::Vec3 p_BP = mobod.findStationAtGroundPoint(s, model::ToSimTK(workspace.feet_[k].p_WP));
+    const SimTK::Vec3 p_BP =
+        mobod.findStationAtGroundPoint(s, model::ToSimTK(workspace.feet_[k].p_WP));
     matter.calcStationJacobian(s, mi, p_BP, sb.J);
     for (int c = 0; c < nv; ++c) {
       const Vector3 Jc(sb.J(0, c), sb.J(1, c), sb.J(2, c));
@@ -210,13 +211,14 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
     if (a.norm() > bt.max_acceleration) a *= bt.max_acceleration / a.norm();
     const Eigen::AngleAxisd error(desired.q_WB * state.q_WB.normalized().conjugate());
     Vector3 alpha = bt.gains.kp * error.angle() * error.axis() - bt.gains.kd * state.v.head<3>();
-    if (alpha.norm() > bt.max_angular_acceleration) alpha *= bt.max_angular_acceleration / alpha.norm();
+    if (alpha.norm() > bt.max_angular_acceleration)
+      alpha *= bt.max_angular_acceleration / alpha.norm();
     Vector6 a_b;
     a_b << alpha, a;
     // rhs = −J_b a_b − J v / h − J_q q̈_pd, then the least-norm joint correction.
     auto rhs = sb.rhs.head(m);
     rhs.noalias() = -Jc.leftCols<6>() * a_b;
-    rhs.noalias() -= (Jc * state.v) / params.h;
+    rhs.noalias() -= (1.0 / params.h) * (Jc * state.v);
     rhs.noalias() -= Jc.rightCols(nq) * problem.qdd_des;
     auto JJt = sb.JJt.topLeftCorner(m, m);
     JJt.noalias() = Jc.rightCols(nq) * Jc.rightCols(nq).transpose();
@@ -224,7 +226,8 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
     JJt.diagonal().array() += eps;
     sb.llt.compute(JJt);
     auto y = sb.y.head(m);
-    y = sb.llt.solve(rhs);
+    y = rhs;
+    sb.llt.solveInPlace(y);
     problem.qdd_des.noalias() += Jc.rightCols(nq).transpose() * y;
   }
 

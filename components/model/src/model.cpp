@@ -1,11 +1,10 @@
 // Model: RobotDescription + its Simbody system (bodies and gravity).
 #include "stance/model/model.hpp"
 
+#include <Eigen/Cholesky>
 #include <limits>
 
-#include <Eigen/Cholesky>
 #include "stance/model/simbody.hpp"
-
 #include "stance/model/simbody_builder.hpp"
 
 namespace stance::model {
@@ -95,7 +94,8 @@ std::vector<Vector3> Model::FootCentres(const RobotState& state) const {
   simbody_->system.realize(s, SimTK::Stage::Position);
   std::vector<Vector3> p;
   for (const FootDescription& foot : description_.feet) {
-    p.push_back(ToEigen(mobilized_body(foot.body).findStationLocationInGround(s, ToSimTK(foot.p_BC))));
+    p.push_back(
+        ToEigen(mobilized_body(foot.body).findStationLocationInGround(s, ToSimTK(foot.p_BC))));
   }
   return p;
 }

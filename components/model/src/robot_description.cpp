@@ -1,6 +1,10 @@
 // URDF (urdfdom) → RobotDescription. See robot_description.hpp for the rules.
 #include "stance/model/robot_description.hpp"
 
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -8,10 +12,6 @@
 #include <map>
 #include <mutex>
 #include <sstream>
-
-#include <Eigen/Eigenvalues>
-#include <console_bridge/console.h>
-#include <urdf_parser/urdf_parser.h>
 
 namespace stance::model {
 namespace {
@@ -71,8 +71,8 @@ class Builder {
  private:
   struct MassSum {
     double m = 0.0;
-    Vector3 first_moment = Vector3::Zero();   // Σ m c [kg·m]
-    Matrix3 inertia_origin = Matrix3::Zero(); // about the body origin [kg·m²]
+    Vector3 first_moment = Vector3::Zero();    // Σ m c [kg·m]
+    Matrix3 inertia_origin = Matrix3::Zero();  // about the body origin [kg·m²]
   };
 
   [[noreturn]] void Fail(const std::string& element, const std::string& message) const {
@@ -108,8 +108,9 @@ class Builder {
            "fixes the robot to the world; stance needs a floating base (remove the 'world' link)");
     }
     if (joint->type != urdf::Joint::FLOATING) {
-      Fail("joint '" + joint->name + "'", "joins 'world' to the robot; only a floating joint is "
-                                          "supported there");
+      Fail("joint '" + joint->name + "'",
+           "joins 'world' to the robot; only a floating joint is "
+           "supported there");
     }
     out_.warnings.push_back("dropped link 'world' and floating joint '" + joint->name +
                             "': the base '" + joint->child_link_name + "' floats");
@@ -157,7 +158,8 @@ class Builder {
     MassSum& sum = sums_[static_cast<std::size_t>(body)];
     sum.m += in.mass;
     sum.first_moment += in.mass * c;
-    sum.inertia_origin += I_B + in.mass * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
+    sum.inertia_origin +=
+        I_B + in.mass * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
   }
 
   void Visit(const urdf::LinkConstSharedPtr& link, Index body, const Isometry3& X_BL) {
@@ -193,8 +195,9 @@ class Builder {
           break;
         }
         case urdf::Joint::FLOATING:
-          Fail(element, "floating joints are supported only between a 'world' root link and "
-                        "the base");
+          Fail(element,
+               "floating joints are supported only between a 'world' root link and "
+               "the base");
         case urdf::Joint::PLANAR:
           Fail(element, "planar joints are not supported");
         default:
@@ -260,19 +263,21 @@ class Builder {
         body.mass = sum.m;
         body.com_B = sum.first_moment / sum.m;
         const Vector3& c = body.com_B;
-        body.inertia_com_B =
-            sum.inertia_origin - sum.m * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
+        body.inertia_com_B = sum.inertia_origin -
+                             sum.m * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
         body.inertia_com_B = 0.5 * (body.inertia_com_B + body.inertia_com_B.transpose()).eval();
       } else {
         body.mass = options_.massless_mass;
         body.com_B.setZero();
-        body.inertia_com_B = Matrix3::Identity() * (0.4 * options_.massless_mass *
-                                                    options_.massless_radius *
-                                                    options_.massless_radius);
+        body.inertia_com_B =
+            Matrix3::Identity() *
+            (0.4 * options_.massless_mass * options_.massless_radius * options_.massless_radius);
         body.regularized = true;
         out_.regularized_bodies.push_back(body.link);
-        out_.warnings.push_back("link '" + body.link + "' (with the links fixed to it) has no mass; "
-                                "given " + std::to_string(options_.massless_mass) + " kg");
+        out_.warnings.push_back("link '" + body.link +
+                                "' (with the links fixed to it) has no mass; "
+                                "given " +
+                                std::to_string(options_.massless_mass) + " kg");
       }
     }
   }
@@ -320,7 +325,8 @@ class Builder {
       return;
     }
     std::vector<bool> terminal(out_.bodies.size(), true);
-    for (const JointDescription& j : out_.joints) terminal[static_cast<std::size_t>(j.parent_body)] = false;
+    for (const JointDescription& j : out_.joints)
+      terminal[static_cast<std::size_t>(j.parent_body)] = false;
     for (const LinkFrame& frame : out_.frames) {
       Isometry3 X;
       double r = 0.0;
@@ -330,8 +336,9 @@ class Builder {
       }
     }
     if (out_.feet.empty()) {
-      Fail("", "no foot contacts: no collision spheres on the links of terminal bodies; name the "
-               "foot links (and radius) in the config");
+      Fail("",
+           "no foot contacts: no collision spheres on the links of terminal bodies; name the "
+           "foot links (and radius) in the config");
     }
   }
 
@@ -351,9 +358,12 @@ ModelError::ModelError(const std::string& source, const std::string& element,
 
 const char* ToString(JointType type) {
   switch (type) {
-    case JointType::kRevolute: return "revolute";
-    case JointType::kContinuous: return "continuous";
-    case JointType::kPrismatic: return "prismatic";
+    case JointType::kRevolute:
+      return "revolute";
+    case JointType::kContinuous:
+      return "continuous";
+    case JointType::kPrismatic:
+      return "prismatic";
   }
   return "unknown";
 }

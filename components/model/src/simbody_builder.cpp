@@ -21,8 +21,8 @@ SimTK::Transform ToTransform(const Isometry3& X) {
 
 SimTK::Body::Rigid ToBody(const BodyDescription& body) {
   const Vector3& c = body.com_B;
-  const Matrix3 I_o = body.inertia_com_B +
-                      body.mass * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
+  const Matrix3 I_o =
+      body.inertia_com_B + body.mass * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
   const SimTK::Inertia inertia(I_o(0, 0), I_o(1, 1), I_o(2, 2), I_o(0, 1), I_o(0, 2), I_o(1, 2));
   return SimTK::Body::Rigid(SimTK::MassProperties(body.mass, ToSimTK(c), inertia));
 }
@@ -44,7 +44,8 @@ std::vector<SimTK::MobilizedBodyIndex> AddBodies(const RobotDescription& descrip
     const bool prismatic = joint.type == JointType::kPrismatic;
     // R_a turns the mobilizer's own axis (z for Pin, x for Slider) onto the URDF axis.
     const Vector3 own_axis = prismatic ? Vector3::UnitX() : Vector3::UnitZ();
-    const Matrix3 R_a = Eigen::Quaterniond::FromTwoVectors(own_axis, joint.axis_J).toRotationMatrix();
+    const Matrix3 R_a =
+        Eigen::Quaterniond::FromTwoVectors(own_axis, joint.axis_J).toRotationMatrix();
     Isometry3 X_JM = Isometry3::Identity();
     X_JM.linear() = R_a;
     const SimTK::Transform X_PF = ToTransform(joint.X_PJ * X_JM);
@@ -66,15 +67,16 @@ void CheckLayout(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::State
     if (!ok) throw std::logic_error("stance::model::CheckLayout: " + what);
   };
   const int nq = static_cast<int>(bodies.size()) - 1;
-  demand(state.getNQ() == 7 + nq, "expected " + std::to_string(7 + nq) + " q, got " +
-                                      std::to_string(state.getNQ()));
-  demand(state.getNU() == 6 + nq, "expected " + std::to_string(6 + nq) + " u, got " +
-                                      std::to_string(state.getNU()));
+  demand(state.getNQ() == 7 + nq,
+         "expected " + std::to_string(7 + nq) + " q, got " + std::to_string(state.getNQ()));
+  demand(state.getNU() == 6 + nq,
+         "expected " + std::to_string(6 + nq) + " u, got " + std::to_string(state.getNU()));
   const SimTK::MobilizedBody& base = matter.getMobilizedBody(bodies[0]);
   demand(base.getFirstQIndex(state) == 0 && base.getNumQ(state) == 7, "base q");
   demand(base.getFirstUIndex(state) == 0 && base.getNumU(state) == 6, "base u");
   for (int k = 0; k < nq; ++k) {
-    const SimTK::MobilizedBody& m = matter.getMobilizedBody(bodies[static_cast<std::size_t>(k + 1)]);
+    const SimTK::MobilizedBody& m =
+        matter.getMobilizedBody(bodies[static_cast<std::size_t>(k + 1)]);
     demand(m.getFirstQIndex(state) == 7 + k && m.getNumQ(state) == 1,
            "joint " + std::to_string(k) + " q index");
     demand(m.getFirstUIndex(state) == 6 + k && m.getNumU(state) == 1,

@@ -6,11 +6,10 @@
 //         summary line on stdout.
 // Exit:   0 the robot stood (every criterion held), 1 it did not (fell, out of
 //         bounds, diverged), 2 bad input (flags, config, URDF).
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "stance/model/robot_description.hpp"
 #include "stance/stand/stand_config.hpp"

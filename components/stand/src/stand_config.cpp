@@ -3,10 +3,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 namespace stance::stand {
 namespace {
@@ -59,7 +58,9 @@ class Reader {
     return v.get<std::string>();
   }
   Reader Object(const std::string& key) { return Reader(Get(key), Child(key), source_); }
-  std::string Child(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string Child(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   const std::string& source() const { return source_; }
   /// Throws on keys that were never asked for.
   void Done() const {
@@ -157,7 +158,8 @@ void ReadSimulator(Reader r, StandConfig& c) {
   s.substeps = static_cast<int>(r.Number("substeps", s.substeps, 1, 1000));
   s.contact.modulus = r.Number("modulus", s.contact.modulus, 1.0);
   s.contact.damping = r.Number("damping", s.contact.damping, 0.0);
-  s.contact.tangential_stiffness = r.Number("tangential_stiffness", s.contact.tangential_stiffness, 1.0);
+  s.contact.tangential_stiffness =
+      r.Number("tangential_stiffness", s.contact.tangential_stiffness, 1.0);
   s.contact.tangential_damping = r.Number("tangential_damping", s.contact.tangential_damping, 0.0);
   s.joint_damping = r.Number("joint_damping", s.joint_damping, 0.0);
   s.joint_limit_stops = r.Bool("joint_limit_stops", s.joint_limit_stops);
@@ -179,8 +181,10 @@ void ReadCriteria(Reader r, StandConfig& c) {
 
 const char* ToString(MotionType type) {
   switch (type) {
-    case MotionType::kStand: return "stand";
-    case MotionType::kSway: return "sway";
+    case MotionType::kStand:
+      return "stand";
+    case MotionType::kSway:
+      return "sway";
   }
   return "unknown";
 }
@@ -197,8 +201,8 @@ StandConfig ParseStandConfig(const std::string& json_text, const std::string& so
   c.source = source;
   Reader r(json, "", source);
   const std::string model = r.String("model");
-  c.model_path = (!model.empty() && model[0] == '/') || base_dir.empty() ? model
-                                                                         : base_dir + "/" + model;
+  c.model_path =
+      (!model.empty() && model[0] == '/') || base_dir.empty() ? model : base_dir + "/" + model;
   if (r.Has("feet")) ReadFeet(r.Object("feet"), c);
   if (r.Has("standing")) ReadStanding(r.Object("standing"), c);
   if (r.Has("ground")) {

@@ -1,13 +1,12 @@
 // StandLoop: simulator → estimator → Phase I → Phase II → actuation, at h.
 #include "stance/stand/stand_loop.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <vector>
-
-#include <Eigen/Cholesky>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "stance/contact/phase1.hpp"
 #include "stance/contact/phase2.hpp"
@@ -36,9 +35,10 @@ model::RobotState NominalState(const StandConfig& c, const model::Model& model, 
                         c.model_path);
     }
     if (angle < model.lower_limits()[k] || angle > model.upper_limits()[k]) {
-      throw ConfigError(c.source + ": standing.joint_angles." + name + ": " + std::to_string(angle) +
-                        " is outside the joint's limits [" + std::to_string(model.lower_limits()[k]) +
-                        ", " + std::to_string(model.upper_limits()[k]) + "]");
+      throw ConfigError(c.source + ": standing.joint_angles." + name + ": " +
+                        std::to_string(angle) + " is outside the joint's limits [" +
+                        std::to_string(model.lower_limits()[k]) + ", " +
+                        std::to_string(model.upper_limits()[k]) + "]");
     }
     s.q[k] = angle;
   }
@@ -74,10 +74,14 @@ double TiltDeg(const Eigen::Quaterniond& q) {
 
 const char* ToString(Verdict verdict) {
   switch (verdict) {
-    case Verdict::kStood: return "stood";
-    case Verdict::kOutOfBounds: return "out_of_bounds";
-    case Verdict::kFell: return "fell";
-    case Verdict::kDiverged: return "diverged";
+    case Verdict::kStood:
+      return "stood";
+    case Verdict::kOutOfBounds:
+      return "out_of_bounds";
+    case Verdict::kFell:
+      return "fell";
+    case Verdict::kDiverged:
+      return "diverged";
   }
   return "unknown";
 }
@@ -159,7 +163,8 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
     // --- controller ---
     const Stopwatch ctrl;
     motion.Evaluate(t, sample);
-    const estimator::EstimateStatus es = estimator::Estimate(model, ep, state, sample, ews, problem);
+    const estimator::EstimateStatus es =
+        estimator::Estimate(model, ep, state, sample, ews, problem);
     bool solved = false;
     if (es == estimator::EstimateStatus::kOk) {
       if (ews.contact_set_changed()) {
@@ -255,6 +260,9 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
     }
     if (window) {
       rep.max_torque_fraction = std::max(rep.max_torque_fraction, fraction);
+      rep.max_base_offset = std::max(rep.max_base_offset, (now.p_WB - sample.p_WB).norm());
+      rep.max_reference_offset =
+          std::max(rep.max_reference_offset, (sample.p_WB - nominal.p_WB).norm());
       rep.max_height_error = std::max(rep.max_height_error, height_error);
       rep.max_tilt_deg = std::max(rep.max_tilt_deg, tilt);
       Vector3 sum_pred = Vector3::Zero(), sum_true = Vector3::Zero();
@@ -280,7 +288,8 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
         for (Index i = 0; i < n; ++i) {
           const std::size_t f = static_cast<std::size_t>(ews.active()[static_cast<std::size_t>(i)]);
           const double cn = z_used[i];
-          const double ct = z_used[n + i] + z_used[2 * n + i] + z_used[3 * n + i] + z_used[4 * n + i];
+          const double ct =
+              z_used[n + i] + z_used[2 * n + i] + z_used[3 * n + i] + z_used[4 * n + i];
           const bool on_cone = cn > 1e-9 && ct >= (1.0 - 1e-3) * problem.mu[i] * cn;
           if (on_cone) ++rep.cone_samples;
           if (truth[f].slipping) {
@@ -336,6 +345,8 @@ std::string ToJson(const StandReport& r) {
   j["tilt_deg"] = r.max_tilt_deg;
   j["foot_slip_m"] = r.max_foot_slip;
   j["foot_slide_m"] = r.max_foot_slide;
+  j["base_path_error_m"] = r.max_base_offset;
+  j["base_path_amplitude_m"] = r.max_reference_offset;
   j["torque_fraction_of_limit"] = r.max_torque_fraction;
   j["peak_torque_fraction_of_limit"] = r.peak_torque_fraction;
   j["saturated_ticks"] = r.saturated_ticks;
@@ -344,11 +355,12 @@ std::string ToJson(const StandReport& r) {
   j["phase2_fallbacks"] = r.phase2_fallbacks;
   j["safe_ticks"] = r.safe_ticks;
   j["contact_set_mismatch_ticks"] = r.contact_set_mismatch;
-  j["contact_force_error"] = {{"per_foot_rms_N", r.force_rms_error},
-                              {"per_foot_max_N", r.force_max_error},
-                              {"total_rms_N", r.total_force_rms_error},
-                              {"weight_N", r.weight},
-                              {"per_foot_rms_of_weight", r.weight > 0 ? r.force_rms_error / r.weight : 0.0}};
+  j["contact_force_error"] = {
+      {"per_foot_rms_N", r.force_rms_error},
+      {"per_foot_max_N", r.force_max_error},
+      {"total_rms_N", r.total_force_rms_error},
+      {"weight_N", r.weight},
+      {"per_foot_rms_of_weight", r.weight > 0 ? r.force_rms_error / r.weight : 0.0}};
   j["slipping"] = {{"samples", r.slip_samples},
                    {"on_cone", r.slip_on_cone},
                    {"predicted_on_cone", r.cone_samples}};

@@ -21,8 +21,9 @@
 // the impulses (3 per touching foot) with a positive definite matrix
 // W + R (W = J M⁻¹ Jᵀ, R from the springs and dampers), solved by projected
 // block Gauss–Seidel. Being implicit it is stable for any stiffness and
-// damping at dt = 1 ms; with the damping of a real rubber pad the feet stop
-// within a control tick, the regime a rigid-contact controller expects.
+// damping at dt = 1 ms. The defaults (a hard, dead contact) keep d·h well
+// above the mass each foot carries, the regime a rigid-contact controller
+// needs; docs/simulator.md has the measurements behind that choice.
 //
 // The joint torques are held constant over each control tick h, split into
 // `substeps` steps. The tick-average contact force reported is exactly the
@@ -47,24 +48,24 @@ namespace stance::sim {
 /// concrete, with a dead (non-bouncing) contact. docs/simulator.md explains
 /// why a rigid-contact controller needs d · h well above the robot's mass.
 struct ContactParameters {
-  double modulus = 1e9;            ///< E*: plane-strain modulus of foot on floor [Pa].
-  double damping = 3e4;            ///< d_n: normal contact damping per foot [N·s/m].
+  double modulus = 1e9;               ///< E*: plane-strain modulus of foot on floor [Pa].
+  double damping = 3e4;               ///< d_n: normal contact damping per foot [N·s/m].
   double tangential_stiffness = 1e6;  ///< k_t per foot [N/m].
   double tangential_damping = 3e4;    ///< d_t per foot [N·s/m].
-  double mu = 0.8;                 ///< Coulomb friction (static = kinetic).
+  double mu = 0.8;                    ///< Coulomb friction (static = kinetic).
 };
 
 struct SimulatorParameters {
-  double h = 0.001;       ///< Control tick [s]: torques are constant over it.
-  int substeps = 2;       ///< Integration steps per tick (dt = h / substeps).
+  double h = 0.001;            ///< Control tick [s]: torques are constant over it.
+  int substeps = 2;            ///< Integration steps per tick (dt = h / substeps).
   double ground_height = 0.0;  ///< [m]
   ContactParameters contact;
-  double joint_damping = 0.0;     ///< Viscous joint friction [N·m·s/rad].
+  double joint_damping = 0.0;  ///< Viscous joint friction [N·m·s/rad].
   bool joint_limit_stops = true;
   double stop_frequency = 200.0;  ///< [rad/s]
   double stop_damping_ratio = 0.5;
-  int max_iterations = 200;       ///< Gauss–Seidel sweeps per step.
-  double tolerance = 1e-10;       ///< Sweep stops when no impulse moves more than this, relative.
+  int max_iterations = 200;  ///< Gauss–Seidel sweeps per step.
+  double tolerance = 1e-10;  ///< Sweep stops when no impulse moves more than this, relative.
   /// A foot "slips" in a tick when its friction was saturated in at least half
   /// of the steps and its contact point moved faster than this [m/s].
   double slip_speed = 1e-3;
@@ -72,12 +73,12 @@ struct SimulatorParameters {
 
 /// The ground's action on one foot over the last tick.
 struct FootContact {
-  bool touching = false;        ///< In contact at the end of the tick.
-  double penetration = 0.0;     ///< δ at the end of the tick [m] (< 0: gap).
-  Vector3 force = Vector3::Zero();      ///< Tick-average force on the robot, in W [N] (impulse / h).
-  Vector3 p_WC = Vector3::Zero();       ///< Sphere centre at the end of the tick [m].
-  Vector3 p_WP = Vector3::Zero();       ///< Contact point (lowest sphere point) [m].
-  Vector3 p_WA = Vector3::Zero();       ///< Friction anchor: where the foot sticks on the ground [m].
+  bool touching = false;            ///< In contact at the end of the tick.
+  double penetration = 0.0;         ///< δ at the end of the tick [m] (< 0: gap).
+  Vector3 force = Vector3::Zero();  ///< Tick-average force on the robot, in W [N] (impulse / h).
+  Vector3 p_WC = Vector3::Zero();   ///< Sphere centre at the end of the tick [m].
+  Vector3 p_WP = Vector3::Zero();   ///< Contact point (lowest sphere point) [m].
+  Vector3 p_WA = Vector3::Zero();   ///< Friction anchor: where the foot sticks on the ground [m].
   double slide = 0.0;               ///< Distance the anchor was dragged since touchdown [m].
   double saturated_fraction = 0.0;  ///< Share of steps with |F_t| = μ F_n.
   double slip_speed = 0.0;          ///< Tick-average tangential speed of P [m/s].
@@ -94,9 +95,9 @@ const char* ToString(StepStatus status);
 /// Counters of the contact solver.
 struct SimulatorStats {
   long steps = 0;
-  long sweeps = 0;          ///< Gauss–Seidel sweeps, summed.
+  long sweeps = 0;  ///< Gauss–Seidel sweeps, summed.
   int max_sweeps = 0;
-  long unconverged = 0;     ///< Steps that hit max_iterations.
+  long unconverged = 0;  ///< Steps that hit max_iterations.
 };
 
 class Simulator {

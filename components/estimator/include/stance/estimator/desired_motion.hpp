@@ -35,15 +35,16 @@ struct MotionSample {
   Vector3 p_WB = Vector3::Zero();  ///< [m]
   Vector3 v_WB = Vector3::Zero();  ///< [m/s]
   Vector3 a_WB = Vector3::Zero();  ///< [m/s²]
-  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  ///< Base orientation (angular rates 0).
+  Eigen::Quaterniond q_WB =
+      Eigen::Quaterniond::Identity();  ///< Base orientation (angular rates 0).
 };
 
 struct SwayParameters {
   Vector3 direction = Vector3::UnitY();  ///< World direction (made horizontal, unit).
-  double amplitude = 0.02;  ///< A [m]
-  double frequency = 0.5;   ///< f [Hz]
-  double ramp = 1.0;        ///< [s] over which the amplitude grows from 0 to A.
-  int samples = 41;         ///< IK table size (odd, ≥ 3).
+  double amplitude = 0.02;               ///< A [m]
+  double frequency = 0.5;                ///< f [Hz]
+  double ramp = 1.0;                     ///< [s] over which the amplitude grows from 0 to A.
+  int samples = 41;                      ///< IK table size (odd, ≥ 3).
 };
 
 class DesiredMotion {

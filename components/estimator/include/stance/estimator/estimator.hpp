@@ -35,10 +35,11 @@
 //
 // Contact i of the problem is foot Workspace::active()[i].
 //
-// Allocation: none in Estimate() once the workspace has seen each contact
-// count (ContactProblem's N, S, T, mu are resized when the number of active
-// feet changes). Simbody's own realize() is measured in the tests
-// (tests/estimator/estimator_test.cpp) and reported in docs/estimator.md.
+// Allocation: our code allocates nothing once the workspace has seen each
+// contact count (ContactProblem's N, S, T, mu are resized when the number of
+// active feet changes). Simbody's operators do: 145 small allocations per
+// Estimate() with four feet (calcM 58, the residual 11, 19 per station
+// Jacobian; realize() none), measured in tests/estimator/estimator_test.cpp.
 #pragma once
 
 #include <cstdint>
@@ -69,11 +70,11 @@ struct Ground {
 /// φ̇ > release_speed. The distance between activate_gap and release_gap is
 /// the hysteresis band that stops chattering.
 struct ContactDetection {
-  double activate_gap = 0.002;        ///< [m]
-  double release_gap = 0.006;         ///< [m], ≥ activate_gap
-  double max_approach_speed = 0.05;   ///< [m/s]
-  double max_activate_speed = 0.05;   ///< [m/s] separation speed allowed when activating
-  double release_speed = 0.25;        ///< [m/s]
+  double activate_gap = 0.002;       ///< [m]
+  double release_gap = 0.006;        ///< [m], ≥ activate_gap
+  double max_approach_speed = 0.05;  ///< [m/s]
+  double max_activate_speed = 0.05;  ///< [m/s] separation speed allowed when activating
+  double release_speed = 0.25;       ///< [m/s]
 };
 
 /// PD gains on the joints: q̈_des = q̈_ref + kp (q_ref − q) + kd (q̇_ref − q̇).
@@ -85,10 +86,10 @@ struct PdGains {
 /// The base task (see the file comment).
 struct BaseTask {
   bool enabled = true;
-  PdGains gains{400.0, 40.0};           ///< On the base pose error (position and rotation).
-  double max_acceleration = 20.0;       ///< [m/s²] norm of the linear part.
+  PdGains gains{400.0, 40.0};               ///< On the base pose error (position and rotation).
+  double max_acceleration = 20.0;           ///< [m/s²] norm of the linear part.
   double max_angular_acceleration = 100.0;  ///< [rad/s²]
-  int min_contacts = 3;                 ///< Needs this many active feet.
+  int min_contacts = 3;                     ///< Needs this many active feet.
 };
 
 struct EstimatorParameters {
@@ -104,17 +105,17 @@ struct EstimatorParameters {
 
 enum class EstimateStatus : std::uint32_t {
   kOk = 0,
-  kBadState = 1,   ///< Wrong sizes or non-finite entries in the state or desired sample.
+  kBadState = 1,  ///< Wrong sizes or non-finite entries in the state or desired sample.
 };
 const char* ToString(EstimateStatus status);
 
 /// What the estimator knows about one foot after Estimate().
 struct FootState {
   bool active = false;
-  double gap = 0.0;           ///< φ [m]
-  double normal_speed = 0.0;  ///< φ̇ [m/s], > 0 separating
-  Vector3 p_WC = Vector3::Zero();  ///< Sphere centre in W [m].
-  Vector3 p_WP = Vector3::Zero();  ///< Contact point (sphere's lowest point) in W [m].
+  double gap = 0.0;                    ///< φ [m]
+  double normal_speed = 0.0;           ///< φ̇ [m/s], > 0 separating
+  Vector3 p_WC = Vector3::Zero();      ///< Sphere centre in W [m].
+  Vector3 p_WP = Vector3::Zero();      ///< Contact point (sphere's lowest point) in W [m].
   Matrix3 R_WK = Matrix3::Identity();  ///< Contact frame columns (ŝ, t̂, n̂) in W.
 };
 

@@ -32,11 +32,10 @@
 // treated as independent joints, with a warning.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "stance/core/types.hpp"
 
@@ -63,23 +62,23 @@ const char* ToString(JointType type);
 struct JointDescription {
   std::string name;
   JointType type = JointType::kRevolute;
-  std::string parent_link;  ///< URDF name of the parent link.
-  std::string child_link;   ///< URDF name of the child link (= the body's own link).
-  Index parent_body = 0;    ///< Index into RobotDescription::bodies.
+  std::string parent_link;                 ///< URDF name of the parent link.
+  std::string child_link;                  ///< URDF name of the child link (= the body's own link).
+  Index parent_body = 0;                   ///< Index into RobotDescription::bodies.
   Isometry3 X_PJ = Isometry3::Identity();  ///< Joint frame J in the parent body frame P.
   Vector3 axis_J = Vector3::UnitZ();       ///< Unit joint axis in J (= child frame at q = 0).
-  double lower = 0.0;           ///< Position limit [rad or m]; -inf when continuous.
-  double upper = 0.0;           ///< Position limit [rad or m]; +inf when continuous.
+  double lower = 0.0;                      ///< Position limit [rad or m]; -inf when continuous.
+  double upper = 0.0;                      ///< Position limit [rad or m]; +inf when continuous.
   double velocity_limit = 0.0;  ///< [rad/s or m/s]; +inf when the URDF gives none (or 0).
   double effort_limit = 0.0;    ///< [N·m or N]; +inf when the URDF gives none (or 0).
 };
 
 struct BodyDescription {
-  std::string link;         ///< URDF link whose frame is the body frame B.
-  double mass = 0.0;        ///< [kg], > 0 (after regularization).
+  std::string link;                         ///< URDF link whose frame is the body frame B.
+  double mass = 0.0;                        ///< [kg], > 0 (after regularization).
   Vector3 com_B = Vector3::Zero();          ///< Centre of mass in B [m].
   Matrix3 inertia_com_B = Matrix3::Zero();  ///< Rotational inertia about the COM, in B [kg·m²].
-  bool regularized = false; ///< Massless body given LoadOptions' tiny sphere.
+  bool regularized = false;                 ///< Massless body given LoadOptions' tiny sphere.
 };
 
 /// Where every URDF link sits: link frame L on body `body` at X_BL.
@@ -91,10 +90,10 @@ struct LinkFrame {
 
 /// A spherical foot: sphere centre C on body `body`, radius r.
 struct FootDescription {
-  std::string link;                 ///< URDF link the sphere belongs to.
-  Index body = 0;                   ///< Body carrying the link.
-  Vector3 p_BC = Vector3::Zero();   ///< Sphere centre in the body frame [m].
-  double radius = 0.0;              ///< [m], > 0.
+  std::string link;                ///< URDF link the sphere belongs to.
+  Index body = 0;                  ///< Body carrying the link.
+  Vector3 p_BC = Vector3::Zero();  ///< Sphere centre in the body frame [m].
+  double radius = 0.0;             ///< [m], > 0.
 };
 
 /// Which links are feet. Empty `links`: every collision sphere on a link of a
@@ -108,21 +107,21 @@ struct FootOptions {
 
 struct LoadOptions {
   FootOptions feet;
-  double massless_mass = 1e-3;    ///< [kg] given to a body with no mass at all.
-  double massless_radius = 0.01;  ///< [m] radius of that body's solid-sphere inertia.
+  double massless_mass = 1e-3;                 ///< [kg] given to a body with no mass at all.
+  double massless_radius = 0.01;               ///< [m] radius of that body's solid-sphere inertia.
   Vector3 gravity = Vector3(0.0, 0.0, -9.81);  ///< In the world frame [m/s²].
 };
 
 struct RobotDescription {
-  std::string name;    ///< <robot name="...">.
-  std::string source;  ///< File name (or the name given to ParseUrdfString).
+  std::string name;                      ///< <robot name="...">.
+  std::string source;                    ///< File name (or the name given to ParseUrdfString).
   std::vector<BodyDescription> bodies;   ///< bodies[0] = floating base; parents first.
   std::vector<JointDescription> joints;  ///< joints[k] moves bodies[k + 1].
   std::vector<LinkFrame> frames;         ///< Every URDF link (except a dropped "world").
   std::vector<FootDescription> feet;     ///< Foot spheres, in the order of options or found.
   std::vector<std::string> regularized_bodies;  ///< Links of bodies given the tiny sphere.
-  std::vector<std::string> warnings;     ///< Human-readable notes (the library never prints).
-  Vector3 gravity = Vector3(0.0, 0.0, -9.81);   ///< [m/s²], world frame.
+  std::vector<std::string> warnings;           ///< Human-readable notes (the library never prints).
+  Vector3 gravity = Vector3(0.0, 0.0, -9.81);  ///< [m/s²], world frame.
 
   Index nq() const { return static_cast<Index>(joints.size()); }
   Index nv() const { return 6 + nq(); }

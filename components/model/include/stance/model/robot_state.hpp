@@ -20,8 +20,8 @@
 namespace stance::model {
 
 struct RobotState {
-  double time = 0.0;                                      ///< [s]
-  Vector3 p_WB = Vector3::Zero();                         ///< Base origin in W [m].
+  double time = 0.0;                                         ///< [s]
+  Vector3 p_WB = Vector3::Zero();                            ///< Base origin in W [m].
   Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  ///< Base orientation R_WB (unit).
   VectorX q;  ///< (nq) joint positions [rad, m], model joint order.
   VectorX v;  ///< (nv) generalized velocities, layout above.

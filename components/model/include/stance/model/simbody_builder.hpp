@@ -21,10 +21,9 @@
 
 #include <vector>
 
-#include "stance/model/simbody.hpp"
-
 #include "stance/model/robot_description.hpp"
 #include "stance/model/robot_state.hpp"
+#include "stance/model/simbody.hpp"
 
 namespace stance::model {
 

@@ -29,10 +29,10 @@ const char* ToString(MotionType type);
 /// What counts as standing, measured from `settle` seconds after every foot
 /// first touched the ground until the end.
 struct Criteria {
-  double height = 0.01;     ///< |base z − nominal| ≤ height [m]
-  double tilt_deg = 1.0;    ///< angle between the base z axis and the vertical [deg]
-  double slip = 0.001;      ///< horizontal motion of each foot's contact point [m]
-  double settle = 0.25;     ///< [s]
+  double height = 0.01;   ///< |base z − nominal| ≤ height [m]
+  double tilt_deg = 1.0;  ///< angle between the base z axis and the vertical [deg]
+  double slip = 0.001;    ///< horizontal motion of each foot's contact point [m]
+  double settle = 0.25;   ///< [s]
   /// Beyond these the robot has fallen and the run stops early.
   double fall_height = 0.05;    ///< [m]
   double fall_tilt_deg = 20.0;  ///< [deg]
@@ -47,16 +47,16 @@ struct StandConfig {
   /// Nominal height of the base origin [m]; absent: the height at which the
   /// lowest foot sphere just touches the ground in the standing posture.
   std::optional<double> base_height;
-  double mu = 0.8;          ///< Ground friction (simulator and controller).
-  double duration = 10.0;   ///< Simulated time [s].
-  double drop_height = 0.0; ///< Start this much above the nominal height [m].
+  double mu = 0.8;           ///< Ground friction (simulator and controller).
+  double duration = 10.0;    ///< Simulated time [s].
+  double drop_height = 0.0;  ///< Start this much above the nominal height [m].
   MotionType motion = MotionType::kStand;
   estimator::SwayParameters sway;
   // Controller.
-  double h = 0.001;         ///< Control period [s].
+  double h = 0.001;  ///< Control period [s].
   estimator::PdGains gains;
   estimator::ContactDetection detection;
-  bool phase2 = true;       ///< Run Phase II (else Phase I's torques are applied).
+  bool phase2 = true;  ///< Run Phase II (else Phase I's torques are applied).
   // Simulator (h and μ are copied from above).
   sim::SimulatorParameters simulator;
   Criteria criteria;

@@ -7,7 +7,8 @@
 // Phase I's solution (when it fails, its result carries Phase I's); the
 // actuation clamps the torques to the effort limits; the simulator holds them
 // over [t_k, t_k + h]. When Phase I fails the previous tick's torques are held
-// (never zero, never NaN) and the tick is counted as a safe-mode tick.
+// (never NaN; zero only if the very first tick fails) and the tick is counted
+// as a safe-mode tick.
 //
 // The loop measures what the issue asks for (StandReport): base height error
 // and tilt, foot slip, torques as a fraction of their limits, the error of
@@ -27,56 +28,59 @@
 namespace stance::stand {
 
 enum class Verdict : std::uint32_t {
-  kStood = 0,       ///< Every criterion held over the evaluation window.
-  kOutOfBounds = 1, ///< Did not fall, but a criterion was violated.
-  kFell = 2,        ///< Beyond the fall limits (the run stopped early), or never landed.
-  kDiverged = 3,    ///< The simulation produced non-finite numbers.
+  kStood = 0,        ///< Every criterion held over the evaluation window.
+  kOutOfBounds = 1,  ///< Did not fall, but a criterion was violated.
+  kFell = 2,         ///< Beyond the fall limits (the run stopped early), or never landed.
+  kDiverged = 3,     ///< The simulation produced non-finite numbers.
 };
 const char* ToString(Verdict verdict);
 
 /// Once per simulated second.
 struct Progress {
-  double time = 0.0;                ///< [s]
-  double base_height_error = 0.0;   ///< Now [m].
-  double tilt_deg = 0.0;            ///< Now.
-  int contacts_predicted = 0;       ///< Active feet in the estimator.
-  int contacts_true = 0;            ///< Touching feet in the simulator.
-  double max_torque_fraction = 0.0; ///< So far, whole run.
-  long solver_failures = 0;         ///< Phase I failures so far.
+  double time = 0.0;                 ///< [s]
+  double base_height_error = 0.0;    ///< Now [m].
+  double tilt_deg = 0.0;             ///< Now.
+  int contacts_predicted = 0;        ///< Active feet in the estimator.
+  int contacts_true = 0;             ///< Touching feet in the simulator.
+  double max_torque_fraction = 0.0;  ///< So far, whole run.
+  long solver_failures = 0;          ///< Phase I failures so far.
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 
 struct StandReport {
   Verdict verdict = Verdict::kFell;
-  std::string reason;               ///< Which criterion failed, when one did.
+  std::string reason;  ///< Which criterion failed, when one did.
   std::string robot;
-  double simulated = 0.0;           ///< [s]
-  double window_start = 0.0;        ///< Evaluation window start [s] (landing + settle).
-  double nominal_height = 0.0;      ///< [m]
+  double simulated = 0.0;       ///< [s]
+  double window_start = 0.0;    ///< Evaluation window start [s] (landing + settle).
+  double nominal_height = 0.0;  ///< [m]
   // Over the evaluation window:
-  double max_height_error = 0.0;    ///< [m]
+  double max_height_error = 0.0;  ///< [m]
   double max_tilt_deg = 0.0;
-  double max_foot_slip = 0.0;       ///< Horizontal contact-point motion [m].
-  double max_foot_slide = 0.0;      ///< Friction-anchor drag, i.e. true sliding [m].
-  double max_torque_fraction = 0.0; ///< max |τ_k| / limit_k of the requested torques.
+  double max_foot_slip = 0.0;         ///< Horizontal contact-point motion [m].
+  double max_foot_slide = 0.0;        ///< Friction-anchor drag, i.e. true sliding [m].
+  double max_base_offset = 0.0;       ///< Largest |p_WB − p_ref| (the desired base path) [m].
+  double max_reference_offset = 0.0;  ///< Largest |p_ref − nominal| (the sway asked for) [m].
+  double max_torque_fraction = 0.0;   ///< max |τ_k| / limit_k of the requested torques.
   // Over the whole run (a landing's first ticks included):
   double peak_torque_fraction = 0.0;
-  long saturated_ticks = 0;         ///< Ticks where a torque had to be clamped.
+  long saturated_ticks = 0;  ///< Ticks where a torque had to be clamped.
   long ticks = 0;
   long phase1_failures = 0;
   long phase2_fallbacks = 0;
-  long safe_ticks = 0;              ///< Previous torques held (Phase I failed).
-  long contact_set_mismatch = 0;    ///< Ticks where estimator and simulator disagree on touching feet.
+  long safe_ticks = 0;  ///< Previous torques held (Phase I failed).
+  long contact_set_mismatch =
+      0;  ///< Ticks where estimator and simulator disagree on touching feet.
   // Predicted vs true contact forces, over the window [N]:
-  double force_rms_error = 0.0;     ///< Per foot, RMS of ‖F_pred − F_true‖.
+  double force_rms_error = 0.0;  ///< Per foot, RMS of ‖F_pred − F_true‖.
   double force_max_error = 0.0;
   double total_force_rms_error = 0.0;  ///< RMS of ‖Σ F_pred − Σ F_true‖.
-  double weight = 0.0;              ///< m g [N], to read the errors against.
+  double weight = 0.0;                 ///< m g [N], to read the errors against.
   // Slipping (window): feet the simulator shows slipping, and how many of
   // them the controller predicted on the friction cone's boundary.
   long slip_samples = 0;
   long slip_on_cone = 0;
-  long cone_samples = 0;            ///< Predicted on the boundary (any sim state).
+  long cone_samples = 0;  ///< Predicted on the boundary (any sim state).
   // Time:
   double wall_seconds = 0.0;
   double sim_seconds = 0.0;         ///< Inside Simulator::Step.

@@ -1,0 +1,90 @@
+// StandConfig: the JSON format of docs/stand-config.md; errors name the key.
+#include "stance/stand/stand_config.hpp"
+
+#include <gtest/gtest.h>
+
+namespace stance::stand {
+namespace {
+
+void ExpectError(const std::string& json, const std::string& needle) {
+  try {
+    ParseStandConfig(json, "c.json", "/robots");
+    FAIL() << "no ConfigError for " << json;
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("c.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(StandConfig, DefaultConfigIsOurQuadruped) {
+  const StandConfig c = LoadStandConfigFile(DefaultConfigPath());
+  EXPECT_NE(c.model_path.find("deploy/robots/quadruped.urdf"), std::string::npos);
+  EXPECT_EQ(c.joint_angles.size(), 12u);
+  EXPECT_DOUBLE_EQ(c.joint_angles.at("LF_KFE"), -1.5);
+  ASSERT_TRUE(c.base_height.has_value());
+  EXPECT_DOUBLE_EQ(c.duration, 10.0);
+  EXPECT_EQ(c.motion, MotionType::kStand);
+  EXPECT_EQ(c.feet.links.size(), 4u);
+  EXPECT_DOUBLE_EQ(c.simulator.h, c.h);
+  EXPECT_DOUBLE_EQ(c.simulator.contact.mu, c.mu);
+}
+
+TEST(StandConfig, EveryKeyIsRead) {
+  const StandConfig c = ParseStandConfig(R"({
+    "model": "r.urdf",
+    "feet": {"links": ["a", "b"], "radius": 0.03},
+    "standing": {"joint_angles": {"j1": 0.5}, "base_height": 0.4},
+    "ground": {"friction": 0.3},
+    "duration": 2.5, "drop_height": 0.02,
+    "motion": {"type": "sway", "amplitude": 0.01, "frequency": 1.5, "ramp": 0.5, "direction": [1, 0, 0]},
+    "control": {"h": 0.002, "kp": 100, "kd": 20, "phase2": false,
+                "contact_detection": {"activate_gap": 0.001, "release_gap": 0.004}},
+    "simulator": {"substeps": 4, "modulus": 2e9, "damping": 1e4, "tangential_stiffness": 2e6,
+                  "tangential_damping": 1e4, "joint_damping": 0.1, "joint_limit_stops": false},
+    "criteria": {"height": 0.02, "tilt_deg": 2, "slip": 0.01, "settle": 0.5}
+  })",
+                                         "c.json", "/robots");
+  EXPECT_EQ(c.model_path, "/robots/r.urdf");
+  EXPECT_EQ(c.feet.links[1], "b");
+  EXPECT_DOUBLE_EQ(c.feet.radius, 0.03);
+  EXPECT_DOUBLE_EQ(*c.base_height, 0.4);
+  EXPECT_DOUBLE_EQ(c.mu, 0.3);
+  EXPECT_DOUBLE_EQ(c.simulator.contact.mu, 0.3);
+  EXPECT_EQ(c.motion, MotionType::kSway);
+  EXPECT_DOUBLE_EQ(c.sway.frequency, 1.5);
+  EXPECT_TRUE(c.sway.direction.isApprox(Vector3::UnitX()));
+  EXPECT_DOUBLE_EQ(c.h, 0.002);
+  EXPECT_DOUBLE_EQ(c.simulator.h, 0.002);
+  EXPECT_FALSE(c.phase2);
+  EXPECT_DOUBLE_EQ(c.detection.release_gap, 0.004);
+  EXPECT_EQ(c.simulator.substeps, 4);
+  EXPECT_FALSE(c.simulator.joint_limit_stops);
+  EXPECT_DOUBLE_EQ(c.criteria.settle, 0.5);
+}
+
+TEST(StandConfig, AbsoluteModelPathIsKept) {
+  EXPECT_EQ(ParseStandConfig(R"({"model": "/abs/r.urdf"})", "c.json", "/robots").model_path,
+            "/abs/r.urdf");
+}
+
+TEST(StandConfig, ErrorsNameTheKey) {
+  ExpectError("{", "not valid JSON");
+  ExpectError(R"({"duration": 1})", "model: missing");
+  ExpectError(R"({"model": 3})", "model: expected a string");
+  ExpectError(R"({"model": "r", "duraton": 1})", "duraton: unknown key");
+  ExpectError(R"({"model": "r", "standing": {"joint_angles": {"j": "x"}}})",
+              "standing.joint_angles.j: expected a number");
+  ExpectError(R"({"model": "r", "ground": {"friction": -1}})", "ground.friction: must be in");
+  ExpectError(R"({"model": "r", "motion": {"type": "gallop"}})", "motion.type");
+  ExpectError(R"({"model": "r", "motion": {"type": "sway", "direction": [0, 1]}})",
+              "motion.direction");
+  ExpectError(R"({"model": "r", "control": {"contact_detection": {"gap": 1}}})",
+              "control.contact_detection.gap: unknown key");
+}
+
+TEST(StandConfig, MissingFileIsAConfigError) {
+  EXPECT_THROW(LoadStandConfigFile("/nonexistent/stand.json"), ConfigError);
+}
+
+}  // namespace
+}  // namespace stance::stand
