@@ -10,7 +10,7 @@
 #include <Eigen/SVD>
 #include <random>
 
-#include "allocation_counter.hpp"
+#include "stance/core/allocation_counter.hpp"
 #include "contact_fixtures.hpp"
 #include "stance/contact/qp_form.hpp"
 
@@ -257,7 +257,7 @@ TEST(Phase1, SolveDoesNotAllocateAtConstantContactCount) {
   Phase1Solver::Solve(ticks[0], {}, ws, r);  // sizes the result once
   std::size_t allocations = 0;
   {
-    testing::CountAllocations count;
+    CountAllocations count;
     for (const auto& p : ticks) Phase1Solver::Solve(p, {}, ws, r);
     allocations = count.count();
   }

@@ -8,7 +8,7 @@
 #include <Eigen/SVD>
 #include <random>
 
-#include "allocation_counter.hpp"
+#include "stance/core/allocation_counter.hpp"
 #include "contact_fixtures.hpp"
 #include "stance/contact/qp_form.hpp"
 
@@ -219,7 +219,7 @@ TEST(Phase2, SolveDoesNotAllocateAtConstantContactCount) {
   Phase2Solver::Solve(ticks[0], r1, {}, ws2, r2);
   std::size_t allocations = 0;
   {
-    testing::CountAllocations count;
+    CountAllocations count;
     for (const auto& p : ticks) {
       Phase1Solver::Solve(p, {}, ws1, r1);
       Phase2Solver::Solve(p, r1, {}, ws2, r2);

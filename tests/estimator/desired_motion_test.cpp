@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "allocation_counter.hpp"
+#include "stance/core/allocation_counter.hpp"
 
 namespace stance::estimator {
 namespace {
@@ -86,7 +86,7 @@ TEST(DesiredMotion, EvaluateDoesNotAllocate) {
   const DesiredMotion m = DesiredMotion::Sway(model, Standing(model), SwayParameters());
   MotionSample s = m.MakeSample();
   m.Evaluate(0.1, s);
-  const testing::CountAllocations allocations;
+  const CountAllocations allocations;
   for (int i = 0; i < 100; ++i) m.Evaluate(0.01 * i, s);
   EXPECT_EQ(allocations.count(), 0u);
 }

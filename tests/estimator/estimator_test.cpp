@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <random>
 
-#include "allocation_counter.hpp"
+#include "stance/core/allocation_counter.hpp"
 #include "stance/contact/contact_problem.hpp"
 #include "stance/model/simbody.hpp"
 #include "stance/model/simbody_builder.hpp"
@@ -348,7 +348,7 @@ TEST(Estimator, TickAllocationsAreCounted) {
   moved.v[0] = 0.01;
   std::size_t count = 0;
   {
-    const testing::CountAllocations allocations;
+    const CountAllocations allocations;
     Estimate(model, EstimatorParameters(), moved, desired, ws, problem);
     count = allocations.count();
   }

@@ -11,7 +11,7 @@
 #include <cmath>
 #include <random>
 
-#include "allocation_counter.hpp"
+#include "stance/core/allocation_counter.hpp"
 
 namespace stance::lcp {
 namespace {
@@ -214,7 +214,9 @@ TEST(Lemke, PivotCountOnMurtyProblemGrowsExponentially) {
     params.max_pivots = 100000;
     const Solved s = SolveLcp(MurtyMatrix(n), VectorX::Constant(n, -1.0), nullptr, params);
     ASSERT_TRUE(IsSolved(s.result.status)) << "n=" << n;
-    if (previous > 0) EXPECT_GE(s.result.pivots, 2 * previous - 1) << "n=" << n;
+    if (previous > 0) {
+      EXPECT_GE(s.result.pivots, 2 * previous - 1) << "n=" << n;
+    }
     previous = s.result.pivots;
   }
   EXPECT_GE(previous, 1 << 7);
@@ -318,7 +320,7 @@ TEST(Lemke, SolveDoesNotAllocateOnceTheWorkspaceIsSized) {
   std::size_t allocations = 0;
   int solved = 0;
   {
-    testing::CountAllocations count;
+    CountAllocations count;
     for (std::size_t k = 0; k < Ms.size(); ++k) {
       const Index n = qs[k].size();
       const LcpResult r = LemkeSolver::Solve(Ms[k], qs[k], {}, ws, zbuf.head(n), &basis);

@@ -1,6 +1,5 @@
-# Test-only helpers: a heap-allocation counter, contact problems with known physics.
-add_library(stance_test_alloc STATIC allocation_counter.cpp)
-target_include_directories(stance_test_alloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Test-only helpers: contact problems with known physics.
+# (The heap-allocation counter is stance_allocation_counter in components/core.)
 
 add_library(stance_test_contact STATIC contact_fixtures.cpp)
 target_include_directories(stance_test_contact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

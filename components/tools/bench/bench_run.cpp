@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <random>
 
-#include "alloc_counter.hpp"
+#include "stance/core/allocation_counter.hpp"
 #include "bench_check.hpp"
 #include "stance/contact/phase2.hpp"
 #include "stance/contact/qp_form.hpp"
@@ -97,15 +97,15 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
     double s1 = 0, s2 = 0;
     std::size_t a1 = 0, a2 = 0;
     {
-      const AllocationScope scope;
+      const CountAllocations scope;
       const Stopwatch w1;
       contact::Phase1Solver::Solve(problem, params1, ws1, r1);
       s1 = w1.Seconds();
-      a1 = scope.heap_allocations();
+      a1 = scope.count();
       const Stopwatch w2;
       contact::Phase2Solver::Solve(problem, r1, params2, ws2, r2);
       s2 = w2.Seconds();
-      a2 = scope.heap_allocations() - a1;
+      a2 = scope.count() - a1;
       run.new_calls += scope.operator_new_calls();
     }
     run.t1.push_back(1e6 * s1);

@@ -1,8 +1,8 @@
-// See alloc_counter.hpp. The C allocator is interposed by defining malloc and
+// See stance/core/allocation_counter.hpp. The C allocator is interposed by defining malloc and
 // friends in the executable and forwarding to glibc's __libc_* entry points;
 // the global operator new/delete are replaced by versions that count and call
 // malloc/free.
-#include "alloc_counter.hpp"
+#include "stance/core/allocation_counter.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -24,10 +24,8 @@ namespace {
 thread_local bool g_active = false;
 thread_local std::size_t g_heap = 0;
 thread_local std::size_t g_new = 0;
-// STANCE_BENCH_TRAP_ALLOCATION=1 traps on the first counted allocation, so
-// that a debugger shows where the tick path allocates.
 const bool g_trap = [] {
-  const char* v = std::getenv("STANCE_BENCH_TRAP_ALLOCATION");
+  const char* v = std::getenv("STANCE_TRAP_ON_ALLOCATION");
   return v != nullptr && v[0] == '1';
 }();
 inline void CountHeap() {
@@ -117,13 +115,13 @@ void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
-namespace stance::bench {
+namespace stance {
 
-AllocationScope::AllocationScope() : heap_start_(g_heap), new_start_(g_new), was_active_(g_active) {
+CountAllocations::CountAllocations() : heap_start_(g_heap), new_start_(g_new), was_active_(g_active) {
   g_active = true;
 }
-AllocationScope::~AllocationScope() { g_active = was_active_; }
-std::size_t AllocationScope::heap_allocations() const { return g_heap - heap_start_; }
-std::size_t AllocationScope::operator_new_calls() const { return g_new - new_start_; }
+CountAllocations::~CountAllocations() { g_active = was_active_; }
+std::size_t CountAllocations::count() const { return g_heap - heap_start_; }
+std::size_t CountAllocations::operator_new_calls() const { return g_new - new_start_; }
 
-}  // namespace stance::bench
+}  // namespace stance
