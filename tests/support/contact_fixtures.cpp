@@ -10,12 +10,6 @@ namespace {
 
 constexpr double kGravity = 9.81;
 
-Matrix3 Skew(const Vector3& r) {
-  Matrix3 S;
-  S << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-  return S;
-}
-
 /// Fills N, S, T from per-contact Jacobians with normal +z, ŝ = x, t̂ = y.
 void SetContactDirections(contact::ContactProblem& p, const std::vector<MatrixX>& J) {
   const Index nv = p.M.rows(), n = static_cast<Index>(J.size());

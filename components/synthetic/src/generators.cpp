@@ -36,12 +36,6 @@ class Uniform {
   std::mt19937_64 engine_;
 };
 
-Matrix3 Skew(const Vector3& r) {
-  Matrix3 S;
-  S << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;
-  return S;
-}
-
 /// Writes the columns of N, S, T for contact i with Jacobian J (3 × nv) and
 /// world frame (n̂, ŝ, t̂).
 void SetContactColumns(Index i, const MatrixX& J, const Vector3& n, const Vector3& s,

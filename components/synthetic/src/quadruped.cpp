@@ -8,12 +8,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Matrix3 Skew(const Vector3& r) {
-  Matrix3 S;
-  S << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;
-  return S;
-}
-
 Matrix3 Rotation(const Vector3& axis, double angle) {
   return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
 }

@@ -22,4 +22,11 @@ using MatrixMap = Eigen::Map<MatrixX>;
 using ConstVectorRef = Eigen::Ref<const VectorX>;
 using ConstMatrixRef = Eigen::Ref<const MatrixX>;
 
+/// [r]×: the cross-product matrix, [r]× v = r × v.
+inline Matrix3 Skew(const Vector3& r) {
+  Matrix3 S;
+  S << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;
+  return S;
+}
+
 }  // namespace stance
