@@ -1,6 +1,7 @@
 #include "stance/contact/phase2.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <Eigen/SVD>
 #include <cmath>
 
@@ -12,16 +13,19 @@ namespace stance::contact {
 
 namespace {
 
-/// LCP size for n contacts: z (5n), friction multipliers (n), and both signs
-/// of the ≤ 6 row-space equalities.
-Index Phase2LcpSize(Index n) { return 6 * n + 12; }
+/// LCP size for n contacts: the 5n − r independent impulses, and the
+/// multipliers of the r dependent impulses' signs and of the n friction rows.
+Index Phase2LcpSize(Index n) { return 6 * n; }
 
 std::size_t Phase2Doubles(Index nv, Index n) {
   const Index m = 5 * n, size = Phase2LcpSize(n);
   return static_cast<std::size_t>(nv * m         // R
                                   + 2 * m * 6    // Householder vectors, row-space basis
+                                  + 2 * 6 * m    // E reduced, F
+                                  + nv * 6 + nv * m  // W_B, W_y
+                                  + n * m + n * 6    // K_f, K_B
                                   + size * size  // LCP matrix
-                                  + 3 * size + 4 * m + 2 * nv);
+                                  + 3 * size + 4 * m + 3 * nv + 12);
 }
 
 }  // namespace
@@ -31,6 +35,8 @@ Phase2Workspace::Phase2Workspace(Index max_nv, Index max_contacts)
       max_contacts_(max_contacts),
       lcp_(Phase2LcpSize(max_contacts)),
       basis_(Phase2LcpSize(max_contacts)),
+      columns_(5 * max_contacts),
+      taken_(5 * max_contacts),
       arena_(Phase2Doubles(max_nv, max_contacts)) {}
 
 void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phase1,
@@ -94,44 +100,99 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
   result.nullspace_dim = m - r;
   const auto Et = row_space.leftCols(r);
 
-  // In z: ½‖x* − W_z (z − z*)‖² + ½ε‖z‖² with W_z = R_q / h, scaled by
-  // s = ‖W_z‖_F² so that the LCP's blocks are of order one.
+  // Eliminate the equality: Gauss–Jordan with complete pivoting on E picks r
+  // well-conditioned dependent impulses z_B, so that E (z − z*) = 0 ⇔
+  // z_B = c − F z_N (F: r × (m − r)), and the LCP runs on y = z_N ≥ 0 alone.
+  MatrixMap Er = arena.Matrix(r, m);
+  Er = Et.transpose();
+  int* dependent = ws.columns_.data();      // r columns
+  int* independent = dependent + r;         // m − r columns, increasing
+  std::uint8_t* taken = ws.taken_.data();
+  for (Index j = 0; j < m; ++j) taken[j] = 0;
+  for (Index k = 0; k < r; ++k) {
+    Index best_i = k, best_j = -1;
+    double best = -1.0;
+    for (Index j = 0; j < m; ++j) {
+      if (taken[j]) continue;
+      for (Index i = k; i < r; ++i) {
+        if (std::abs(Er(i, j)) > best) best = std::abs(Er(i, j)), best_i = i, best_j = j;
+      }
+    }
+    Er.row(k).swap(Er.row(best_i));
+    Er.row(k) /= Er(k, best_j);
+    for (Index i = 0; i < r; ++i) {
+      if (i != k) Er.row(i) -= Er(i, best_j) * Er.row(k);
+    }
+    dependent[k] = static_cast<int>(best_j);
+    taken[best_j] = 1;
+  }
+  const Index free_count = m - r;
+  for (Index j = 0, a = 0; j < m; ++j) {
+    if (!taken[j]) independent[a++] = static_cast<int>(j);
+  }
+  MatrixMap F = arena.Matrix(r, free_count);
+  for (Index a = 0; a < free_count; ++a) F.col(a) = Er.col(independent[a]);
+  VectorMap c = arena.Vector(r);  // c = E_B⁻¹ E z*
+  c.noalias() = Er * z_star;
+
+  // Objective in y, scaled by s = ‖W_z‖_F² (W_z = R_q / h) so the LCP's blocks
+  // are of order one: ½‖x₁ − W_y y‖²/s + ½ε_rel (‖y‖² + ‖c − F y‖²), with
+  // W_y = W_N − W_B F and x₁ = x* + W_z z* − W_B c.
   const double s = std::max(R_q.squaredNorm() / (h * h), 1e-300);
   const double eps = params.regularization * s;
-  const Index size = 5 * n + n + 2 * r;
+  MatrixMap W_B = arena.Matrix(nq, r);
+  for (Index k = 0; k < r; ++k) W_B.col(k) = R_q.col(dependent[k]) / h;
+  MatrixMap W_y = arena.Matrix(nq, free_count);
+  for (Index a = 0; a < free_count; ++a) W_y.col(a) = R_q.col(independent[a]) / h;
+  W_y.noalias() -= W_B * F;
+  VectorMap x1 = arena.Vector(nq);
+  x1 = x_star;
+  x1.noalias() += (1.0 / h) * (R_q * z_star);
+  x1.noalias() -= W_B * c;
+
+  // Friction rows on z = T y + t₀: (K_N − K_B F) y + K_B c ≥ 0.
+  MatrixMap K_f = arena.Matrix(n, m);
+  K_f.setZero();
+  for (Index i = 0; i < n; ++i) {
+    K_f(i, i) = problem.mu[i];
+    for (Index k = 1; k <= 4; ++k) K_f(i, k * n + i) = -1.0;
+  }
+  MatrixMap K_B = arena.Matrix(n, r);
+  for (Index k = 0; k < r; ++k) K_B.col(k) = K_f.col(dependent[k]);
+
+  const Index size = free_count + r + n;  // = 6n
   MatrixMap mlcp = arena.Matrix(size, size);
   VectorMap qlcp = arena.Vector(size);
-  auto Hz = mlcp.topLeftCorner(m, m);
-  Hz.noalias() = R_q.transpose() * R_q;
-  Hz /= h * h * s;
-  Hz.diagonal().array() += params.regularization;
-  VectorMap x0 = arena.Vector(nq);  // x at z = 0 along the affine map
-  x0 = x_star;
-  x0.noalias() += (1.0 / h) * (R_q * z_star);
-  qlcp.head(m).noalias() = R_q.transpose() * x0;
-  qlcp.head(m) *= -1.0 / (h * s);
-  auto K = mlcp.block(m, 0, n + 2 * r, m);  // constraint rows: friction, E, −E
-  K.topRows(n).setZero();
-  for (Index i = 0; i < n; ++i) {
-    K(i, i) = problem.mu[i];
-    for (Index k = 1; k <= 4; ++k) K(i, k * n + i) = -1.0;
-  }
-  K.middleRows(n, r) = Et.transpose();
-  K.bottomRows(r) = -Et.transpose();
-  mlcp.topRightCorner(m, n + 2 * r) = -K.transpose();
-  mlcp.bottomRightCorner(n + 2 * r, n + 2 * r).setZero();
-  qlcp.segment(m, n).setZero();
-  auto Ez = qlcp.segment(m + n, r);
-  Ez.noalias() = Et.transpose() * z_star;
-  qlcp.tail(r) = Ez;
-  Ez = -Ez;
+  auto H_y = mlcp.topLeftCorner(free_count, free_count);
+  H_y.noalias() = W_y.transpose() * W_y;
+  H_y /= s;
+  H_y.noalias() += params.regularization * (F.transpose() * F);
+  H_y.diagonal().array() += params.regularization;
+  auto g_y = qlcp.head(free_count);
+  g_y.noalias() = W_y.transpose() * x1;
+  g_y /= -s;
+  g_y.noalias() -= params.regularization * (F.transpose() * c);
+  auto K = mlcp.block(free_count, 0, r + n, free_count);  // rows: z_B ≥ 0, then friction
+  K.topRows(r) = -F;
+  for (Index a = 0; a < free_count; ++a) K.bottomRows(n).col(a) = K_f.col(independent[a]);
+  K.bottomRows(n).noalias() -= K_B * F;
+  mlcp.topRightCorner(free_count, r + n) = -K.transpose();
+  mlcp.bottomRightCorner(r + n, r + n).setZero();
+  qlcp.segment(free_count, r) = c;
+  qlcp.tail(n).noalias() = K_B * c;
 
   VectorMap solution = arena.Vector(size);
   if (!params.warm_start) ws.basis_.Clear();
   result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
   if (!lcp::IsSolved(result.lcp.status)) return fallback(PhaseStatus::kSolverFailure);
 
-  result.z = solution.head(m);
+  const auto y = solution.head(free_count);
+  result.z.resize(m);
+  for (Index a = 0; a < free_count; ++a) result.z[independent[a]] = y[a];
+  VectorMap z_B = arena.Vector(r);
+  z_B = c;
+  z_B.noalias() -= F * y;
+  for (Index k = 0; k < r; ++k) result.z[dependent[k]] = z_B[k];
   VectorMap dz = arena.Vector(m);
   dz = result.z - z_star;
   result.x = x_star;

@@ -270,6 +270,28 @@ bool AllFinite(const ConstMatrixRef& M, const ConstVectorRef& q) {
 
 namespace {
 
+/// dst (+)= lhs · rhs in 32 × 32 output tiles. Eigen's blocked product puts
+/// its packing buffers on the heap once they pass 128 KiB (about 40 contacts
+/// here); a tile's buffers stay far below, so the product is allocation-free
+/// at any size and keeps the speed of the blocked kernel.
+template <typename Dst, typename Lhs, typename Rhs>
+void TiledProduct(Dst&& dst, const Lhs& lhs, const Rhs& rhs, double alpha, bool accumulate) {
+  constexpr Index kTile = 32;
+  for (Index j = 0; j < dst.cols(); j += kTile) {
+    const Index nj = std::min(kTile, dst.cols() - j);
+    for (Index i = 0; i < dst.rows(); i += kTile) {
+      const Index ni = std::min(kTile, dst.rows() - i);
+      auto out = dst.block(i, j, ni, nj);
+      if (!accumulate) out.setZero();
+      if (ni == 1 || nj == 1) {  // a matrix-vector product: Eigen's may copy the vector to the heap
+        out.noalias() += alpha * lhs.middleRows(i, ni).lazyProduct(rhs.middleCols(j, nj));
+      } else {
+        out.noalias() += alpha * (lhs.middleRows(i, ni) * rhs.middleCols(j, nj));
+      }
+    }
+  }
+}
+
 /// Principal pivot transform of (Mw, qw) on the index set α = {i : z_basic[i]},
 /// so that the given basis becomes the all-slack basis of the new problem.
 /// Returns false (leaving Mw, qw untouched) when M_αα is singular or badly
@@ -310,18 +332,16 @@ bool PrincipalPivotTransform(Index n, const std::vector<std::uint8_t>& z_basic, 
   auto mab = mp.topRightCorner(k, m);
   auto mba = mp.bottomLeftCorner(m, k);
   auto mbb = mp.bottomRightCorner(m, m);
-  // lazyProduct: Eigen's blocked products put their packing buffers on the
-  // heap above 128 KiB (about 40 contacts); the coefficient-wise kernel never does.
   MatrixMap x(mw.data(), k, m);  // mw is rebuilt from mp below
-  x.noalias() = ainv.lazyProduct(mab);
+  TiledProduct(x, ainv, mab, 1.0, false);
   VectorMap y(tmp.data() + n, k);
   y.noalias() = ainv * qp.head(k);
   qp.tail(m).noalias() -= mba * y;
   qp.head(k) = -y;
-  mbb.noalias() -= mba.lazyProduct(x);
+  TiledProduct(mbb, mba, x, -1.0, true);
   mab = -x;
   MatrixMap yba(lu.data(), m, k);
-  yba.noalias() = mba.lazyProduct(ainv);
+  TiledProduct(yba, mba, ainv, 1.0, false);
   mba = yba;
   maa = ainv;
 
