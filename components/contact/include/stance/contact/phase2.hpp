@@ -38,7 +38,7 @@ namespace stance::contact {
 struct Phase2Parameters {
   lcp::LemkeParameters lemke;
   /// Tie-breaking weight relative to ‖R_q / h‖_F² (dimensionless).
-  double regularization = 1e-6;
+  double regularization = 1e-5;
   /// Singular values of R_b below this fraction of the largest count as zero.
   double rank_tolerance = 1e-9;
   bool warm_start = true;
