@@ -1,15 +1,10 @@
 # Each folder is one library (components/<name>/include/stance/<name>/...) or one program.
-add_subdirectory(core)
-add_subdirectory(lcp)
-add_subdirectory(contact)
-
-# Folders under construction by parallel work land here once they have a CMakeLists.txt
-# (replaced by plain add_subdirectory lines when they are merged).
-foreach(dir model estimator synthetic reference stand)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)
-  add_subdirectory(tools)
-endif()
+add_subdirectory(core)        # types, clock, arena, allocation counter
+add_subdirectory(lcp)         # Lemke's algorithm
+add_subdirectory(contact)     # ContactProblem, Phase I, Phase II
+add_subdirectory(model)       # URDF → Simbody model
+add_subdirectory(estimator)   # dynamics estimation → ContactProblem
+add_subdirectory(synthetic)   # benchmark problem generators
+add_subdirectory(reference)   # Ipopt and ODE reference solvers
+add_subdirectory(stand)       # in-process closed loop, stance-stand
+add_subdirectory(tools)       # stance-solve, stance-bench
