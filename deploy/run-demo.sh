@@ -12,7 +12,8 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 build="${STANCE_BUILD_DIR:-$here/build}"
 
 echo "== stance-stand: the quadruped stands 10 s, controller and simulator in one process =="
-"$build/components/stand/stance-stand" --config "$here/deploy/robots/quadruped.json"
+stand_rc=0
+"$build/components/stand/stance-stand" --config "$here/deploy/robots/quadruped.json" || stand_rc=$?
 
 echo "== Phase I + Phase II on the standing point-foot quadruped (1000 solves) =="
 "$build/components/tools/stance-solve" contact "$here/tests/data/contact/point_foot_quadruped.json" --repeat 1000 |
@@ -25,7 +26,20 @@ print("phase2: %s, torque norm %.3f N*m (phase1 %.3f), normal impulses %s N*s" %
 for k in ("phase1", "phase2"):
     print("%s time (cold start): min %.1f us, median %.1f us, max %.1f us over %d solves" % (k, 1e6 * t[k]["min_s"], 1e6 * t[k]["median_s"], 1e6 * t[k]["max_s"], t[k]["repeat"]))
 '
-if [ -x "$build/components/tools/bench/stance-bench" ]; then
-  echo "== stance-bench =="
-  "$build/components/tools/bench/stance-bench"
-fi
+echo "== stance-bench =="
+bench_rc=0
+"$build/components/tools/bench/stance-bench" || bench_rc=$?
+
+echo "== summary =="
+case $stand_rc in
+  0) echo "stance-stand: the quadruped stood (exit 0)" ;;
+  1) echo "stance-stand: the quadruped did NOT stand (exit 1)" ;;
+  *) echo "stance-stand: failed to run (exit $stand_rc)" ;;
+esac
+case $bench_rc in
+  0) echo "stance-bench: every answer verified, no reference solver beat Lemke (exit 0)" ;;
+  1) echo "stance-bench: some answers failed their checks or fell back to Phase I (exit 1; see the notes above)" ;;
+  *) echo "stance-bench: failed to run (exit $bench_rc)" ;;
+esac
+# The main job is the standing robot; the benchmark's findings are reported above.
+exit $stand_rc
