@@ -132,10 +132,12 @@ TEST(Phase2, IsDeterministicAndIndependentOfPhaseOneDistribution) {
 }
 
 TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
-  // The point-foot quadruped stands still while its body sways sideways over
-  // its feet (the feet shift by up to 5 cm under the COM over a 2 s cycle):
-  // the problem changes a little every tick. Phase II's torques follow it
-  // smoothly; Phase I's jump between equally optimal distributions.
+  // The point-foot quadruped stands still while its body circles over its
+  // feet (the feet move on a 2 cm circle under the COM over a 2 s cycle): the
+  // problem changes a little every tick. Phase II's torques follow it
+  // smoothly; Phase I's (warm-started, as in the controller) jump whenever
+  // its basis stops being optimal and Lemke lands on another of the equally
+  // optimal distributions.
   const testing::PointFootRobot base = testing::PointFootRobot::Quadruped();
   Phase1Workspace ws1(18, 4);
   Phase2Workspace ws2(18, 4);
@@ -145,8 +147,11 @@ TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
   double max_jump1 = 0.0, max_jump2 = 0.0;
   for (int tick = 0; tick < 1000; ++tick) {
     testing::PointFootRobot robot = base;
-    const double shift = 0.05 * std::sin(2 * M_PI * 0.001 * tick / 2.0);
-    for (auto& foot : robot.feet) foot.y() += shift;
+    const double phase = 2 * M_PI * 0.001 * tick / 2.0;
+    for (auto& foot : robot.feet) {
+      foot.x() += 0.02 * std::cos(phase);
+      foot.y() += 0.02 * std::sin(phase);
+    }
     const ContactProblem p = robot.Problem();
     Phase1Solver::Solve(p, {}, ws1, r1);
     Phase2Solver::Solve(p, r1, {}, ws2, r2);
@@ -158,7 +163,7 @@ TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
     previous1 = r1.x;
     previous2 = r2.x;
   }
-  // Statics: a 0.16 mm shift per tick moves ~0.3 % of the weight (~0.1 N).
+  // Statics: a 0.06 mm shift per tick moves ~0.1 % of the weight (~0.02 N).
   EXPECT_LT(max_jump2, 0.2);
   EXPECT_GT(max_jump1, 10 * max_jump2);
   RecordProperty("phase1_max_torque_step", std::to_string(max_jump1));

@@ -354,6 +354,37 @@ bool PrincipalPivotTransform(Index n, const std::vector<std::uint8_t>& z_basic, 
 
 }  // namespace
 
+namespace {
+
+/// The point of the complementary basis {z_i basic : z_basic[i]} on the
+/// original problem: z_α = −M_αα⁻¹ q_α, z_β = 0. Returns false when M_αα is
+/// singular or badly conditioned, or z_α has a negative entry; the caller
+/// still has to check w = M z + q ≥ 0.
+bool PointOfBasis(const ConstMatrixRef& M, const ConstVectorRef& q,
+                  const std::vector<std::uint8_t>& z_basic, std::vector<double>& lu,
+                  std::vector<int>& order, std::vector<int>& perm, std::vector<double>& tmp,
+                  Eigen::Ref<VectorX> z) {
+  const Index n = q.size();
+  Index k = 0;
+  for (Index i = 0; i < n; ++i) {
+    if (z_basic[i]) order[k++] = static_cast<int>(i);
+  }
+  if (k == 0) return false;
+  MatrixMap factor(lu.data(), k, k);
+  for (Index j = 0; j < k; ++j)
+    for (Index i = 0; i < k; ++i) factor(i, j) = M(order[i], order[j]);
+  if (internal::LuFactor(factor, perm.data()) < 1e-12) return false;
+  VectorMap z_alpha(tmp.data(), k);
+  for (Index i = 0; i < k; ++i) z_alpha[i] = -q[order[i]];
+  internal::LuSolveInPlace(factor, perm.data(), z_alpha, tmp.data() + k);
+  if (!z_alpha.allFinite() || z_alpha.minCoeff() < 0.0) return false;
+  z.setZero();
+  for (Index i = 0; i < k; ++i) z[order[i]] = z_alpha[i];
+  return true;
+}
+
+}  // namespace
+
 LcpResult LemkeSolver::Solve(const ConstMatrixRef& M, const ConstVectorRef& q,
                              const LemkeParameters& params, LcpWorkspace& ws,
                              Eigen::Ref<VectorX> z, LcpBasis* basis) {
@@ -397,8 +428,34 @@ LcpResult LemkeSolver::Solve(const ConstMatrixRef& M, const ConstVectorRef& q,
   VectorMap qw(ws.qw_.data(), n);
   VectorMap w(ws.col_.data(), n);  // col_ is free once pivoting is over
 
+  // z (filled by the caller) is accepted when ‖min(ẑ, ŵ)‖∞ of the scaled
+  // problem is within the tolerance; `negativity` is how far below zero the
+  // raw z went before it was clamped.
+  auto verifies = [&](double negativity) {
+    w.noalias() = M * z;
+    w += q;
+    double scaled_residual = negativity, z_norm = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      const double zi = z[i] * (m_scale / q_scale), wi = w[i] / q_scale;
+      scaled_residual = std::max(scaled_residual, std::abs(std::min(zi, wi)));
+      z_norm = std::max(z_norm, zi);
+    }
+    if (scaled_residual > params.verify_tolerance * (1.0 + z_norm)) return false;
+    result.verified = true;
+    result.residual = 0.0;
+    for (Index i = 0; i < n; ++i) result.residual = std::max(result.residual, std::abs(std::min(z[i], w[i])));
+    return true;
+  };
+
   const bool have_warm = basis != nullptr && basis->size == n &&
                          basis->z_basic.size() >= static_cast<std::size_t>(n);
+  // Fast path: the previous basis often still solves the problem as it is.
+  // One LU of M_αα and an O(n²) check decide, before the O(n² k) transform.
+  if (have_warm && PointOfBasis(M, q, basis->z_basic, ws.lu_, ws.order_, ws.perm_, ws.tmp_, z) &&
+      verifies(0.0)) {
+    result.warm_start = WarmStart::kAccepted;
+    return finish(LcpStatus::kSolved);  // the basis stays as it was
+  }
   bool warm = have_warm;
   for (int attempt = 0; attempt < 2; ++attempt) {
     mw = M / m_scale;
@@ -427,18 +484,7 @@ LcpResult LemkeSolver::Solve(const ConstMatrixRef& M, const ConstVectorRef& q,
         negativity = std::max(negativity, -zi);
         z[i] = std::max(zi, 0.0) * (q_scale / m_scale);
       }
-      w.noalias() = M * z;
-      w += q;
-      double scaled_residual = negativity, z_norm = 0.0;
-      for (Index i = 0; i < n; ++i) {
-        const double zi = z[i] * (m_scale / q_scale), wi = w[i] / q_scale;
-        scaled_residual = std::max(scaled_residual, std::abs(std::min(zi, wi)));
-        z_norm = std::max(z_norm, zi);
-      }
-      if (scaled_residual <= params.verify_tolerance * (1.0 + z_norm)) {
-        result.verified = true;
-        result.residual = 0.0;
-        for (Index i = 0; i < n; ++i) result.residual = std::max(result.residual, std::abs(std::min(z[i], w[i])));
+      if (verifies(negativity)) {
         result.refactorizations += lemke.refactorizations();
         if (basis) {
           basis->z_basic.resize(n);
