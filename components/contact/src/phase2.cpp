@@ -109,6 +109,10 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
   int* independent = dependent + r;         // m − r columns, increasing
   std::uint8_t* taken = ws.taken_.data();
   for (Index j = 0; j < m; ++j) taken[j] = 0;
+  // The previous tick's dependent columns are kept while their pivots stay
+  // within a factor 4 of the best, so that the LCP's variables, hence the
+  // warm-start basis, keep their meaning from tick to tick.
+  const bool same_shape = ws.previous_rank_ == r && ws.previous_impulses_ == m;
   for (Index k = 0; k < r; ++k) {
     Index best_i = k, best_j = -1;
     double best = -1.0;
@@ -116,6 +120,15 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
       if (taken[j]) continue;
       for (Index i = k; i < r; ++i) {
         if (std::abs(Er(i, j)) > best) best = std::abs(Er(i, j)), best_i = i, best_j = j;
+      }
+    }
+    if (same_shape) {
+      const Index j = ws.previous_dependent_[k];
+      for (Index i = k; !taken[j] && i < r; ++i) {
+        if (std::abs(Er(i, j)) >= 0.25 * best) {
+          best_i = i, best_j = j;
+          break;
+        }
       }
     }
     Er.row(k).swap(Er.row(best_i));
@@ -126,6 +139,9 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
     dependent[k] = static_cast<int>(best_j);
     taken[best_j] = 1;
   }
+  ws.previous_rank_ = r;
+  ws.previous_impulses_ = m;
+  for (Index k = 0; k < r; ++k) ws.previous_dependent_[k] = dependent[k];
   const Index free_count = m - r;
   for (Index j = 0, a = 0; j < m; ++j) {
     if (!taken[j]) independent[a++] = static_cast<int>(j);

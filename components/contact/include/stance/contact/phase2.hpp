@@ -68,7 +68,10 @@ class Phase2Workspace {
   Phase2Workspace(Index max_nv, Index max_contacts);
   Index max_nv() const { return max_nv_; }
   Index max_contacts() const { return max_contacts_; }
-  void ResetWarmStart() { basis_.Clear(); }
+  void ResetWarmStart() {
+    basis_.Clear();
+    previous_rank_ = -1;
+  }
 
  private:
   friend class Phase2Solver;
@@ -77,6 +80,8 @@ class Phase2Workspace {
   lcp::LcpBasis basis_;
   std::vector<int> columns_;          // dependent, then independent impulse indices
   std::vector<std::uint8_t> taken_;   // per impulse: chosen as dependent
+  int previous_dependent_[6] = {};    // last tick's dependent impulses
+  Index previous_rank_ = -1, previous_impulses_ = -1;
   Arena arena_;
 };
 
