@@ -1,5 +1,4 @@
-stance_add_test(estimator_test SOURCES estimator_test.cpp LIBS stance_estimator stance_allocation_counter)
-stance_add_test(desired_motion_test SOURCES desired_motion_test.cpp LIBS stance_estimator stance_allocation_counter)
-foreach(t estimator_test desired_motion_test)
-  target_compile_definitions(${t} PRIVATE STANCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endforeach()
+stance_add_test(estimator_test SOURCES estimator_test.cpp
+                LIBS stance_estimator stance_allocation_counter stance_test_robots)
+stance_add_test(desired_motion_test SOURCES desired_motion_test.cpp
+                LIBS stance_estimator stance_allocation_counter stance_test_robots)

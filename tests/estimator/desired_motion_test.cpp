@@ -8,20 +8,14 @@
 
 #include "stance/core/allocation_counter.hpp"
 
+#include "robot_fixtures.hpp"
+
 namespace stance::estimator {
 namespace {
 
-const std::string kQuadruped = std::string(STANCE_SOURCE_DIR) + "/deploy/robots/quadruped.urdf";
+const std::string& kQuadruped = testing::kQuadrupedUrdf;
 
-model::RobotState Standing(const model::Model& model) {
-  model::RobotState s = model.MakeRobotState();
-  for (const char* leg : {"LF", "RF", "LH", "RH"}) {
-    s.q[model.JointIndex(std::string(leg) + "_HFE")] = 0.75;
-    s.q[model.JointIndex(std::string(leg) + "_KFE")] = -1.5;
-  }
-  s.p_WB.z() = 0.44 * std::cos(0.75) + 0.02;
-  return s;
-}
+model::RobotState Standing(const model::Model& model) { return testing::StandingQuadruped(model); }
 
 TEST(DesiredMotion, PostureHoldsStill) {
   VectorX q(3);

@@ -15,12 +15,13 @@
 #include "stance/model/simbody.hpp"
 #include "stance/model/simbody_builder.hpp"
 
+#include "robot_fixtures.hpp"
+
 namespace stance::estimator {
 namespace {
 
-const std::string kSource = STANCE_SOURCE_DIR;
-const std::string kQuadruped = kSource + "/deploy/robots/quadruped.urdf";
-const std::string kLarge = kSource + "/tests/data/quadruped_large.urdf";
+const std::string& kQuadruped = testing::kQuadrupedUrdf;
+const std::string& kLarge = testing::kLargeQuadrupedUrdf;
 constexpr double kG = 9.81;
 
 model::RobotState RandomState(const model::Model& model, std::mt19937& rng) {
@@ -33,16 +34,8 @@ model::RobotState RandomState(const model::Model& model, std::mt19937& rng) {
   return s;
 }
 
-/// Standing posture of deploy/robots/quadruped.urdf (HFE = θ, KFE = −2θ),
-/// base level at the height where the feet just touch z = 0.
 model::RobotState Standing(const model::Model& model, double theta) {
-  model::RobotState s = model.MakeRobotState();
-  for (const char* leg : {"LF", "RF", "LH", "RH"}) {
-    s.q[model.JointIndex(std::string(leg) + "_HFE")] = theta;
-    s.q[model.JointIndex(std::string(leg) + "_KFE")] = -2.0 * theta;
-  }
-  s.p_WB.z() = 2 * 0.22 * std::cos(theta) + 0.02;
-  return s;
+  return testing::StandingQuadruped(model, theta);
 }
 
 EstimatorParameters AllFeetActive() {

@@ -1,5 +1,2 @@
-stance_add_test(robot_description_test SOURCES robot_description_test.cpp LIBS stance_model)
-stance_add_test(model_test SOURCES model_test.cpp LIBS stance_model)
-foreach(t robot_description_test model_test)
-  target_compile_definitions(${t} PRIVATE STANCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endforeach()
+stance_add_test(robot_description_test SOURCES robot_description_test.cpp LIBS stance_model stance_test_robots)
+stance_add_test(model_test SOURCES model_test.cpp LIBS stance_model stance_test_robots)

@@ -11,13 +11,14 @@
 #include "stance/model/simbody.hpp"
 #include "stance/model/simbody_builder.hpp"
 
+#include "robot_fixtures.hpp"
+
 namespace stance::model {
 namespace {
 
-const std::string kSource = STANCE_SOURCE_DIR;
-const std::string kQuadruped = kSource + "/deploy/robots/quadruped.urdf";
-const std::string kLarge = kSource + "/tests/data/quadruped_large.urdf";
-const std::string kForeign = kSource + "/tests/data/foreign_quadruped.urdf";
+const std::string& kQuadruped = testing::kQuadrupedUrdf;
+const std::string& kLarge = testing::kLargeQuadrupedUrdf;
+const std::string& kForeign = testing::kForeignQuadrupedUrdf;
 
 Model ForeignModel() {
   LoadOptions options;

@@ -7,13 +7,14 @@
 #include <cmath>
 #include <string>
 
+#include "robot_fixtures.hpp"
+
 namespace stance::model {
 namespace {
 
-const std::string kSource = STANCE_SOURCE_DIR;
-const std::string kQuadruped = kSource + "/deploy/robots/quadruped.urdf";
-const std::string kLarge = kSource + "/tests/data/quadruped_large.urdf";
-const std::string kForeign = kSource + "/tests/data/foreign_quadruped.urdf";
+const std::string& kQuadruped = testing::kQuadrupedUrdf;
+const std::string& kLarge = testing::kLargeQuadrupedUrdf;
+const std::string& kForeign = testing::kForeignQuadrupedUrdf;
 
 /// A small valid robot: base + one revolute leg with a sphere foot; `extra`
 /// is pasted inside <robot>.

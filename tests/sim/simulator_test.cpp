@@ -13,10 +13,12 @@
 #include "stance/model/simbody.hpp"
 #include "stance/model/simbody_builder.hpp"
 
+#include "robot_fixtures.hpp"
+
 namespace stance::sim {
 namespace {
 
-const std::string kQuadruped = std::string(STANCE_SOURCE_DIR) + "/deploy/robots/quadruped.urdf";
+const std::string& kQuadruped = testing::kQuadrupedUrdf;
 constexpr double kG = 9.81;
 
 /// A 4 kg box on four sphere feet (radius 2 cm) fixed to it: no joints.
@@ -45,15 +47,7 @@ model::RobotState BoxAt(const model::Model& model, double z) {
   return s;
 }
 
-model::RobotState Standing(const model::Model& model) {
-  model::RobotState s = model.MakeRobotState();
-  for (const char* leg : {"LF", "RF", "LH", "RH"}) {
-    s.q[model.JointIndex(std::string(leg) + "_HFE")] = 0.75;
-    s.q[model.JointIndex(std::string(leg) + "_KFE")] = -1.5;
-  }
-  s.p_WB.z() = 0.44 * std::cos(0.75) + 0.02;
-  return s;
-}
+model::RobotState Standing(const model::Model& model) { return testing::StandingQuadruped(model); }
 
 TEST(Simulator, FreeFallFollowsGravity) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);

@@ -4,3 +4,8 @@
 add_library(stance_test_contact STATIC contact_fixtures.cpp)
 target_include_directories(stance_test_contact PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stance_test_contact PUBLIC stance_contact)
+
+add_library(stance_test_robots INTERFACE)
+target_include_directories(stance_test_robots INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stance_test_robots INTERFACE stance_model)
+target_compile_definitions(stance_test_robots INTERFACE STANCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
