@@ -18,8 +18,11 @@ option(STANCE_BUILD_BENCH "Build stance-bench (needs Ipopt and ODE's LCP solver)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# Every program lands in <build>/bin, where deploy/stance-launch looks for them.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # Libraries (pure: no DDS, no I/O in the tick) and their programs.
 add_subdirectory(components)

@@ -13,10 +13,10 @@ build="${STANCE_BUILD_DIR:-$here/build}"
 
 echo "== stance-stand: the quadruped stands 10 s, controller and simulator in one process =="
 stand_rc=0
-"$build/components/stand/stance-stand" --config "$here/deploy/robots/quadruped.json" || stand_rc=$?
+"$build/bin/stance-stand" --config "$here/deploy/robots/quadruped.json" || stand_rc=$?
 
 echo "== Phase I + Phase II on the standing point-foot quadruped (1000 solves) =="
-"$build/components/tools/stance-solve" contact "$here/tests/data/contact/point_foot_quadruped.json" --repeat 1000 |
+"$build/bin/stance-solve" contact "$here/tests/data/contact/point_foot_quadruped.json" --repeat 1000 |
   python3 -c '
 import json, sys
 r = json.load(sys.stdin)
@@ -28,7 +28,7 @@ for k in ("phase1", "phase2"):
 '
 echo "== stance-bench =="
 bench_rc=0
-"$build/components/tools/bench/stance-bench" || bench_rc=$?
+"$build/bin/stance-bench" || bench_rc=$?
 
 echo "== summary =="
 case $stand_rc in

@@ -2,6 +2,8 @@
 add_library(stance_stand
   src/stand_config.cpp
   src/stand_loop.cpp
+  src/stand_monitor.cpp
+  src/robot_setup.cpp
 )
 target_include_directories(stance_stand PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stance_stand

@@ -12,92 +12,31 @@
 #include "stance/contact/phase2.hpp"
 #include "stance/core/clock.hpp"
 #include "stance/estimator/estimator.hpp"
+#include "stance/stand/robot_setup.hpp"
 #include "stance/sim/simulator.hpp"
 
 namespace stance::stand {
 namespace {
 
-constexpr double kRadToDeg = 57.29577951308232;
-
-model::Model LoadModel(const StandConfig& c) {
-  model::LoadOptions options;
-  options.feet = c.feet;
-  return model::Model::FromUrdfFile(c.model_path, options);
-}
-
-/// Standing posture from the config, at the nominal base height.
-model::RobotState NominalState(const StandConfig& c, const model::Model& model, double* height) {
-  model::RobotState s = model.MakeRobotState();
-  for (const auto& [name, angle] : c.joint_angles) {
-    const Index k = model.JointIndex(name);
-    if (k < 0) {
-      throw ConfigError(c.source + ": standing.joint_angles: joint '" + name + "' is not in " +
-                        c.model_path);
-    }
-    if (angle < model.lower_limits()[k] || angle > model.upper_limits()[k]) {
-      throw ConfigError(c.source + ": standing.joint_angles." + name + ": " +
-                        std::to_string(angle) + " is outside the joint's limits [" +
-                        std::to_string(model.lower_limits()[k]) + ", " +
-                        std::to_string(model.upper_limits()[k]) + "]");
-    }
-    s.q[k] = angle;
-  }
-  // Height at which the lowest foot sphere touches z = 0 (base level at z = 0 first).
-  const std::vector<Vector3> feet = model.FootCentres(s);
-  double lowest = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < feet.size(); ++k) {
-    lowest = std::min(lowest, feet[k].z() - model.description().feet[k].radius);
-  }
-  const double touching = -lowest;
-  *height = c.base_height.value_or(touching);
-  if (*height < touching - 0.005) {
-    throw ConfigError(c.source + ": standing.base_height " + std::to_string(*height) +
-                      " m puts a foot " + std::to_string(1e3 * (touching - *height)) +
-                      " mm into the ground (the feet touch at " + std::to_string(touching) + " m)");
-  }
-  s.p_WB.z() = *height;
-  return s;
-}
-
-estimator::DesiredMotion MakeMotion(const StandConfig& c, const model::Model& model,
-                                    const model::RobotState& nominal) {
-  if (c.motion == MotionType::kSway) return estimator::DesiredMotion::Sway(model, nominal, c.sway);
-  return estimator::DesiredMotion::Posture(nominal);
-}
-
-double TiltDeg(const Eigen::Quaterniond& q) {
-  const double c = std::clamp(q.toRotationMatrix()(2, 2), -1.0, 1.0);
-  return std::acos(c) * kRadToDeg;
+/// Nearest-rank order statistics of `v` (sorted in place), as
+/// stance::bus::Summarize computes them for the distributed set.
+void Summarize(std::vector<double>& v, LatencyStats* s) {
+  s->count = static_cast<long>(v.size());
+  if (v.empty()) return;
+  std::sort(v.begin(), v.end());
+  const auto rank = [&](double p) {
+    const std::size_t k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+    return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
+  };
+  s->median_us = rank(0.5);
+  s->p99_us = rank(0.99);
+  s->max_us = v.back();
 }
 
 }  // namespace
 
-const char* ToString(Verdict verdict) {
-  switch (verdict) {
-    case Verdict::kStood:
-      return "stood";
-    case Verdict::kOutOfBounds:
-      return "out_of_bounds";
-    case Verdict::kFell:
-      return "fell";
-    case Verdict::kDiverged:
-      return "diverged";
-  }
-  return "unknown";
-}
-
-struct StandLoop::Impl {
-  StandConfig config;
-  model::Model model;
-  double height = 0.0;
-  model::RobotState nominal;
-  estimator::DesiredMotion motion;
-
-  explicit Impl(const StandConfig& c)
-      : config(c),
-        model(LoadModel(c)),
-        nominal(NominalState(c, model, &height)),
-        motion(MakeMotion(c, model, nominal)) {}
+struct StandLoop::Impl : RobotSetup {
+  explicit Impl(const StandConfig& c) : RobotSetup(c) {}
 
   StandReport Run(const ProgressCallback& progress);
 };
@@ -149,10 +88,9 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   VectorX z_used;
 
   const long ticks = static_cast<long>(std::llround(c.duration / c.h));
-  double t_touch = -1.0;
-  bool window = false;
-  std::vector<Vector3> p0(feet);
-  std::vector<double> slide0(feet, 0.0);
+  StandMonitor monitor(c.criteria, height, nf);
+  std::vector<double> controller_us;  // per tick [µs], preallocated
+  controller_us.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
   double sq_err = 0.0, sq_total = 0.0;
   long n_err = 0, n_total = 0;
 
@@ -216,7 +154,9 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
     held = tau;
     have_held = true;
     estimator::ContactForces(ews, z_used, c.h, predicted);
-    rep.controller_seconds += ctrl.Seconds();
+    const double ctrl_seconds = ctrl.Seconds();
+    rep.controller_seconds += ctrl_seconds;
+    controller_us.push_back(1e6 * ctrl_seconds);
 
     // --- world ---
     const Stopwatch step;
@@ -232,45 +172,22 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
     const std::vector<sim::FootContact>& truth = simulator.contacts();
 
     // --- measurements ---
-    int touching = 0, active = 0;
+    int active = 0;
+    bool mismatch = false;
     for (std::size_t f = 0; f < feet; ++f) {
-      touching += truth[f].touching ? 1 : 0;
       active += ews.feet()[f].active ? 1 : 0;
-      if (truth[f].touching != ews.feet()[f].active) {
-        ++rep.contact_set_mismatch;
-        break;
-      }
+      if (truth[f].touching != ews.feet()[f].active) mismatch = true;
     }
-    if (t_touch < 0.0 && touching == static_cast<int>(nf)) t_touch = now.time;
-    const double height_error = std::abs(now.p_WB.z() - height);
-    const double tilt = TiltDeg(now.q_WB);
-    if (height_error > c.criteria.fall_height || tilt > c.criteria.fall_tilt_deg) {
-      rep.verdict = Verdict::kFell;
-      rep.reason = "fell at t = " + std::to_string(now.time) + " s (height error " +
-                   std::to_string(height_error) + " m, tilt " + std::to_string(tilt) + " deg)";
-      break;
-    }
-    if (!window && t_touch >= 0.0 && now.time >= t_touch + c.criteria.settle - 1e-12) {
-      window = true;
-      rep.window_start = now.time;
-      for (std::size_t f = 0; f < feet; ++f) {
-        p0[f] = truth[f].p_WP;
-        slide0[f] = truth[f].slide;
-      }
-    }
-    if (window) {
+    if (mismatch) ++rep.contact_set_mismatch;
+    if (!monitor.Update(now, truth)) break;  // fell
+    const double tilt = monitor.tilt_deg();
+    if (monitor.in_window()) {
       rep.max_torque_fraction = std::max(rep.max_torque_fraction, fraction);
       rep.max_base_offset = std::max(rep.max_base_offset, (now.p_WB - sample.p_WB).norm());
       rep.max_reference_offset =
           std::max(rep.max_reference_offset, (sample.p_WB - nominal.p_WB).norm());
-      rep.max_height_error = std::max(rep.max_height_error, height_error);
-      rep.max_tilt_deg = std::max(rep.max_tilt_deg, tilt);
       Vector3 sum_pred = Vector3::Zero(), sum_true = Vector3::Zero();
       for (std::size_t f = 0; f < feet; ++f) {
-        if (truth[f].touching) {
-          rep.max_foot_slip = std::max(rep.max_foot_slip, (truth[f].p_WP - p0[f]).head<2>().norm());
-          rep.max_foot_slide = std::max(rep.max_foot_slide, truth[f].slide - slide0[f]);
-        }
         if (truth[f].force.squaredNorm() > 0.0 || predicted[f].squaredNorm() > 0.0) {
           const double e = (predicted[f] - truth[f].force).norm();
           sq_err += e * e;
@@ -305,7 +222,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
       p.base_height_error = now.p_WB.z() - height;
       p.tilt_deg = tilt;
       p.contacts_predicted = active;
-      p.contacts_true = touching;
+      p.contacts_true = monitor.touching();
       p.max_torque_fraction = rep.peak_torque_fraction;
       p.solver_failures = rep.phase1_failures;
       progress(p);
@@ -315,21 +232,17 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   rep.force_rms_error = n_err > 0 ? std::sqrt(sq_err / n_err) : 0.0;
   rep.total_force_rms_error = n_total > 0 ? std::sqrt(sq_total / n_total) : 0.0;
   rep.wall_seconds = wall.Seconds();
-  if (rep.verdict == Verdict::kDiverged || !rep.reason.empty()) return rep;
-  if (!window) {
-    rep.verdict = Verdict::kFell;
-    rep.reason = t_touch < 0.0 ? "the feet never all touched the ground"
-                               : "the run ended before the evaluation window began";
-    return rep;
-  }
-  std::string why;
-  if (rep.max_height_error > c.criteria.height) why += "base height error; ";
-  if (rep.max_tilt_deg > c.criteria.tilt_deg) why += "tilt; ";
-  if (rep.max_foot_slip > c.criteria.slip) why += "foot slip; ";
-  if (rep.max_torque_fraction > 1.0) why += "torque above its limit; ";
-  if (rep.safe_ticks > 0) why += "ticks without a solution; ";
-  rep.verdict = why.empty() ? Verdict::kStood : Verdict::kOutOfBounds;
-  if (!why.empty()) rep.reason = why.substr(0, why.size() - 2);
+  Summarize(controller_us, &rep.controller_latency);
+  rep.window_start = monitor.window_start();
+  rep.max_height_error = monitor.max_height_error();
+  rep.max_tilt_deg = monitor.max_tilt_deg();
+  rep.max_foot_slip = monitor.max_foot_slip();
+  rep.max_foot_slide = monitor.max_foot_slide();
+  if (rep.verdict == Verdict::kDiverged) return rep;
+  std::string extra;
+  if (rep.max_torque_fraction > 1.0) extra += "torque above its limit; ";
+  if (rep.safe_ticks > 0) extra += "ticks without a solution; ";
+  rep.verdict = monitor.Finish(extra, &rep.reason);
   return rep;
 }
 
@@ -370,6 +283,10 @@ std::string ToJson(const StandReport& r) {
   j["controller_s"] = r.controller_seconds;
   j["phase1_max_ms"] = 1e3 * r.phase1_max_seconds;
   j["phase2_max_ms"] = 1e3 * r.phase2_max_seconds;
+  j["controller_latency"] = {{"count", r.controller_latency.count},
+                             {"median_us", r.controller_latency.median_us},
+                             {"p99_us", r.controller_latency.p99_us},
+                             {"max_us", r.controller_latency.max_us}};
   return j.dump();
 }
 

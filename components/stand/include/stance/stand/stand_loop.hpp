@@ -24,16 +24,10 @@
 
 #include "stance/model/model.hpp"
 #include "stance/stand/stand_config.hpp"
+#include "stance/stand/stand_monitor.hpp"  // Verdict, the measurements
 
 namespace stance::stand {
 
-enum class Verdict : std::uint32_t {
-  kStood = 0,        ///< Every criterion held over the evaluation window.
-  kOutOfBounds = 1,  ///< Did not fall, but a criterion was violated.
-  kFell = 2,         ///< Beyond the fall limits (the run stopped early), or never landed.
-  kDiverged = 3,     ///< The simulation produced non-finite numbers.
-};
-const char* ToString(Verdict verdict);
 
 /// Once per simulated second.
 struct Progress {
@@ -46,6 +40,12 @@ struct Progress {
   long solver_failures = 0;          ///< Phase I failures so far.
 };
 using ProgressCallback = std::function<void(const Progress&)>;
+
+/// Order statistics of a per-tick duration over the whole run (nearest rank).
+struct LatencyStats {
+  long count = 0;
+  double median_us = 0.0, p99_us = 0.0, max_us = 0.0;
+};
 
 struct StandReport {
   Verdict verdict = Verdict::kFell;
@@ -87,6 +87,10 @@ struct StandReport {
   double controller_seconds = 0.0;  ///< Estimator + Phase I + Phase II + actuation.
   double phase1_max_seconds = 0.0;
   double phase2_max_seconds = 0.0;
+  /// The controller's time per tick (estimator + Phase I + Phase II +
+  /// actuation, no DDS): the in-process baseline of the distributed set's
+  /// state-to-command latency.
+  LatencyStats controller_latency;
   double real_time_factor() const { return wall_seconds > 0 ? simulated / wall_seconds : 0.0; }
   double sim_real_time_factor() const { return sim_seconds > 0 ? simulated / sim_seconds : 0.0; }
 };

@@ -1,0 +1,90 @@
+// How a standing run is judged, shared by the in-process loop (stance-stand)
+// and the simulator process (stance-sim), so both measure the same way.
+//
+// Fed once per tick with the simulator's state and contacts after the step:
+//
+//   landing     the first tick at whose end every foot touches the ground;
+//   window      from `criteria.settle` seconds after landing to the end: the
+//               largest base height error |z − z_nominal|, tilt (angle of the
+//               base z axis from the vertical), horizontal motion of each
+//               touching foot's contact point since the window began (slip)
+//               and friction-anchor drag (slide) are kept;
+//   fall        height error beyond criteria.fall_height or tilt beyond
+//               criteria.fall_tilt_deg at any tick: the run should stop.
+//
+// Update() allocates nothing except when it detects the fall (the reason text).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "stance/core/types.hpp"
+#include "stance/model/robot_state.hpp"
+#include "stance/sim/simulator.hpp"
+#include "stance/stand/stand_config.hpp"
+
+namespace stance::stand {
+
+enum class Verdict : std::uint32_t {
+  kStood = 0,        ///< Every criterion held over the evaluation window.
+  kOutOfBounds = 1,  ///< Did not fall, but a criterion was violated.
+  kFell = 2,         ///< Beyond the fall limits (the run stopped early), or never landed.
+  kDiverged = 3,     ///< The simulation produced non-finite numbers.
+};
+const char* ToString(Verdict verdict);
+
+/// Angle between the base z axis and the world vertical [deg].
+double TiltDeg(const Eigen::Quaterniond& q_WB);
+
+class StandMonitor {
+ public:
+  StandMonitor(const Criteria& criteria, double nominal_height, Index num_feet);
+
+  /// After tick k's step: `now` is the state at its end, `truth` the contacts
+  /// over it. Returns false when the robot fell (fell() and reason() say so).
+  bool Update(const model::RobotState& now, const std::vector<sim::FootContact>& truth);
+
+  // This tick:
+  double height_error() const { return height_error_; }  ///< |z − nominal| [m]
+  double tilt_deg() const { return tilt_deg_; }
+  int touching() const { return touching_; }  ///< Feet touching the ground.
+
+  bool landed() const { return t_touch_ >= 0.0; }
+  double touchdown_time() const { return t_touch_; }  ///< −1 before landing [s].
+  bool in_window() const { return window_; }
+  double window_start() const { return window_start_; }
+  bool fell() const { return fell_; }
+  /// Why the robot fell (empty while it has not).
+  const std::string& reason() const { return reason_; }
+
+  // Over the window:
+  double max_height_error() const { return max_height_error_; }
+  double max_tilt_deg() const { return max_tilt_deg_; }
+  double max_foot_slip() const { return max_foot_slip_; }
+  double max_foot_slide() const { return max_foot_slide_; }
+
+  /// The verdict at the end of a run that did not diverge: kFell when it fell
+  /// or the window never began, else kStood unless a criterion (height, tilt,
+  /// slip) was exceeded or `extra_violations` (the caller's own, "a; b; ")
+  /// is non-empty: kOutOfBounds, with the violations in `reason`
+  /// ("base height error; tilt; foot slip; <extra>", without the last "; ").
+  Verdict Finish(const std::string& extra_violations, std::string* reason) const;
+
+ private:
+  Criteria criteria_;
+  double nominal_height_;
+  std::vector<Vector3> p0_;
+  std::vector<double> slide0_;
+  double t_touch_ = -1.0;
+  bool window_ = false;
+  double window_start_ = 0.0;
+  bool fell_ = false;
+  std::string reason_;
+  double height_error_ = 0.0, tilt_deg_ = 0.0;
+  int touching_ = 0;
+  double max_height_error_ = 0.0, max_tilt_deg_ = 0.0, max_foot_slip_ = 0.0,
+         max_foot_slide_ = 0.0;
+};
+
+}  // namespace stance::stand

@@ -1,0 +1,97 @@
+// StandMonitor: landing, evaluation window, height error, tilt, slip, verdict.
+#include "stance/stand/stand_monitor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stance::stand {
+namespace {
+constexpr double kRadToDeg = 57.29577951308232;
+}  // namespace
+
+const char* ToString(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::kStood:
+      return "stood";
+    case Verdict::kOutOfBounds:
+      return "out_of_bounds";
+    case Verdict::kFell:
+      return "fell";
+    case Verdict::kDiverged:
+      return "diverged";
+  }
+  return "unknown";
+}
+
+double TiltDeg(const Eigen::Quaterniond& q) {
+  const double c = std::clamp(q.toRotationMatrix()(2, 2), -1.0, 1.0);
+  return std::acos(c) * kRadToDeg;
+}
+
+StandMonitor::StandMonitor(const Criteria& criteria, double nominal_height, Index num_feet)
+    : criteria_(criteria),
+      nominal_height_(nominal_height),
+      p0_(static_cast<std::size_t>(num_feet), Vector3::Zero()),
+      slide0_(static_cast<std::size_t>(num_feet), 0.0) {}
+
+bool StandMonitor::Update(const model::RobotState& now,
+                          const std::vector<sim::FootContact>& truth) {
+  const std::size_t feet = std::min(p0_.size(), truth.size());
+  touching_ = 0;
+  for (std::size_t f = 0; f < feet; ++f) touching_ += truth[f].touching ? 1 : 0;
+  if (t_touch_ < 0.0 && touching_ == static_cast<int>(p0_.size())) t_touch_ = now.time;
+  height_error_ = std::abs(now.p_WB.z() - nominal_height_);
+  tilt_deg_ = TiltDeg(now.q_WB);
+  if (height_error_ > criteria_.fall_height || tilt_deg_ > criteria_.fall_tilt_deg) {
+    if (!fell_) {
+      fell_ = true;
+      reason_ = "fell at t = " + std::to_string(now.time) + " s (height error " +
+                std::to_string(height_error_) + " m, tilt " + std::to_string(tilt_deg_) +
+                " deg)";
+    }
+    return false;
+  }
+  if (!window_ && t_touch_ >= 0.0 && now.time >= t_touch_ + criteria_.settle - 1e-12) {
+    window_ = true;
+    window_start_ = now.time;
+    for (std::size_t f = 0; f < feet; ++f) {
+      p0_[f] = truth[f].p_WP;
+      slide0_[f] = truth[f].slide;
+    }
+  }
+  if (window_) {
+    max_height_error_ = std::max(max_height_error_, height_error_);
+    max_tilt_deg_ = std::max(max_tilt_deg_, tilt_deg_);
+    for (std::size_t f = 0; f < feet; ++f) {
+      if (!truth[f].touching) continue;
+      max_foot_slip_ = std::max(max_foot_slip_, (truth[f].p_WP - p0_[f]).head<2>().norm());
+      max_foot_slide_ = std::max(max_foot_slide_, truth[f].slide - slide0_[f]);
+    }
+  }
+  return true;
+}
+
+Verdict StandMonitor::Finish(const std::string& extra_violations, std::string* reason) const {
+  if (fell_) {
+    *reason = reason_;
+    return Verdict::kFell;
+  }
+  if (!window_) {
+    *reason = t_touch_ < 0.0 ? "the feet never all touched the ground"
+                             : "the run ended before the evaluation window began";
+    return Verdict::kFell;
+  }
+  std::string why;
+  if (max_height_error_ > criteria_.height) why += "base height error; ";
+  if (max_tilt_deg_ > criteria_.tilt_deg) why += "tilt; ";
+  if (max_foot_slip_ > criteria_.slip) why += "foot slip; ";
+  why += extra_violations;
+  if (why.empty()) {
+    reason->clear();
+    return Verdict::kStood;
+  }
+  *reason = why.substr(0, why.size() >= 2 ? why.size() - 2 : why.size());
+  return Verdict::kOutOfBounds;
+}
+
+}  // namespace stance::stand
