@@ -7,4 +7,7 @@ add_subdirectory(estimator)   # dynamics estimation → ContactProblem
 add_subdirectory(synthetic)   # benchmark problem generators
 add_subdirectory(reference)   # Ipopt and ODE reference solvers
 add_subdirectory(stand)       # in-process closed loop, stance-stand
+add_subdirectory(actuation)   # torque selection, clamping, safe mode
+add_subdirectory(bus)         # DDS: topic types, participants, node plumbing
+add_subdirectory(nodes)       # one program per controller stage
 add_subdirectory(tools)       # stance-solve, stance-bench

@@ -13,7 +13,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   coinor-libipopt-dev libdart-external-odelcpsolver-dev
   cyclonedds-dev cyclonedds-tools
-  gnuplot-nox iproute2 procps psmisc
+  gnuplot-nox iproute2 procps psmisc python3
 )
 
 missing=()

@@ -6,3 +6,7 @@ install(TARGETS stance-solve RUNTIME DESTINATION bin)
 if(STANCE_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+
+# The cost of one DDS hop with stance's topics and QoS (docs/benchmarks.md).
+add_executable(stance-bus-bench bus_bench.cpp)
+target_link_libraries(stance-bus-bench PRIVATE stance_bus CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

@@ -20,8 +20,11 @@ int main(int argc, char** argv) {
   std::string config_path = stance::stand::DefaultConfigPath();
   double duration = -1.0;
   bool quiet = false;
+  std::string motion;
   app.add_option("--config", config_path, "Stand config (JSON)")->capture_default_str();
   app.add_option("--duration", duration, "Override the config's duration [s]");
+  app.add_option("--motion", motion, "Override the config's desired motion")
+      ->check(CLI::IsMember({"stand", "sway"}));
   app.add_flag("--quiet", quiet, "No progress lines");
   try {
     app.parse(argc, argv);
@@ -36,6 +39,8 @@ int main(int argc, char** argv) {
   try {
     stance::stand::StandConfig config = stance::stand::LoadStandConfigFile(config_path);
     if (duration >= 0.0) config.duration = duration;
+    if (motion == "stand") config.motion = stance::stand::MotionType::kStand;
+    if (motion == "sway") config.motion = stance::stand::MotionType::kSway;
     stance::stand::StandLoop loop(config);
     for (const std::string& w : loop.model().description().warnings) {
       std::fprintf(stderr, "stance-stand: warning: %s\n", w.c_str());

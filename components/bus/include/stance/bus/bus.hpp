@@ -1,0 +1,230 @@
+// The DDS side of a stance node: one participant, typed writers and readers
+// of the topics in idl/stance.idl, with every QoS setting taken from the
+// Fast DDS XML profiles file (deploy/qos/stance_profiles.xml):
+//
+//   participant profiles  "shm" (shared memory only: one host)
+//                         "udp" (UDPv4 only: across hosts / network namespaces)
+//   topic profiles        one data writer and one data reader profile per
+//                         topic, named after the topic's short name
+//                         ("robot_state", "contact_problem", ...)
+//
+// Ownership is EXCLUSIVE on the control topics (the profiles say so); a
+// writer's strength comes from the node's --strength flag, so a standby or a
+// hot-swapped instance with a higher strength takes over (docs/topics.md).
+//
+// Reader callbacks run on Fast DDS's receive thread, one sample at a time,
+// into a preallocated sample: a stage does its work inside the callback and
+// writes its output from there, which keeps one thread hop per stage.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "stance/bus/stamps.hpp"
+#include "stance/msg/stance.h"
+#include "stance/msg/stancePubSubTypes.h"
+
+namespace eprosima::fastdds::dds {
+class DomainParticipant;
+class Publisher;
+class Subscriber;
+class Topic;
+class DataWriter;
+class DataReader;
+}  // namespace eprosima::fastdds::dds
+
+namespace stance::bus {
+
+/// DDS setup failed (profile not found, entity not created, ...); what() says which.
+class BusError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Topic names and the XML profile of each message type.
+template <class Msg>
+struct TopicOf;
+#define STANCE_TOPIC(Type, topic_name, profile_name)                  \
+  template <>                                                         \
+  struct TopicOf<msg::Type> {                                         \
+    using PubSubType = msg::Type##PubSubType;                         \
+    static constexpr const char* kDefaultTopic = topic_name;          \
+    static constexpr const char* kProfile = profile_name;             \
+  }
+STANCE_TOPIC(RobotState, "stance/robot_state", "robot_state");
+STANCE_TOPIC(ContactProblem, "stance/contact_problem", "contact_problem");
+STANCE_TOPIC(JointCommand, "stance/joint_command", "joint_command");
+STANCE_TOPIC(StageReport, "stance/stage_report", "stage_report");
+#undef STANCE_TOPIC
+/// ContactSolution travels on two topics; both share the "contact_solution" profiles.
+template <>
+struct TopicOf<msg::ContactSolution> {
+  using PubSubType = msg::ContactSolutionPubSubType;
+  static constexpr const char* kDefaultTopic = "stance/phase1_solution";
+  static constexpr const char* kProfile = "contact_solution";
+};
+inline constexpr const char* kPhase1Topic = "stance/phase1_solution";
+inline constexpr const char* kPhase2Topic = "stance/phase2_solution";
+
+struct BusOptions {
+  int domain = 0;
+  /// Fast DDS XML profiles file; empty: $FASTRTPS_DEFAULT_PROFILES_FILE if set,
+  /// else the repository's deploy/qos/stance_profiles.xml.
+  std::string qos_file;
+  /// Participant profile: "shm" or "udp" (or any profile in the file).
+  std::string transport = "shm";
+  /// Participant name, shown by discovery tools ("stance/phase1#10").
+  std::string name = "stance";
+};
+
+/// Counters a reader keeps; read from any thread.
+struct ReaderCounters {
+  std::atomic<std::uint64_t> samples{0};
+  std::atomic<std::uint64_t> deadline_missed{0};
+  std::atomic<std::uint64_t> lost{0};
+  std::atomic<int> alive_writers{0};
+  std::atomic<std::uint64_t> liveliness_lost{0};  ///< Times a writer stopped being alive.
+};
+
+class Bus;
+
+template <class Msg>
+class Writer {
+ public:
+  Writer() = default;
+  /// Writes one sample; false when DDS refused it (counted in failures()).
+  bool Write(const Msg& sample);
+  /// Manual-by-topic liveliness: asserts this writer is alive without writing.
+  void AssertLiveliness();
+  std::uint64_t failures() const { return failures_; }
+  /// Readers currently matched (discovered, QoS compatible).
+  int matched() const;
+  explicit operator bool() const { return writer_ != nullptr; }
+
+ private:
+  friend class Bus;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::uint64_t failures_ = 0;
+};
+
+template <class Msg>
+class Reader {
+ public:
+  /// Called on Fast DDS's thread for each valid sample, with the time it was
+  /// taken (CLOCK_MONOTONIC ns). The reference is valid during the call only.
+  using Callback = std::function<void(const Msg&, std::int64_t taken_ns)>;
+  const ReaderCounters& counters() const { return *counters_; }
+
+ private:
+  friend class Bus;
+  std::shared_ptr<ReaderCounters> counters_ = std::make_shared<ReaderCounters>();
+};
+
+/// One participant with its publisher and subscriber. Destroying it stops
+/// every callback first, then deletes the DDS entities.
+class Bus {
+ public:
+  /// Loads the profiles file and creates the participant. Throws BusError.
+  explicit Bus(const BusOptions& options);
+  ~Bus();
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  /// A writer on `topic` with the type's writer profile; strength ≥ 0 sets
+  /// the ownership strength (EXCLUSIVE ownership comes from the profile).
+  template <class Msg>
+  Writer<Msg> MakeWriter(const std::string& topic = TopicOf<Msg>::kDefaultTopic,
+                         int strength = -1);
+  /// A reader on `topic` calling `callback` for every sample.
+  template <class Msg>
+  Reader<Msg> MakeReader(typename Reader<Msg>::Callback callback,
+                         const std::string& topic = TopicOf<Msg>::kDefaultTopic);
+
+  /// Stops delivering samples to callbacks (first step of a clean shutdown).
+  void Stop();
+  const BusOptions& options() const { return options_; }
+  /// The profiles file actually loaded.
+  const std::string& qos_file() const { return qos_file_; }
+
+ private:
+  struct Impl;
+  using TypeFactory = eprosima::fastdds::dds::TopicDataType* (*)();
+  eprosima::fastdds::dds::DataWriter* CreateWriter(const std::string& topic,
+                                                   const std::string& type_name,
+                                                   TypeFactory make_type,
+                                                   const std::string& profile, int strength);
+  using RawCallback = std::function<void(eprosima::fastdds::dds::DataReader*)>;
+  void CreateReader(const std::string& topic, const std::string& type_name, TypeFactory make_type,
+                    const std::string& profile, RawCallback on_data,
+                    std::shared_ptr<ReaderCounters> counters);
+  static bool WriteRaw(eprosima::fastdds::dds::DataWriter* writer, const void* sample);
+  static void AssertRaw(eprosima::fastdds::dds::DataWriter* writer);
+  static int MatchedRaw(eprosima::fastdds::dds::DataWriter* writer);
+  /// Takes the next valid sample into `sample`; false when none is left.
+  static bool TakeRaw(eprosima::fastdds::dds::DataReader* reader, void* sample);
+  template <class Msg>
+  friend class Writer;
+
+  BusOptions options_;
+  std::string qos_file_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// ---- templates ----
+
+template <class Msg>
+bool Writer<Msg>::Write(const Msg& sample) {
+  if (writer_ == nullptr || !Bus::WriteRaw(writer_, &sample)) {
+    ++failures_;
+    return false;
+  }
+  return true;
+}
+
+template <class Msg>
+int Writer<Msg>::matched() const {
+  return writer_ == nullptr ? 0 : Bus::MatchedRaw(writer_);
+}
+
+template <class Msg>
+void Writer<Msg>::AssertLiveliness() {
+  if (writer_ != nullptr) Bus::AssertRaw(writer_);
+}
+
+template <class Msg>
+Writer<Msg> Bus::MakeWriter(const std::string& topic, int strength) {
+  using Traits = TopicOf<Msg>;
+  Writer<Msg> w;
+  w.writer_ = CreateWriter(
+      topic, typename Traits::PubSubType().getName(),
+      []() -> eprosima::fastdds::dds::TopicDataType* { return new typename Traits::PubSubType(); },
+      Traits::kProfile, strength);
+  return w;
+}
+
+template <class Msg>
+Reader<Msg> Bus::MakeReader(typename Reader<Msg>::Callback callback, const std::string& topic) {
+  using Traits = TopicOf<Msg>;
+  Reader<Msg> r;
+  // One preallocated sample per reader: plain types, so taking allocates nothing.
+  auto sample = std::make_shared<Msg>();
+  auto counters = r.counters_;
+  CreateReader(
+      topic, typename Traits::PubSubType().getName(),
+      []() -> eprosima::fastdds::dds::TopicDataType* { return new typename Traits::PubSubType(); },
+      Traits::kProfile,
+      [sample, counters, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* reader) {
+        while (TakeRaw(reader, sample.get())) {
+          counters->samples.fetch_add(1, std::memory_order_relaxed);
+          cb(*sample, NowNs());
+        }
+      },
+      counters);
+  return r;
+}
+
+}  // namespace stance::bus

@@ -1,0 +1,120 @@
+// What every stance node shares: the common flags (DDS domain, QoS file,
+// transport, ownership strength, instance name, a config file), signal
+// handling for a clean shutdown, a small thread-safe logger, the stage report
+// each node publishes once per second, and the exit codes:
+//
+//   0  stopped cleanly (SIGINT/SIGTERM, or the run finished)
+//   1  runtime failure (the node could not go on)
+//   2  bad input: flags, config file, robot model (the message names which)
+//   3  DDS setup failed (profiles file, participant, topics)
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "stance/bus/bus.hpp"
+#include "stance/bus/latency_window.hpp"
+#include "stance/bus/stamps.hpp"
+
+namespace stance::bus {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitDds = 3;
+
+/// Thrown for bad flags or config values; what() names the flag or field.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct NodeOptions {
+  BusOptions bus;
+  /// Ownership strength of this instance's writers; also its id in the stamps.
+  int strength = 10;
+  /// Instance name for logs and reports; default "<stage>#<strength>".
+  std::string name;
+  bool verbose = false;
+};
+
+/// Adds --domain, --qos, --transport, --strength, --name, --verbose and
+/// --config FILE (CLI11's TOML/INI config: `key = value` per flag name).
+void AddNodeOptions(CLI::App& app, NodeOptions& options);
+
+// ---- signals ----
+
+/// Blocks SIGINT and SIGTERM in the calling thread. Construct it first in
+/// main(), before any thread exists, so every thread inherits the mask and
+/// only Wait() sees the signals.
+class Signals {
+ public:
+  Signals();
+  /// Waits up to `seconds`; returns the signal received, or 0 on timeout.
+  int Wait(double seconds);
+  bool stop_requested() const { return stop_.load(); }
+  /// Lets another thread end the node as if a signal had arrived.
+  void RequestStop() { stop_.store(true); }
+
+ private:
+  std::atomic<bool> stop_{false};
+};
+
+// ---- logging ----
+
+enum class LogLevel { kDebug = 0, kInfo = 1, kWarn = 2, kError = 3 };
+/// Names the node in every line; lines below `level` are dropped.
+void SetLogIdentity(const std::string& name, LogLevel level);
+/// printf-style; one line on stderr: "12:00:01.234567 phase1#10 WARN message".
+void Log(LogLevel level, const char* format, ...) __attribute__((format(printf, 2, 3)));
+
+// ---- stage report ----
+
+struct StageCounters {
+  std::atomic<std::uint64_t> last_tick{0};
+  std::atomic<std::uint64_t> inputs{0};
+  std::atomic<std::uint64_t> outputs{0};
+  std::atomic<std::uint64_t> stale{0};
+  std::atomic<std::uint64_t> mismatched{0};
+  std::atomic<std::uint64_t> failures{0};
+  std::atomic<std::uint64_t> fallbacks{0};
+  std::atomic<std::uint64_t> safe{0};
+};
+
+/// Counters and compute times of one stage, published on stance/stage_report
+/// once per second (Publish() from the main thread) and logged at exit.
+class StageReporter {
+ public:
+  StageReporter(Bus& bus, Stage stage, const NodeOptions& options);
+  StageCounters& counters() { return counters_; }
+  /// One tick's compute time, input taken → output written [µs]. Any thread.
+  void AddCompute(double microseconds);
+  /// Writes a StageReport (and returns it).
+  msg::StageReport Publish();
+  /// The report as one JSON line, for the log at exit.
+  std::string Json();
+
+ private:
+  msg::StageReport Fill();
+  Stage stage_;
+  NodeOptions options_;
+  Writer<msg::StageReport> writer_;
+  StageCounters counters_;
+  std::mutex mutex_;
+  LatencyWindow window_;
+  LatencySummary all_time_;
+};
+
+/// Runs `body` and maps exceptions to exit codes (InputError and CLI errors
+/// 2, BusError 3, anything else 1), logging the message.
+int RunGuarded(const std::function<int()>& body);
+
+/// The node's instance name: options.name or "<stage>#<strength>".
+std::string InstanceName(const NodeOptions& options, const char* stage);
+
+}  // namespace stance::bus

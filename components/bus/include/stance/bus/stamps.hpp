@@ -1,0 +1,49 @@
+// Tick headers: the tick number and per-stage stamps every message carries
+// (idl/stance.idl, TickHeader). Stamps are CLOCK_MONOTONIC nanoseconds.
+#pragma once
+
+#include <cstdint>
+#include <ctime>
+
+#include "stance/msg/stance.h"
+
+namespace stance::bus {
+
+/// The stages, as indices into TickHeader's arrays.
+enum class Stage : std::uint32_t {
+  kSimulator = msg::STAGE_SIMULATOR,
+  kEstimator = msg::STAGE_ESTIMATOR,
+  kPhase1 = msg::STAGE_PHASE1,
+  kPhase2 = msg::STAGE_PHASE2,
+  kActuation = msg::STAGE_ACTUATION,
+};
+const char* ToString(Stage stage);
+
+/// CLOCK_MONOTONIC [ns].
+inline std::int64_t NowNs() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+/// Starts a header for tick k (the simulator's): every stamp cleared.
+inline void BeginTick(msg::TickHeader& header, std::uint64_t tick, double sim_time) {
+  header = msg::TickHeader();
+  header.tick(tick);
+  header.sim_time(sim_time);
+}
+
+/// Marks stage `s` as having taken its input at `received_ns`, as instance `id`.
+inline void StampReceived(msg::TickHeader& header, Stage s, std::int64_t received_ns,
+                          std::uint32_t id) {
+  header.received_ns()[static_cast<std::size_t>(s)] = received_ns;
+  header.instance()[static_cast<std::size_t>(s)] = id;
+}
+/// Marks stage `s` as publishing now; returns the stamp.
+inline std::int64_t StampPublished(msg::TickHeader& header, Stage s) {
+  const std::int64_t now = NowNs();
+  header.published_ns()[static_cast<std::size_t>(s)] = now;
+  return now;
+}
+
+}  // namespace stance::bus

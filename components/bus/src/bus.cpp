@@ -1,0 +1,218 @@
+// Bus: one Fast DDS participant per node, QoS from XML profiles.
+#include "stance/bus/bus.hpp"
+
+#include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <map>
+#include <mutex>
+#include <sys/stat.h>
+#include <vector>
+
+namespace stance::bus {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+const char* ToString(Stage stage) {
+  switch (stage) {
+    case Stage::kSimulator:
+      return "simulator";
+    case Stage::kEstimator:
+      return "estimator";
+    case Stage::kPhase1:
+      return "phase1";
+    case Stage::kPhase2:
+      return "phase2";
+    case Stage::kActuation:
+      return "actuation";
+  }
+  return "unknown";
+}
+
+namespace {
+
+bool FileExists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+std::string ResolveQosFile(const std::string& requested) {
+  if (!requested.empty()) return requested;
+  if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env && *env) return env;
+  return STANCE_DEFAULT_QOS_FILE;
+}
+
+/// Profiles are process-wide in Fast DDS: load each file once.
+void LoadProfiles(const std::string& file) {
+  static std::mutex mutex;
+  static std::vector<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const auto& f : loaded) {
+    if (f == file) return;
+  }
+  if (!FileExists(file)) throw BusError("QoS profiles file not found: " + file);
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw BusError(file + ": Fast DDS could not parse this XML profiles file");
+  }
+  loaded.push_back(file);
+}
+
+class Listener : public dds::DataReaderListener {
+ public:
+  Listener(std::function<void(dds::DataReader*)> on_data, std::shared_ptr<ReaderCounters> counters,
+           const std::atomic<bool>* stopped)
+      : on_data_(std::move(on_data)), counters_(std::move(counters)), stopped_(stopped) {}
+
+  void on_data_available(dds::DataReader* reader) override {
+    if (stopped_->load(std::memory_order_acquire)) return;
+    on_data_(reader);
+  }
+  void on_requested_deadline_missed(dds::DataReader*,
+                                    const dds::RequestedDeadlineMissedStatus&) override {
+    counters_->deadline_missed.fetch_add(1, std::memory_order_relaxed);
+  }
+  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
+    counters_->alive_writers.store(s.alive_count, std::memory_order_relaxed);
+    if (s.not_alive_count_change > 0) {
+      counters_->liveliness_lost.fetch_add(static_cast<std::uint64_t>(s.not_alive_count_change),
+                                           std::memory_order_relaxed);
+    }
+  }
+  void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) override {
+    counters_->lost.store(static_cast<std::uint64_t>(s.total_count), std::memory_order_relaxed);
+  }
+
+ private:
+  std::function<void(dds::DataReader*)> on_data_;
+  std::shared_ptr<ReaderCounters> counters_;
+  const std::atomic<bool>* stopped_;
+};
+
+}  // namespace
+
+struct Bus::Impl {
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::map<std::string, dds::Topic*> topics;
+  std::vector<std::unique_ptr<Listener>> listeners;
+  std::atomic<bool> stopped{false};
+
+  dds::Topic* GetTopic(const std::string& name, const std::string& type_name,
+                       TypeFactory make_type) {
+    if (auto it = topics.find(name); it != topics.end()) return it->second;
+    if (participant->find_type(type_name).empty()) {
+      dds::TypeSupport type(make_type());
+      // Other vendors (Cyclone DDS) match our @final types without type
+      // information; filling it in makes them refuse the match.
+      type->auto_fill_type_information(false);
+      type->auto_fill_type_object(false);
+      if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+        throw BusError("could not register type " + type_name);
+      }
+    }
+    dds::Topic* topic = participant->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+    if (topic == nullptr) throw BusError("could not create topic " + name);
+    topics.emplace(name, topic);
+    return topic;
+  }
+};
+
+Bus::Bus(const BusOptions& options)
+    : options_(options), qos_file_(ResolveQosFile(options.qos_file)), impl_(new Impl) {
+  LoadProfiles(qos_file_);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos pqos;
+  if (factory->get_participant_qos_from_profile(options.transport, pqos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw BusError(qos_file_ + ": no participant profile named '" + options.transport + "'");
+  }
+  pqos.name(options.name);
+  if (options.domain < 0 || options.domain > 232) {
+    throw BusError("DDS domain " + std::to_string(options.domain) + " is outside 0..232");
+  }
+  impl_->participant = factory->create_participant(static_cast<dds::DomainId_t>(options.domain),
+                                                   pqos);
+  if (impl_->participant == nullptr) {
+    throw BusError("could not create a DDS participant on domain " +
+                   std::to_string(options.domain) + " with profile '" + options.transport + "'");
+  }
+  impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (impl_->publisher == nullptr || impl_->subscriber == nullptr) {
+    throw BusError("could not create the DDS publisher/subscriber");
+  }
+}
+
+Bus::~Bus() {
+  Stop();
+  if (impl_->participant != nullptr) {
+    impl_->participant->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
+  }
+}
+
+void Bus::Stop() { impl_->stopped.store(true, std::memory_order_release); }
+
+dds::DataWriter* Bus::CreateWriter(const std::string& topic_name, const std::string& type_name,
+                                   TypeFactory make_type, const std::string& profile,
+                                   int strength) {
+  dds::Topic* topic = impl_->GetTopic(topic_name, type_name, make_type);
+  dds::DataWriterQos qos;
+  const std::string name = profile + "_writer";
+  if (impl_->publisher->get_datawriter_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK) {
+    throw BusError(qos_file_ + ": no data_writer profile named '" + name + "'");
+  }
+  if (strength >= 0) qos.ownership_strength().value = static_cast<std::uint32_t>(strength);
+  dds::DataWriter* writer = impl_->publisher->create_datawriter(topic, qos);
+  if (writer == nullptr) throw BusError("could not create a writer on " + topic_name);
+  return writer;
+}
+
+void Bus::CreateReader(const std::string& topic_name, const std::string& type_name,
+                       TypeFactory make_type, const std::string& profile, RawCallback on_data,
+                       std::shared_ptr<ReaderCounters> counters) {
+  dds::Topic* topic = impl_->GetTopic(topic_name, type_name, make_type);
+  dds::DataReaderQos qos;
+  const std::string name = profile + "_reader";
+  if (impl_->subscriber->get_datareader_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK) {
+    throw BusError(qos_file_ + ": no data_reader profile named '" + name + "'");
+  }
+  impl_->listeners.push_back(
+      std::make_unique<Listener>(std::move(on_data), std::move(counters), &impl_->stopped));
+  dds::DataReader* reader =
+      impl_->subscriber->create_datareader(topic, qos, impl_->listeners.back().get());
+  if (reader == nullptr) throw BusError("could not create a reader on " + topic_name);
+}
+
+bool Bus::WriteRaw(dds::DataWriter* writer, const void* sample) {
+  return writer->write(const_cast<void*>(sample));
+}
+
+void Bus::AssertRaw(dds::DataWriter* writer) { writer->assert_liveliness(); }
+
+int Bus::MatchedRaw(dds::DataWriter* writer) {
+  dds::PublicationMatchedStatus status;
+  writer->get_publication_matched_status(status);
+  return status.current_count;
+}
+
+bool Bus::TakeRaw(dds::DataReader* reader, void* sample) {
+  dds::SampleInfo info;
+  while (reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
+    if (info.valid_data) return true;
+  }
+  return false;
+}
+
+}  // namespace stance::bus

@@ -1,0 +1,232 @@
+// Messages ↔ library types. No allocation once the destination's sizes match.
+#include "stance/bus/convert.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <utility>
+
+namespace stance::bus {
+namespace {
+
+template <class Array>
+bool AllFinite(const Array& a, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(a[i])) return false;
+  }
+  return true;
+}
+
+/// Resizes only when the size differs (the tick's path allocates nothing).
+void Fit(VectorX& v, Index n) {
+  if (v.size() != n) v.resize(n);
+}
+void Fit(MatrixX& m, Index rows, Index cols) {
+  if (m.rows() != rows || m.cols() != cols) m.resize(rows, cols);
+}
+
+}  // namespace
+
+ConvertError ToMessage(const model::RobotState& state, msg::RobotState& out) {
+  const Index nq = state.q.size();
+  if (nq > static_cast<Index>(msg::MAX_JOINTS)) return "q: more joints than MAX_JOINTS";
+  if (state.v.size() != 6 + nq) return "v: size is not 6 + nq";
+  out.nq(static_cast<std::uint32_t>(nq));
+  for (int i = 0; i < 3; ++i) out.p_WB()[static_cast<std::size_t>(i)] = state.p_WB[i];
+  out.q_WB() = {state.q_WB.w(), state.q_WB.x(), state.q_WB.y(), state.q_WB.z()};
+  CopyOut(state.q, out.q());
+  CopyOut(state.v, out.v());
+  return nullptr;
+}
+
+ConvertError FromMessage(const msg::RobotState& in, Index nq, model::RobotState& state) {
+  if (static_cast<Index>(in.nq()) != nq) return "nq: the state's joint count is not the model's";
+  const std::size_t n = static_cast<std::size_t>(nq);
+  if (!AllFinite(in.p_WB(), 3) || !AllFinite(in.q_WB(), 4) || !AllFinite(in.q(), n) ||
+      !AllFinite(in.v(), n + 6)) {
+    return "state: non-finite value";
+  }
+  state.time = in.header().sim_time();
+  state.p_WB = Vector3(in.p_WB()[0], in.p_WB()[1], in.p_WB()[2]);
+  state.q_WB = Eigen::Quaterniond(in.q_WB()[0], in.q_WB()[1], in.q_WB()[2], in.q_WB()[3]);
+  const double norm = state.q_WB.norm();
+  if (std::abs(norm - 1.0) > 1e-6) return "q_WB: not a unit quaternion";
+  Fit(state.q, nq);
+  Fit(state.v, nq + 6);
+  for (Index i = 0; i < nq; ++i) state.q[i] = in.q()[static_cast<std::size_t>(i)];
+  for (Index i = 0; i < nq + 6; ++i) state.v[i] = in.v()[static_cast<std::size_t>(i)];
+  return nullptr;
+}
+
+ConvertError ToMessage(const contact::ContactProblem& p, const std::vector<Index>& foot,
+                       msg::ContactProblem& out) {
+  const Index nv = p.nv(), n = p.contacts();
+  if (nv > static_cast<Index>(msg::MAX_DOF)) return "nv: more than MAX_DOF";
+  if (n > static_cast<Index>(msg::MAX_CONTACTS)) return "n: more contacts than MAX_CONTACTS";
+  out.nv(static_cast<std::uint32_t>(nv));
+  out.n(static_cast<std::uint32_t>(n));
+  out.h(p.h);
+  for (Index r = 0; r < nv; ++r) {
+    for (Index c = 0; c < nv; ++c) out.M()[static_cast<std::size_t>(r * nv + c)] = p.M(r, c);
+  }
+  CopyOut(p.f, out.f());
+  CopyOut(p.v, out.v());
+  CopyOut(p.qdd_des, out.qdd_des());
+  for (Index i = 0; i < n; ++i) {
+    for (Index r = 0; r < nv; ++r) {
+      const std::size_t k = static_cast<std::size_t>(i * nv + r);
+      out.N()[k] = p.N(r, i);
+      out.S()[k] = p.S(r, i);
+      out.T()[k] = p.T(r, i);
+    }
+  }
+  for (std::size_t k = static_cast<std::size_t>(n * nv); k < msg::MAX_DIRECTIONS; ++k) {
+    out.N()[k] = out.S()[k] = out.T()[k] = 0.0;
+  }
+  CopyOut(p.mu, out.mu());
+  out.has_effort_limit(p.effort_limit.size() > 0 ? 1u : 0u);
+  CopyOut(p.effort_limit, out.effort_limit());
+  for (std::size_t i = 0; i < msg::MAX_CONTACTS; ++i) {
+    out.foot()[i] = i < foot.size() ? static_cast<std::uint32_t>(foot[i]) : 0u;
+  }
+  return nullptr;
+}
+
+ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem& p) {
+  const Index nv = in.nv(), n = in.n();
+  if (nv < 6 || nv > static_cast<Index>(msg::MAX_DOF)) return "nv: outside 6..MAX_DOF";
+  if (n > static_cast<Index>(msg::MAX_CONTACTS)) return "n: more contacts than MAX_CONTACTS";
+  const Index nq = nv - 6;
+  const std::size_t unv = static_cast<std::size_t>(nv), un = static_cast<std::size_t>(n);
+  if (!std::isfinite(in.h()) || in.h() <= 0.0) return "h: not a positive number";
+  if (!AllFinite(in.M(), unv * unv)) return "M: non-finite entry";
+  if (!AllFinite(in.f(), unv)) return "f: non-finite entry";
+  if (!AllFinite(in.v(), unv)) return "v: non-finite entry";
+  if (!AllFinite(in.qdd_des(), unv - 6)) return "qdd_des: non-finite entry";
+  if (!AllFinite(in.N(), unv * un) || !AllFinite(in.S(), unv * un) ||
+      !AllFinite(in.T(), unv * un)) {
+    return "N/S/T: non-finite entry";
+  }
+  if (!AllFinite(in.mu(), un)) return "mu: non-finite entry";
+  p.h = in.h();
+  Fit(p.M, nv, nv);
+  for (Index r = 0; r < nv; ++r) {
+    for (Index c = 0; c < nv; ++c) p.M(r, c) = in.M()[static_cast<std::size_t>(r * nv + c)];
+  }
+  Fit(p.f, nv);
+  Fit(p.v, nv);
+  Fit(p.qdd_des, nq);
+  for (Index r = 0; r < nv; ++r) {
+    p.f[r] = in.f()[static_cast<std::size_t>(r)];
+    p.v[r] = in.v()[static_cast<std::size_t>(r)];
+  }
+  for (Index j = 0; j < nq; ++j) p.qdd_des[j] = in.qdd_des()[static_cast<std::size_t>(j)];
+  Fit(p.N, nv, n);
+  Fit(p.S, nv, n);
+  Fit(p.T, nv, n);
+  Fit(p.mu, n);
+  for (Index i = 0; i < n; ++i) {
+    for (Index r = 0; r < nv; ++r) {
+      const std::size_t k = static_cast<std::size_t>(i * nv + r);
+      p.N(r, i) = in.N()[k];
+      p.S(r, i) = in.S()[k];
+      p.T(r, i) = in.T()[k];
+    }
+    p.mu[i] = in.mu()[static_cast<std::size_t>(i)];
+  }
+  if (in.has_effort_limit() != 0) {
+    if (!AllFinite(in.effort_limit(), unv - 6)) return "effort_limit: non-finite entry";
+    Fit(p.effort_limit, nq);
+    for (Index j = 0; j < nq; ++j) p.effort_limit[j] = in.effort_limit()[static_cast<std::size_t>(j)];
+  } else {
+    Fit(p.effort_limit, 0);
+  }
+  return nullptr;
+}
+
+namespace {
+template <class Result>
+void SolutionCommon(const Result& r, msg::ContactSolution& out) {
+  out.n(static_cast<std::uint32_t>(r.z.size() / 5));
+  out.nq(static_cast<std::uint32_t>(r.x.size()));
+  out.lcp_status(static_cast<std::uint32_t>(r.lcp.status));
+  out.pivots(r.lcp.pivots);
+  // A result larger than the message can hold cannot be sent: report it as bad input.
+  if (r.z.size() > static_cast<Index>(msg::MAX_IMPULSES) ||
+      r.x.size() > static_cast<Index>(msg::MAX_JOINTS)) {
+    out.status(static_cast<std::uint32_t>(contact::PhaseStatus::kBadInput));
+    out.n(0);
+    out.nq(0);
+    out.z().fill(0.0);
+    out.x().fill(0.0);
+    return;
+  }
+  CopyOut(r.z, out.z());
+  CopyOut(r.x, out.x());
+  out.max_violation(r.max_violation);
+  out.solve_seconds(r.seconds);
+  out.torque_norm(r.x.norm());
+}
+}  // namespace
+
+void ToMessage(const contact::Phase1Result& r, msg::ContactSolution& out) {
+  out.phase(1);
+  out.status(static_cast<std::uint32_t>(r.status));
+  out.failure(0);
+  out.objective(r.objective);
+  out.kappa(r.kappa);
+  SolutionCommon(r, out);
+}
+
+void ToMessage(const contact::Phase2Result& r, msg::ContactSolution& out) {
+  out.phase(2);
+  out.status(static_cast<std::uint32_t>(r.status));
+  out.failure(static_cast<std::uint32_t>(r.failure));
+  out.objective(r.objective);
+  out.kappa(0.0);
+  SolutionCommon(r, out);
+}
+
+ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& r) {
+  if (in.phase() != 1) return "phase: not a Phase I solution";
+  if (in.n() > msg::MAX_CONTACTS || in.nq() > msg::MAX_JOINTS) return "n/nq: above capacity";
+  const Index m = 5 * static_cast<Index>(in.n()), nq = in.nq();
+  if (!AllFinite(in.z(), static_cast<std::size_t>(m)) ||
+      !AllFinite(in.x(), static_cast<std::size_t>(nq))) {
+    return "z/x: non-finite entry";
+  }
+  r.status = static_cast<contact::PhaseStatus>(in.status());
+  r.lcp.status = static_cast<lcp::LcpStatus>(in.lcp_status());
+  r.lcp.pivots = in.pivots();
+  r.objective = in.objective();
+  r.kappa = in.kappa();
+  r.max_violation = in.max_violation();
+  r.seconds = in.solve_seconds();
+  Fit(r.z, m);
+  Fit(r.x, nq);
+  for (Index i = 0; i < m; ++i) r.z[i] = in.z()[static_cast<std::size_t>(i)];
+  for (Index j = 0; j < nq; ++j) r.x[j] = in.x()[static_cast<std::size_t>(j)];
+  return nullptr;
+}
+
+}  // namespace stance::bus
+
+// idl/stance.idl writes array sizes as numbers (fastddsgen 2.3 cannot use
+// constants there); they must equal the capacities the constants name.
+#define STANCE_CAPACITY(Type, field, scalar, capacity)                                      \
+  static_assert(sizeof(std::declval<stance::msg::Type&>().field()) / sizeof(scalar) == \
+                    (capacity),                                                         \
+                #Type "." #field " must hold " #capacity)
+STANCE_CAPACITY(TickHeader, received_ns, std::int64_t, stance::msg::STAGE_COUNT);
+STANCE_CAPACITY(TickHeader, instance, std::uint32_t, stance::msg::STAGE_COUNT);
+STANCE_CAPACITY(RobotState, q, double, stance::msg::MAX_JOINTS);
+STANCE_CAPACITY(RobotState, v, double, stance::msg::MAX_DOF);
+STANCE_CAPACITY(RobotState, foot_force, double, 3 * stance::msg::MAX_FEET);
+STANCE_CAPACITY(RobotState, foot_touching, std::uint8_t, stance::msg::MAX_FEET);
+STANCE_CAPACITY(ContactProblem, M, double, stance::msg::MAX_DOF * stance::msg::MAX_DOF);
+STANCE_CAPACITY(ContactProblem, N, double, stance::msg::MAX_DOF * stance::msg::MAX_CONTACTS);
+STANCE_CAPACITY(ContactProblem, qdd_des, double, stance::msg::MAX_JOINTS);
+STANCE_CAPACITY(ContactProblem, mu, double, stance::msg::MAX_CONTACTS);
+STANCE_CAPACITY(ContactSolution, z, double, 5 * stance::msg::MAX_CONTACTS);
+STANCE_CAPACITY(ContactSolution, x, double, stance::msg::MAX_JOINTS);
+STANCE_CAPACITY(JointCommand, tau, double, stance::msg::MAX_JOINTS);
+#undef STANCE_CAPACITY

@@ -1,0 +1,209 @@
+// Shared node plumbing: flags, signals, logging, stage reports, exit codes.
+#include "stance/bus/node.hpp"
+
+#include <csignal>
+#include <cstdarg>
+#include <cstdio>
+#include <ctime>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+namespace stance::bus {
+
+void AddNodeOptions(CLI::App& app, NodeOptions& o) {
+  app.set_config("--config", "", "Read options from an INI/TOML file (`flag = value` lines)");
+  app.add_option("--domain", o.bus.domain, "DDS domain id (0..232)")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--qos", o.bus.qos_file,
+                 "Fast DDS XML profiles file (default: $FASTRTPS_DEFAULT_PROFILES_FILE, else "
+                 "deploy/qos/stance_profiles.xml)");
+  app.add_option("--transport", o.bus.transport,
+                 "Participant profile: shm (one host) or udp (across hosts)")
+      ->capture_default_str();
+  app.add_option("--strength", o.strength,
+                 "Ownership strength of this instance's writers (higher wins); also its id")
+      ->check(CLI::Range(0, 1 << 30))
+      ->capture_default_str();
+  app.add_option("--name", o.name, "Instance name in logs and reports (default <stage>#<strength>)");
+  app.add_flag("--verbose,-v", o.verbose, "Log debug lines");
+}
+
+std::string InstanceName(const NodeOptions& o, const char* stage) {
+  return o.name.empty() ? std::string(stage) + "#" + std::to_string(o.strength) : o.name;
+}
+
+// ---- signals ----
+
+namespace {
+sigset_t StopSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  return set;
+}
+}  // namespace
+
+Signals::Signals() {
+  const sigset_t set = StopSignals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+int Signals::Wait(double seconds) {
+  if (stop_.load()) return SIGTERM;
+  const sigset_t set = StopSignals();
+  // Short slices, so RequestStop() from another thread is seen quickly.
+  double left = seconds;
+  while (left > 0.0) {
+    const double slice = left < 0.05 ? left : 0.05;
+    timespec ts;
+    ts.tv_sec = static_cast<time_t>(slice);
+    ts.tv_nsec = static_cast<long>((slice - static_cast<double>(ts.tv_sec)) * 1e9);
+    const int sig = sigtimedwait(&set, nullptr, &ts);
+    if (sig > 0) {
+      stop_.store(true);
+      return sig;
+    }
+    if (stop_.load()) return SIGTERM;
+    left -= slice;
+  }
+  return 0;
+}
+
+// ---- logging ----
+
+namespace {
+std::mutex& LogMutex() {
+  static std::mutex m;
+  return m;
+}
+std::string& LogName() {
+  static std::string name = "stance";
+  return name;
+}
+LogLevel& LogThreshold() {
+  static LogLevel level = LogLevel::kInfo;
+  return level;
+}
+const char* LevelName(LogLevel l) {
+  switch (l) {
+    case LogLevel::kDebug:
+      return "DEBUG";
+    case LogLevel::kInfo:
+      return "INFO";
+    case LogLevel::kWarn:
+      return "WARN";
+    case LogLevel::kError:
+      return "ERROR";
+  }
+  return "?";
+}
+}  // namespace
+
+void SetLogIdentity(const std::string& name, LogLevel level) {
+  std::lock_guard<std::mutex> lock(LogMutex());
+  LogName() = name;
+  LogThreshold() = level;
+}
+
+void Log(LogLevel level, const char* format, ...) {
+  if (level < LogThreshold()) return;
+  char text[1024];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(text, sizeof text, format, args);
+  va_end(args);
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  tm local;
+  localtime_r(&ts.tv_sec, &local);
+  char when[32];
+  std::strftime(when, sizeof when, "%H:%M:%S", &local);
+  std::lock_guard<std::mutex> lock(LogMutex());
+  std::fprintf(stderr, "%s.%06ld %s %s %s\n", when, ts.tv_nsec / 1000, LogName().c_str(),
+               LevelName(level), text);
+  std::fflush(stderr);
+}
+
+// ---- stage report ----
+
+StageReporter::StageReporter(Bus& bus, Stage stage, const NodeOptions& options)
+    : stage_(stage), options_(options), writer_(bus.MakeWriter<msg::StageReport>()) {}
+
+void StageReporter::AddCompute(double us) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  window_.Add(us);
+}
+
+msg::StageReport StageReporter::Fill() {
+  msg::StageReport r;
+  r.stage(static_cast<std::uint32_t>(stage_));
+  r.instance(static_cast<std::uint32_t>(options_.strength));
+  r.pid(static_cast<std::int32_t>(::getpid()));
+  r.last_tick(counters_.last_tick.load());
+  r.inputs(counters_.inputs.load());
+  r.outputs(counters_.outputs.load());
+  r.stale(counters_.stale.load());
+  r.mismatched(counters_.mismatched.load());
+  r.failures(counters_.failures.load());
+  r.fallbacks(counters_.fallbacks.load());
+  r.safe(counters_.safe.load());
+  LatencySummary s;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    s = window_.Summarize();
+  }
+  r.compute_median_us(s.median);
+  r.compute_p99_us(s.p99);
+  r.compute_max_us(s.max);
+  const std::string name = InstanceName(options_, ToString(stage_));
+  for (std::size_t i = 0; i < r.name().size() && i < name.size(); ++i) {
+    r.name()[i] = static_cast<std::uint8_t>(name[i]);
+  }
+  return r;
+}
+
+msg::StageReport StageReporter::Publish() {
+  msg::StageReport r = Fill();
+  writer_.Write(r);
+  return r;
+}
+
+std::string StageReporter::Json() {
+  const msg::StageReport r = Fill();
+  nlohmann::json j;
+  j["stage"] = ToString(stage_);
+  j["instance"] = InstanceName(options_, ToString(stage_));
+  j["strength"] = options_.strength;
+  j["last_tick"] = r.last_tick();
+  j["inputs"] = r.inputs();
+  j["outputs"] = r.outputs();
+  j["stale"] = r.stale();
+  j["mismatched"] = r.mismatched();
+  j["failures"] = r.failures();
+  j["fallbacks"] = r.fallbacks();
+  j["safe"] = r.safe();
+  j["compute_us"] = {{"median", r.compute_median_us()},
+                     {"p99", r.compute_p99_us()},
+                     {"max", r.compute_max_us()},
+                     {"window_ticks", window_.size()}};
+  return j.dump();
+}
+
+int RunGuarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    Log(LogLevel::kError, "%s", e.what());
+    return kExitBadInput;
+  } catch (const BusError& e) {
+    Log(LogLevel::kError, "DDS: %s", e.what());
+    return kExitDds;
+  } catch (const std::exception& e) {
+    Log(LogLevel::kError, "%s", e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace stance::bus

@@ -1,0 +1,105 @@
+// stance-phase1: the Phase I stage. ContactProblem in, ContactSolution out.
+//
+// Pure math: it knows nothing about the robot. Each problem is solved in the
+// reader's callback (one thread hop per stage) with a workspace sized once
+// for the message capacities, so the tick allocates nothing.
+#include <cstdio>
+
+#include "stance/bus/convert.hpp"
+#include "stance/bus/node.hpp"
+#include "stance/contact/phase1.hpp"
+
+namespace {
+
+using namespace stance;
+
+int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params, bus::Signals& signals) {
+  const std::string name = bus::InstanceName(opt, "phase1");
+  bus::BusOptions bo = opt.bus;
+  bo.name = "stance/" + name;
+  bus::Bus dds(bo);
+  bus::StageReporter report(dds, bus::Stage::kPhase1, opt);
+  auto& n = report.counters();
+  bus::Writer<msg::ContactSolution> out =
+      dds.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic, opt.strength);
+
+  contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
+  contact::ContactProblem problem;
+  contact::Phase1Result result;
+  msg::ContactSolution solution;
+  std::uint64_t last_tick = 0;
+  bool any = false;
+
+  auto reader = dds.MakeReader<msg::ContactProblem>(
+      [&](const msg::ContactProblem& in, std::int64_t taken_ns) {
+        n.inputs.fetch_add(1, std::memory_order_relaxed);
+        const std::uint64_t tick = in.header().tick();
+        if (any && tick < last_tick) {  // an older tick than one already solved
+          n.stale.fetch_add(1, std::memory_order_relaxed);
+          return;
+        }
+        any = true;
+        last_tick = tick;
+        n.last_tick.store(tick, std::memory_order_relaxed);
+        solution.header(in.header());
+        bus::StampReceived(solution.header(), bus::Stage::kPhase1, taken_ns,
+                           static_cast<std::uint32_t>(opt.strength));
+        const bus::ConvertError bad =
+            in.status() == 0 ? bus::FromMessage(in, problem) : "estimator reported a bad state";
+        if (!bus::Ok(bad)) {
+          result.status = contact::PhaseStatus::kBadInput;
+          result.z.setZero(0);
+          result.x.setZero(0);
+          n.failures.fetch_add(1, std::memory_order_relaxed);
+          bus::Log(bus::LogLevel::kWarn, "tick %llu: problem not usable: %s",
+                   static_cast<unsigned long long>(tick), bad);
+        } else {
+          if (in.contact_set_changed() != 0) workspace.ResetWarmStart();
+          contact::Phase1Solver::Solve(problem, params, workspace, result);
+          if (result.status != contact::PhaseStatus::kSolved) {
+            n.failures.fetch_add(1, std::memory_order_relaxed);
+            bus::Log(bus::LogLevel::kWarn, "tick %llu: Phase I %s (LCP %s, %d pivots)",
+                     static_cast<unsigned long long>(tick), contact::ToString(result.status),
+                     lcp::ToString(result.lcp.status), result.lcp.pivots);
+          }
+        }
+        bus::ToMessage(result, solution);
+        const std::int64_t sent = bus::StampPublished(solution.header(), bus::Stage::kPhase1);
+        if (out.Write(solution)) n.outputs.fetch_add(1, std::memory_order_relaxed);
+        report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
+      });
+
+  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d", opt.bus.domain,
+           opt.bus.transport.c_str(), opt.strength);
+  while (signals.Wait(1.0) == 0) report.Publish();
+  dds.Stop();
+  report.Publish();
+  bus::Log(bus::LogLevel::kInfo, "stopped: %s", report.Json().c_str());
+  return bus::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bus::Signals signals;
+  CLI::App app{
+      "stance-phase1: Phase I of the contact solve (Lemke on the maximum-dissipation QP).\n"
+      "Subscribes stance/contact_problem, publishes stance/phase1_solution."};
+  bus::NodeOptions opt;
+  bus::AddNodeOptions(app, opt);
+  contact::Phase1Parameters params;
+  app.add_flag("!--no-warm-start", params.warm_start, "Solve every tick from scratch");
+  app.add_flag("!--no-normal-limit", params.limit_normal_impulse,
+               "Drop the row 1ᵀc_N ≤ κ (the paper's bound on the total normal impulse)");
+  app.add_option("--max-pivots", params.lemke.max_pivots,
+                 "Lemke pivot cap (0: 20 n + 100)")
+      ->check(CLI::NonNegativeNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? bus::kExitOk : bus::kExitBadInput;
+  }
+  bus::SetLogIdentity(bus::InstanceName(opt, "phase1"),
+                      opt.verbose ? bus::LogLevel::kDebug : bus::LogLevel::kInfo);
+  return bus::RunGuarded([&] { return Run(opt, params, signals); });
+}

@@ -1,0 +1,185 @@
+// stance-phase2: the Phase II stage. ContactProblem + Phase I's
+// ContactSolution of the same tick in, the smoothed ContactSolution out.
+//
+// The two inputs travel on different topics and may arrive in either order
+// (and on different Fast DDS threads). They are paired by tick number: a
+// problem waits for its Phase I solution and vice versa; an input of an
+// older tick than the one held is stale and dropped; a held input overtaken
+// by a newer tick on the other topic could not be paired (mismatched).
+// Both are counted and reported, never mixed.
+#include <mutex>
+
+#include "stance/bus/convert.hpp"
+#include "stance/bus/node.hpp"
+#include "stance/contact/phase2.hpp"
+
+namespace {
+
+using namespace stance;
+
+class Phase2Stage {
+ public:
+  Phase2Stage(bus::Bus& dds, const bus::NodeOptions& opt, const contact::Phase2Parameters& params)
+      : opt_(opt),
+        params_(params),
+        report_(dds, bus::Stage::kPhase2, opt),
+        out_(dds.MakeWriter<msg::ContactSolution>(bus::kPhase2Topic, opt.strength)),
+        workspace_(msg::MAX_DOF, msg::MAX_CONTACTS) {}
+
+  bus::StageReporter& report() { return report_; }
+
+  void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto& n = report_.counters();
+    n.inputs.fetch_add(1, std::memory_order_relaxed);
+    const std::uint64_t tick = in.header().tick();
+    if (done_any_ && tick < done_tick_) {
+      n.stale.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    if (have_problem_ && problem_tick_ != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
+    have_problem_ = false;
+    problem_status_ = in.status() == 0 ? bus::FromMessage(in, problem_) : "estimator reported a bad state";
+    reset_warm_start_ = reset_warm_start_ || in.contact_set_changed() != 0;
+    problem_tick_ = tick;
+    problem_taken_ns_ = taken_ns;
+    have_problem_ = true;
+    if (have_phase1_) {
+      if (phase1_tick_ == tick) {
+        Solve();
+      } else if (phase1_tick_ < tick) {  // its problem never came: overtaken
+        n.mismatched.fetch_add(1, std::memory_order_relaxed);
+        have_phase1_ = false;
+      }
+    }
+  }
+
+  void OnPhase1(const msg::ContactSolution& in, std::int64_t taken_ns) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto& n = report_.counters();
+    n.inputs.fetch_add(1, std::memory_order_relaxed);
+    const std::uint64_t tick = in.header().tick();
+    if (done_any_ && tick < done_tick_) {
+      n.stale.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    if (have_phase1_ && phase1_tick_ != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
+    phase1_header_ = in.header();
+    phase1_status_ = bus::FromMessage(in, phase1_);
+    phase1_tick_ = tick;
+    phase1_taken_ns_ = taken_ns;
+    have_phase1_ = true;
+    if (have_problem_) {
+      if (problem_tick_ == tick) {
+        Solve();
+      } else if (problem_tick_ < tick) {
+        n.mismatched.fetch_add(1, std::memory_order_relaxed);
+        have_problem_ = false;
+      }
+    }
+  }
+
+ private:
+  // Both inputs of one tick are here (mutex held).
+  void Solve() {
+    auto& n = report_.counters();
+    const std::uint64_t tick = phase1_tick_;
+    // The latest of the two arrivals is when this stage could start.
+    const std::int64_t taken = std::max(problem_taken_ns_, phase1_taken_ns_);
+    solution_.header(phase1_header_);
+    bus::StampReceived(solution_.header(), bus::Stage::kPhase2, taken,
+                       static_cast<std::uint32_t>(opt_.strength));
+    if (!bus::Ok(problem_status_) || !bus::Ok(phase1_status_)) {
+      result_.status = contact::PhaseStatus::kBadInput;
+      result_.failure = contact::PhaseStatus::kBadInput;
+      result_.z.setZero(0);
+      result_.x.setZero(0);
+      result_.lcp = lcp::LcpResult();
+      n.failures.fetch_add(1, std::memory_order_relaxed);
+      bus::Log(bus::LogLevel::kWarn, "tick %llu: inputs not usable: %s",
+               static_cast<unsigned long long>(tick),
+               bus::Ok(problem_status_) ? phase1_status_ : problem_status_);
+    } else {
+      if (reset_warm_start_) workspace_.ResetWarmStart();
+      reset_warm_start_ = false;
+      contact::Phase2Solver::Solve(problem_, phase1_, params_, workspace_, result_);
+      if (result_.status == contact::PhaseStatus::kFallback) {
+        n.fallbacks.fetch_add(1, std::memory_order_relaxed);
+        bus::Log(bus::LogLevel::kWarn, "tick %llu: Phase II fell back to Phase I (%s)",
+                 static_cast<unsigned long long>(tick), contact::ToString(result_.failure));
+      } else if (result_.status != contact::PhaseStatus::kSolved) {
+        n.failures.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+    bus::ToMessage(result_, solution_);
+    const std::int64_t sent = bus::StampPublished(solution_.header(), bus::Stage::kPhase2);
+    if (out_.Write(solution_)) n.outputs.fetch_add(1, std::memory_order_relaxed);
+    report_.AddCompute(1e-3 * static_cast<double>(sent - taken));
+    n.last_tick.store(tick, std::memory_order_relaxed);
+    done_any_ = true;
+    done_tick_ = tick;
+    have_problem_ = have_phase1_ = false;
+  }
+
+  bus::NodeOptions opt_;
+  contact::Phase2Parameters params_;
+  bus::StageReporter report_;
+  bus::Writer<msg::ContactSolution> out_;
+  std::mutex mutex_;
+  contact::Phase2Workspace workspace_;
+  contact::ContactProblem problem_;
+  contact::Phase1Result phase1_;
+  contact::Phase2Result result_;
+  msg::TickHeader phase1_header_;
+  msg::ContactSolution solution_;
+  bus::ConvertError problem_status_ = nullptr, phase1_status_ = nullptr;
+  bool have_problem_ = false, have_phase1_ = false, done_any_ = false, reset_warm_start_ = true;
+  std::uint64_t problem_tick_ = 0, phase1_tick_ = 0, done_tick_ = 0;
+  std::int64_t problem_taken_ns_ = 0, phase1_taken_ns_ = 0;
+};
+
+int Run(const bus::NodeOptions& opt, const contact::Phase2Parameters& params,
+        bus::Signals& signals) {
+  bus::BusOptions bo = opt.bus;
+  bo.name = "stance/" + bus::InstanceName(opt, "phase2");
+  bus::Bus dds(bo);
+  Phase2Stage stage(dds, opt, params);
+  auto problems = dds.MakeReader<msg::ContactProblem>(
+      [&](const msg::ContactProblem& m, std::int64_t t) { stage.OnProblem(m, t); });
+  auto solutions = dds.MakeReader<msg::ContactSolution>(
+      [&](const msg::ContactSolution& m, std::int64_t t) { stage.OnPhase1(m, t); },
+      bus::kPhase1Topic);
+  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d", opt.bus.domain,
+           opt.bus.transport.c_str(), opt.strength);
+  while (signals.Wait(1.0) == 0) stage.report().Publish();
+  dds.Stop();
+  stage.report().Publish();
+  bus::Log(bus::LogLevel::kInfo, "stopped: %s", stage.report().Json().c_str());
+  return bus::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bus::Signals signals;
+  CLI::App app{
+      "stance-phase2: Phase II of the contact solve (least-torque impulses in the nullspace of\n"
+      "Phase I's objective). Subscribes stance/contact_problem and stance/phase1_solution,\n"
+      "publishes stance/phase2_solution."};
+  bus::NodeOptions opt;
+  bus::AddNodeOptions(app, opt);
+  contact::Phase2Parameters params;
+  app.add_option("--regularization", params.regularization,
+                 "Tie-break weight relative to ||R_q/h||_F^2")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_flag("!--no-warm-start", params.warm_start, "Solve every tick from scratch");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? bus::kExitOk : bus::kExitBadInput;
+  }
+  bus::SetLogIdentity(bus::InstanceName(opt, "phase2"),
+                      opt.verbose ? bus::LogLevel::kDebug : bus::LogLevel::kInfo);
+  return bus::RunGuarded([&] { return Run(opt, params, signals); });
+}

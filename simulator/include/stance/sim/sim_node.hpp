@@ -1,0 +1,217 @@
+// The simulator process's loop (stance-sim), as a library: the Simbody world
+// of a robot config on the bus, publishing RobotState k and stepping with
+// JointCommand k. docs/sim-node.md describes the behaviour, the telemetry CSV
+// and the summary JSON; simulator/src/stance_sim_main.cpp is the thin main.
+//
+//   startup    RobotState tick 0 is published every start_resend_ms until
+//              JointCommand tick 0 arrives (this covers discovery of the whole
+//              chain) or start_timeout passes (verdict no_controller).
+//   lockstep   per tick k: publish state k, wait up to command_timeout for
+//              command k, step with it; when it does not come, count a missed
+//              tick and step with ZERO torque (a motor driver's watchdog cuts
+//              torque), and after max_missed consecutive misses end the run
+//              (controller_lost).
+//   realtime   a 1/h wall clock (clock_nanosleep, TIMER_ABSTIME, monotonic):
+//              at the start of period k+1 step with command k if it arrived,
+//              else count a late command and step with the newest command
+//              that has arrived (command k-1 coming late, else the last one
+//              applied; zero if none), as a motor driver holds the newest
+//              command it has. Then publish state k+1. A step that ends after
+//              the next period start is an overrun; the clock then restarts
+//              from that moment (no back-to-back catch-up periods).
+//
+// Commands arrive on Fast DDS's thread and are copied into a slot guarded by
+// a mutex and a condition variable, keyed by tick: a command for a tick other
+// than the one awaited is counted (stale, late or duplicate) and never used;
+// one with non-finite torques, another joint count or a mode outside 0/1/2 is
+// counted as rejected and never applied.
+//
+// Everything per tick is preallocated in the constructor (telemetry rows for
+// duration/h ticks included): the loop allocates nothing once running.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stance/bus/bus.hpp"
+#include "stance/bus/node.hpp"
+#include "stance/model/model.hpp"
+#include "stance/stand/stand_config.hpp"
+
+namespace stance::sim {
+
+enum class Timing : std::uint32_t { kLockstep = 0, kRealtime = 1 };
+const char* ToString(Timing timing);
+
+/// How a run ended.
+enum class RunVerdict : std::uint32_t {
+  kStood = 0,           ///< Ran its duration; every stand criterion held.
+  kOutOfBounds = 1,     ///< Ran its duration; a criterion was violated.
+  kFell = 2,            ///< Beyond the fall limits (stopped early), or never landed.
+  kControllerLost = 3,  ///< max_missed consecutive commands did not come.
+  kDiverged = 4,        ///< The simulation became non-finite.
+  kInterrupted = 5,     ///< SIGINT/SIGTERM (or the caller's stop) before the end.
+  kNoController = 6,    ///< No command for tick 0 within start_timeout.
+};
+const char* ToString(RunVerdict verdict);
+
+/// stance-sim's exit code for a finished run: 0 stood; 4 out_of_bounds, fell,
+/// controller_lost; 1 diverged, interrupted, no_controller.
+inline constexpr int kExitNotStood = 4;
+int ExitCode(RunVerdict verdict);
+
+/// What was applied in a tick.
+enum class CommandUse : int {
+  kOnTime = 0,  ///< Command k, in time.
+  kMissed = 1,  ///< Lockstep: no command k within the timeout; zero torque.
+  kLate = 2,    ///< Realtime: no command k at the period start; the newest one held.
+  kLateArrived = 3,  ///< As kLate, and command k came afterwards (discarded).
+};
+
+/// The per-tick latencies, in the order of the telemetry columns and the
+/// summary's "latency" object.
+enum Metric : int {
+  kStateToCommand = 0,  ///< state k published → command k received (the sim's round trip)
+  kEstimatorCompute,    ///< each stage: published − received
+  kPhase1Compute,
+  kPhase2Compute,
+  kActuationCompute,
+  kHopState,    ///< sim published → estimator received
+  kHopProblem,  ///< estimator published → phase1 received
+  kHopPhase1,   ///< phase1 published → phase2 received
+  kHopPhase2,   ///< phase2 published → actuation received
+  kHopCommand,  ///< actuation published → sim received
+  kMetricCount
+};
+/// "state_to_command", "estimator", ..., "hop_command".
+const char* MetricName(int metric);
+
+struct SimNodeOptions {
+  bus::NodeOptions node;  ///< Strength (writer strength, instance id), name.
+  Timing timing = Timing::kLockstep;
+  double duration = -1.0;                   ///< [s]; < 0: the robot config's.
+  std::optional<stand::MotionType> motion;  ///< Overrides the config's motion.
+  double command_timeout_ms = 50.0;         ///< Lockstep: wait for command k.
+  long max_missed = 200;  ///< Consecutive missing commands → controller_lost.
+  double start_timeout = 30.0;     ///< [s] for command 0.
+  double start_resend_ms = 20.0;   ///< State 0 is re-published this often at startup.
+  bool progress = true;            ///< One log line per simulated second.
+};
+
+/// One tick k: the command used over [t, t + h] and the state at t + h.
+struct TelemetryRow {
+  std::uint64_t tick = 0;
+  double t = 0.0;             ///< Simulated time at the start of the tick [s].
+  double base_z = 0.0;        ///< At the end of the tick [m].
+  double height_error = 0.0;  ///< base_z − nominal height (signed) [m].
+  double tilt_deg = 0.0;
+  int mode = -1;    ///< Mode of command k (−1: none in time).
+  int reason = -1;  ///< Its reason (−1: none).
+  CommandUse use = CommandUse::kMissed;
+  /// Metric values [µs] from command k's stamps; NaN when a stamp is missing
+  /// or the command never came.
+  std::array<double, kMetricCount> latency_us{};
+  std::array<double, msg::MAX_JOINTS> tau{};  ///< Applied torques (first nq) [N·m, N].
+};
+
+struct LatencyStat {
+  std::size_t count = 0;
+  double median_us = 0.0, p99_us = 0.0, max_us = 0.0;
+};
+
+struct SimSummary {
+  RunVerdict verdict = RunVerdict::kFell;
+  std::string reason;
+  std::string robot;
+  std::string config;  ///< The robot config file.
+  Timing timing = Timing::kLockstep;
+  std::string motion;
+  long ticks = 0;  ///< Ticks stepped.
+  double h = 0.0;
+  double simulated_s = 0.0;
+  double wall_s = 0.0;     ///< From command 0's arrival to the end.
+  double startup_s = 0.0;  ///< From Run() until command 0 arrived (discovery).
+  double real_time_factor = 0.0;
+  // Stand criteria, over the window after landing + settle (as stance-stand):
+  double nominal_height_m = 0.0;
+  double window_start_s = 0.0;
+  double base_height_error_m = 0.0;
+  double tilt_deg = 0.0;
+  double foot_slip_m = 0.0;
+  double foot_slide_m = 0.0;
+  // Largest |τ_k − τ_{k−1}|∞ / h of the applied torques, over the window:
+  double max_dtau_dt = 0.0;  ///< [N·m/s]
+  int max_dtau_joint = -1;
+  std::string max_dtau_joint_name;
+  double max_dtau_time = 0.0;  ///< Start of tick k [s].
+  std::array<LatencyStat, kMetricCount> latency{};
+  // Commands:
+  long commands_received = 0;  ///< Every valid or invalid sample taken.
+  long missed_ticks = 0;       ///< Lockstep: timeouts; realtime: commands that never came.
+  long late_commands = 0;      ///< Realtime: ticks whose command was not there in time.
+  long late_arrivals = 0;      ///< Realtime: commands that came after their period.
+  long late_applied = 0;       ///< Realtime: late ticks stepped with such a late command.
+  long stale_commands = 0;     ///< For a tick other than the one awaited.
+  long duplicate_commands = 0;  ///< A second command for a tick (e.g. answers to state 0 re-sent).
+  long rejected_commands = 0;   ///< Non-finite torque, wrong nq, mode not 0/1/2.
+  long max_consecutive_missed = 0;
+  long overruns = 0;  ///< Realtime: steps that ended after the next period start.
+  long normal = 0, fallback = 0, safe = 0;  ///< Modes of the commands applied in time.
+  long solver_failures = 0;
+  long safe_ticks = 0, fallback_ticks = 0;
+  double step_median_us = 0.0, step_max_us = 0.0;  ///< Simulator::Step + measurements.
+};
+
+/// One JSON object on one line (docs/sim-node.md lists the keys).
+std::string ToJson(const SimSummary& summary);
+
+class SimNode {
+ public:
+  /// Builds the robot (RobotSetup), the simulator (h, μ of the config) at the
+  /// nominal posture plus the drop height, the RobotState writer and the
+  /// JointCommand reader on `bus`, and every per-tick buffer. Throws
+  /// bus::InputError (bad options; the config's or model's errors, with the
+  /// file and field) or bus::BusError. `bus` must outlive the node.
+  SimNode(const stand::StandConfig& config, bus::Bus& bus, const SimNodeOptions& options);
+  ~SimNode();
+  SimNode(const SimNode&) = delete;
+  SimNode& operator=(const SimNode&) = delete;
+
+  /// Runs once (startup, then duration / h ticks or until the run ends).
+  /// `stop`, polled every tick and while waiting, ends the run early
+  /// (verdict interrupted).
+  SimSummary Run(const std::function<bool()>& stop = {});
+
+  /// Rows of the ticks run (valid after Run()).
+  const std::vector<TelemetryRow>& telemetry() const;
+  /// The telemetry as CSV (docs/sim-node.md). Throws std::runtime_error.
+  void WriteTelemetryCsv(const std::string& path) const;
+
+  /// Live counters (atomics, any thread): last_tick, inputs (commands taken),
+  /// outputs (states published), stale (stale, late and duplicate commands),
+  /// mismatched (rejected commands), failures (missed or late ticks),
+  /// fallbacks and safe (commands applied in those modes).
+  bus::StageCounters& counters();
+  /// Publishes the simulator's StageReport on stance/stage_report (any
+  /// thread; stance-sim does it once per second from its signal thread), its
+  /// compute time being Simulator::Step plus the measurements.
+  void PublishReport();
+  std::string ReportJson();
+
+  const model::Model& model() const;
+  const model::RobotState& nominal() const;
+  double nominal_height() const;
+  long planned_ticks() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace stance::sim

@@ -1,0 +1,753 @@
+// SimNode: the Simbody world on the bus (lockstep or realtime), its
+// measurements, telemetry and summary. See sim_node.hpp and docs/sim-node.md.
+#include "stance/sim/sim_node.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <ctime>
+#include <limits>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "stance/bus/convert.hpp"
+#include "stance/bus/latency_window.hpp"
+#include "stance/bus/stamps.hpp"
+#include "stance/sim/simulator.hpp"
+#include "stance/stand/robot_setup.hpp"
+#include "stance/stand/stand_monitor.hpp"
+
+namespace stance::sim {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::size_t kSim = static_cast<std::size_t>(bus::Stage::kSimulator);
+constexpr std::size_t kEst = static_cast<std::size_t>(bus::Stage::kEstimator);
+constexpr std::size_t kP1 = static_cast<std::size_t>(bus::Stage::kPhase1);
+constexpr std::size_t kP2 = static_cast<std::size_t>(bus::Stage::kPhase2);
+constexpr std::size_t kAct = static_cast<std::size_t>(bus::Stage::kActuation);
+/// Lockstep and startup waits assert the RobotState writer's liveliness this
+/// often: the profiles give it a 5 ms MANUAL_BY_TOPIC lease.
+constexpr std::int64_t kLivelinessNs = 2'000'000;
+/// PhaseStatus values of JointCommand.phase1_status (idl/stance.idl).
+constexpr std::uint32_t kPhaseSolved = 0;
+constexpr std::uint32_t kPhaseNone = 99;
+constexpr std::uint32_t kReasonPhase1Failed = 4;
+
+/// (later − earlier) [µs], NaN when either stamp is missing.
+double Span(std::int64_t earlier, std::int64_t later) {
+  if (earlier <= 0 || later <= 0) return kNaN;
+  return 1e-3 * static_cast<double>(later - earlier);
+}
+
+void Latencies(const msg::TickHeader& h, std::array<double, kMetricCount>& out) {
+  const auto& r = h.received_ns();
+  const auto& p = h.published_ns();
+  out[kStateToCommand] = Span(p[kSim], r[kSim]);
+  out[kEstimatorCompute] = Span(r[kEst], p[kEst]);
+  out[kPhase1Compute] = Span(r[kP1], p[kP1]);
+  out[kPhase2Compute] = Span(r[kP2], p[kP2]);
+  out[kActuationCompute] = Span(r[kAct], p[kAct]);
+  out[kHopState] = Span(p[kSim], r[kEst]);
+  out[kHopProblem] = Span(p[kEst], r[kP1]);
+  out[kHopPhase1] = Span(p[kP1], r[kP2]);
+  out[kHopPhase2] = Span(p[kP2], r[kAct]);
+  out[kHopCommand] = Span(p[kAct], r[kSim]);
+}
+
+timespec ToTimespec(std::int64_t ns) {
+  timespec ts;
+  ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000LL);
+  ts.tv_nsec = static_cast<long>(ns % 1'000'000'000LL);
+  return ts;
+}
+
+void SleepUntil(std::int64_t ns) {
+  const timespec ts = ToTimespec(ns);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+/// The std::chrono time point of a CLOCK_MONOTONIC stamp (steady_clock is
+/// CLOCK_MONOTONIC on Linux/libstdc++).
+std::chrono::steady_clock::time_point ToTimePoint(std::int64_t ns) {
+  return std::chrono::steady_clock::time_point(std::chrono::nanoseconds(ns));
+}
+
+LatencyStat ToStat(const bus::LatencySummary& s) {
+  LatencyStat out;
+  out.count = s.count;
+  out.median_us = s.median;
+  out.p99_us = s.p99;
+  out.max_us = s.max;
+  return out;
+}
+
+}  // namespace
+
+const char* ToString(Timing timing) {
+  return timing == Timing::kRealtime ? "realtime" : "lockstep";
+}
+
+const char* ToString(RunVerdict verdict) {
+  switch (verdict) {
+    case RunVerdict::kStood:
+      return "stood";
+    case RunVerdict::kOutOfBounds:
+      return "out_of_bounds";
+    case RunVerdict::kFell:
+      return "fell";
+    case RunVerdict::kControllerLost:
+      return "controller_lost";
+    case RunVerdict::kDiverged:
+      return "diverged";
+    case RunVerdict::kInterrupted:
+      return "interrupted";
+    case RunVerdict::kNoController:
+      return "no_controller";
+  }
+  return "unknown";
+}
+
+int ExitCode(RunVerdict verdict) {
+  switch (verdict) {
+    case RunVerdict::kStood:
+      return bus::kExitOk;
+    case RunVerdict::kOutOfBounds:
+    case RunVerdict::kFell:
+    case RunVerdict::kControllerLost:
+      return kExitNotStood;
+    default:
+      return bus::kExitFailure;
+  }
+}
+
+const char* MetricName(int metric) {
+  static const char* const kNames[kMetricCount] = {
+      "state_to_command", "estimator",   "phase1",      "phase2",     "actuation",
+      "hop_state",        "hop_problem", "hop_phase1",  "hop_phase2", "hop_command"};
+  return metric >= 0 && metric < kMetricCount ? kNames[metric] : "unknown";
+}
+
+// ---- the command slot (shared with the reader callback) ----
+
+namespace {
+
+struct Inbox {
+  std::mutex mutex;
+  std::condition_variable cv;
+  // Fixed at construction:
+  std::uint32_t nq = 0;
+  std::uint32_t instance = 0;
+  bool realtime = false;
+  // Guarded by mutex:
+  bool accepting = true;     ///< False once the run ended (or the node is gone).
+  std::uint64_t awaited = 0;  ///< The tick whose command the sim waits for.
+  bool have = false;          ///< slot holds command `awaited`.
+  msg::JointCommand slot;
+  /// Realtime: the newest command that came after its period (a motor
+  /// driver applies the newest command it has, late or not).
+  bool have_late = false;
+  msg::JointCommand late;
+  std::vector<TelemetryRow> rows;  ///< Latency fields and `use` are written under the mutex.
+  bus::StageCounters* counters = nullptr;
+  long received = 0, stale = 0, duplicates = 0, rejected = 0, late_arrivals = 0;
+
+  void OnCommand(const msg::JointCommand& c, std::int64_t taken_ns) {
+    bool valid = c.mode() <= 2 && c.nq() == nq;
+    for (std::size_t j = 0; valid && j < nq; ++j) valid = std::isfinite(c.tau()[j]);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!accepting) return;
+    ++received;
+    counters->inputs.fetch_add(1, std::memory_order_relaxed);
+    if (!valid) {
+      ++rejected;
+      counters->mismatched.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    const std::uint64_t tick = c.header().tick();
+    if (tick == awaited && !have && tick < rows.size()) {
+      slot = c;
+      bus::StampReceived(slot.header(), bus::Stage::kSimulator, taken_ns, instance);
+      Latencies(slot.header(), rows[tick].latency_us);
+      have = true;
+      cv.notify_one();
+      return;
+    }
+    counters->stale.fetch_add(1, std::memory_order_relaxed);
+    if ((tick == awaited && have) || (tick == 0 && awaited > 0 && rows[0].use == CommandUse::kOnTime)) {
+      // A second command for the awaited tick, or another answer to the
+      // state 0 re-sent during startup.
+      ++duplicates;
+    } else if (realtime && tick < awaited && tick < rows.size() &&
+               rows[tick].use == CommandUse::kLate) {
+      // Command k after the start of period k+1: late, discarded (its
+      // latency is still recorded: it is what the tail of the statistics is).
+      ++late_arrivals;
+      msg::TickHeader h = c.header();
+      bus::StampReceived(h, bus::Stage::kSimulator, taken_ns, instance);
+      Latencies(h, rows[tick].latency_us);
+      rows[tick].use = CommandUse::kLateArrived;
+      if (!have_late || tick > late.header().tick()) {
+        late = c;
+        have_late = true;
+      }
+    } else {
+      ++stale;  // any other tick: never used
+    }
+  }
+};
+
+}  // namespace
+
+// ---- SimNode ----
+
+namespace {
+
+stand::StandConfig Adjusted(stand::StandConfig c, const SimNodeOptions& o) {
+  if (o.duration >= 0.0) c.duration = o.duration;
+  if (o.motion) c.motion = *o.motion;
+  return c;
+}
+
+stand::RobotSetup MakeSetup(const stand::StandConfig& c) {
+  try {
+    return stand::RobotSetup(c);
+  } catch (const stand::ConfigError& e) {
+    throw bus::InputError(e.what());
+  } catch (const model::ModelError& e) {
+    throw bus::InputError(c.source + ": model: " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw bus::InputError(c.source + ": " + e.what());
+  }
+}
+
+Simulator MakeSimulator(const stand::RobotSetup& s) {
+  try {
+    // The same world as the in-process loop: the config's simulator block,
+    // with h and μ copied from the control and ground sections.
+    sim::SimulatorParameters p = s.config.simulator;
+    p.h = s.config.h;
+    p.contact.mu = s.config.mu;
+    return Simulator(s.model, p);
+  } catch (const std::invalid_argument& e) {
+    throw bus::InputError(s.config.source + ": simulator: " + e.what());
+  }
+}
+
+}  // namespace
+
+struct SimNode::Impl {
+  Impl(const stand::StandConfig& c, bus::Bus& b, const SimNodeOptions& o)
+      : options(o),
+        setup(MakeSetup(Adjusted(c, o))),
+        simulator(MakeSimulator(setup)),
+        reporter(b, bus::Stage::kSimulator, o.node),
+        inbox(std::make_shared<Inbox>()) {
+    const stand::StandConfig& cfg = setup.config;
+    const std::string& src = cfg.source;
+    if (!(cfg.duration > 0.0) || !std::isfinite(cfg.duration)) {
+      throw bus::InputError(src + ": duration: must be a positive number of seconds (got " +
+                            std::to_string(cfg.duration) + ")");
+    }
+    if (!(cfg.h > 0.0)) throw bus::InputError(src + ": control.h: must be positive");
+    if (!(o.command_timeout_ms > 0.0)) {
+      throw bus::InputError("--command-timeout-ms: must be positive");
+    }
+    if (o.max_missed < 1) throw bus::InputError("--max-missed: must be at least 1");
+    if (!(o.start_timeout > 0.0)) throw bus::InputError("--start-timeout: must be positive");
+    if (!(o.start_resend_ms > 0.0)) throw bus::InputError("start_resend_ms: must be positive");
+    nq = setup.model.nq();
+    nf = setup.model.num_feet();
+    if (nq > static_cast<Index>(msg::MAX_JOINTS)) {
+      throw bus::InputError(cfg.model_path + ": " + std::to_string(nq) +
+                            " joints, more than RobotState carries (MAX_JOINTS " +
+                            std::to_string(msg::MAX_JOINTS) + ")");
+    }
+    if (nf > static_cast<Index>(msg::MAX_FEET)) {
+      throw bus::InputError(src + ": feet.links: " + std::to_string(nf) +
+                            " feet, more than RobotState carries (MAX_FEET " +
+                            std::to_string(msg::MAX_FEET) + ")");
+    }
+    ticks = std::max<long>(1, static_cast<long>(std::llround(cfg.duration / cfg.h)));
+    h_ns = static_cast<std::int64_t>(std::llround(cfg.h * 1e9));
+
+    model::RobotState initial = setup.nominal;
+    initial.p_WB.z() += cfg.drop_height;
+    simulator.Reset(initial);
+
+    tau = VectorX::Zero(nq);
+    held = VectorX::Zero(nq);
+    prev_tau = VectorX::Zero(nq);
+    step_us.resize(static_cast<std::size_t>(ticks), 0.0);
+    scratch.reserve(static_cast<std::size_t>(ticks) + 1);
+    TelemetryRow blank;
+    blank.latency_us.fill(kNaN);
+    inbox->rows.assign(static_cast<std::size_t>(ticks), blank);
+    inbox->nq = static_cast<std::uint32_t>(nq);
+    inbox->instance = static_cast<std::uint32_t>(o.node.strength);
+    inbox->realtime = o.timing == Timing::kRealtime;
+    inbox->counters = &reporter.counters();
+
+    writer = b.MakeWriter<msg::RobotState>(bus::TopicOf<msg::RobotState>::kDefaultTopic,
+                                           o.node.strength);
+    std::shared_ptr<Inbox> in = inbox;
+    reader = b.MakeReader<msg::JointCommand>(
+        [in](const msg::JointCommand& c, std::int64_t taken_ns) { in->OnCommand(c, taken_ns); });
+  }
+
+  ~Impl() {
+    std::lock_guard<std::mutex> lock(inbox->mutex);
+    inbox->accepting = false;
+    inbox->counters = nullptr;
+  }
+
+  SimSummary Run(const std::function<bool()>& stop);
+  void Publish(std::uint64_t tick, StepStatus status);
+  /// Lockstep/startup wait for `awaited` until `deadline_ns`; true when it came.
+  bool Wait(std::unique_lock<std::mutex>& lock, std::int64_t deadline_ns,
+            const std::function<bool()>& stop, bool* stopped);
+  void WriteCsv(const std::string& path) const;
+
+  SimNodeOptions options;
+  stand::RobotSetup setup;
+  Simulator simulator;
+  bus::StageReporter reporter;
+  std::shared_ptr<Inbox> inbox;
+  bus::Writer<msg::RobotState> writer;
+  bus::Reader<msg::JointCommand> reader;
+  Index nq = 0, nf = 0;
+  long ticks = 0;
+  std::int64_t h_ns = 0;
+  long rows_used = 0;
+  bool ran = false;
+  msg::RobotState state_msg;
+  msg::JointCommand command;
+  VectorX tau, held, prev_tau;
+  std::vector<double> step_us, scratch;
+};
+
+void SimNode::Impl::Publish(std::uint64_t tick, StepStatus status) {
+  const model::RobotState& s = simulator.state();
+  bus::BeginTick(state_msg.header(), tick, s.time);
+  bus::ToMessage(s, state_msg);  // sizes checked at construction
+  state_msg.nf(static_cast<std::uint32_t>(nf));
+  state_msg.timing(static_cast<std::uint32_t>(options.timing));
+  state_msg.step_status(static_cast<std::uint32_t>(status));
+  const std::vector<FootContact>& feet = simulator.contacts();
+  for (std::size_t f = 0; f < msg::MAX_FEET; ++f) {
+    const bool have = f < feet.size();
+    for (std::size_t i = 0; i < 3; ++i) {
+      state_msg.foot_force()[3 * f + i] = have ? feet[f].force[static_cast<Index>(i)] : 0.0;
+    }
+    state_msg.foot_touching()[f] = have && feet[f].touching ? 1 : 0;
+    state_msg.foot_slipping()[f] = have && feet[f].slipping ? 1 : 0;
+  }
+  state_msg.header().instance()[kSim] = static_cast<std::uint32_t>(options.node.strength);
+  bus::StampPublished(state_msg.header(), bus::Stage::kSimulator);
+  writer.Write(state_msg);
+  reporter.counters().outputs.fetch_add(1, std::memory_order_relaxed);
+}
+
+bool SimNode::Impl::Wait(std::unique_lock<std::mutex>& lock, std::int64_t deadline_ns,
+                         const std::function<bool()>& stop, bool* stopped) {
+  while (!inbox->have) {
+    if (stop && stop()) {
+      *stopped = true;
+      return false;
+    }
+    const std::int64_t now = bus::NowNs();
+    if (now >= deadline_ns) return false;
+    inbox->cv.wait_until(lock, ToTimePoint(std::min(deadline_ns, now + kLivelinessNs)));
+    if (!inbox->have) writer.AssertLiveliness();
+  }
+  return true;
+}
+
+SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
+  if (ran) throw std::logic_error("SimNode::Run: runs once");
+  ran = true;
+  const stand::StandConfig& cfg = setup.config;
+  const bool realtime = options.timing == Timing::kRealtime;
+  const double h = cfg.h;
+  SimSummary sum;
+  sum.robot = setup.model.name();
+  sum.config = cfg.source;
+  sum.timing = options.timing;
+  sum.motion = stand::ToString(cfg.motion);
+  sum.h = h;
+  sum.nominal_height_m = setup.height;
+  stand::StandMonitor monitor(cfg.criteria, setup.height, nf);
+  bus::StageCounters& counters = reporter.counters();
+  const std::int64_t run_start = bus::NowNs();
+  const long progress_every = std::max<long>(1, std::lround(1.0 / h));
+
+  // ---- startup: state 0 until command 0 ----
+  bool stopped = false;
+  bool started = false;
+  {
+    const std::int64_t resend_ns = static_cast<std::int64_t>(options.start_resend_ms * 1e6);
+    const std::int64_t give_up = run_start + static_cast<std::int64_t>(options.start_timeout * 1e9);
+    std::unique_lock<std::mutex> lock(inbox->mutex);
+    inbox->awaited = 0;
+    while (!started && !stopped) {
+      // Never write while holding the slot: in one process Fast DDS may
+      // deliver synchronously, and the answer comes back on this thread.
+      lock.unlock();
+      Publish(0, StepStatus::kOk);
+      lock.lock();
+      const std::int64_t until = std::min(give_up, bus::NowNs() + resend_ns);
+      started = Wait(lock, until, stop, &stopped);
+      if (!started && bus::NowNs() >= give_up) break;
+    }
+  }
+  const std::int64_t t_started = bus::NowNs();
+  sum.startup_s = 1e-9 * static_cast<double>(t_started - run_start);
+  if (!started) {
+    {
+      std::lock_guard<std::mutex> lock(inbox->mutex);
+      inbox->accepting = false;
+    }
+    if (stopped) {
+      sum.verdict = RunVerdict::kInterrupted;
+      sum.reason = "stopped before the controller answered tick 0";
+    } else {
+      char text[160];
+      std::snprintf(text, sizeof text, "controller not found: no command for tick 0 within %g s",
+                    options.start_timeout);
+      sum.verdict = RunVerdict::kNoController;
+      sum.reason = text;
+    }
+    sum.commands_received = inbox->received;
+    sum.rejected_commands = inbox->rejected;
+    sum.stale_commands = inbox->stale;
+    return sum;
+  }
+  bus::Log(bus::LogLevel::kInfo, "controller found after %.3f s; running %ld ticks (%s)",
+           sum.startup_s, ticks, ToString(options.timing));
+
+  // ---- the ticks ----
+  std::vector<TelemetryRow>& rows = inbox->rows;
+  const std::int64_t timeout_ns = static_cast<std::int64_t>(options.command_timeout_ms * 1e6);
+  std::int64_t period_start = t_started;  // realtime: start of the period that steps tick k
+  bool have_held = false;
+  bool late_fresh = false;  // realtime: a late command newer than the held one
+  long consecutive = 0;
+  bool lost = false, diverged = false, fell = false;
+  std::string diverged_reason;
+  long k = 0;
+  for (; k < ticks; ++k) {
+    if (stop && stop()) {
+      stopped = true;
+      break;
+    }
+    CommandUse use = CommandUse::kMissed;
+    {
+      std::unique_lock<std::mutex> lock(inbox->mutex);
+      if (realtime) {
+        if (k > 0) {
+          lock.unlock();
+          SleepUntil(period_start);
+          lock.lock();
+        }
+      } else if (k > 0) {
+        const std::int64_t deadline = bus::NowNs() + timeout_ns;
+        Wait(lock, deadline, stop, &stopped);
+        if (stopped) break;
+      }
+      late_fresh = false;
+      if (inbox->have) {
+        command = inbox->slot;
+        inbox->have = false;
+        inbox->have_late = false;
+        use = CommandUse::kOnTime;
+      } else {
+        use = realtime ? CommandUse::kLate : CommandUse::kMissed;
+        if (realtime && inbox->have_late) {
+          command = inbox->late;  // command k-1 (or older): newer than what is held
+          inbox->have_late = false;
+          late_fresh = true;
+        }
+      }
+      rows[static_cast<std::size_t>(k)].use = use;
+      inbox->awaited = static_cast<std::uint64_t>(k + 1);
+    }
+    const std::int64_t step_start = bus::NowNs();
+    TelemetryRow& row = rows[static_cast<std::size_t>(k)];
+    row.tick = static_cast<std::uint64_t>(k);
+    row.t = simulator.time();
+    if (use == CommandUse::kOnTime) {
+      consecutive = 0;
+      for (Index j = 0; j < nq; ++j) tau[j] = command.tau()[static_cast<std::size_t>(j)];
+      held = tau;
+      have_held = true;
+      row.mode = static_cast<int>(command.mode());
+      row.reason = static_cast<int>(command.reason());
+      switch (command.mode()) {
+        case 0:
+          ++sum.normal;
+          break;
+        case 1:
+          ++sum.fallback;
+          counters.fallbacks.fetch_add(1, std::memory_order_relaxed);
+          break;
+        default:
+          ++sum.safe;
+          counters.safe.fetch_add(1, std::memory_order_relaxed);
+          break;
+      }
+      const std::uint32_t p1 = command.phase1_status();
+      if ((p1 != kPhaseSolved && p1 != kPhaseNone) || command.reason() == kReasonPhase1Failed) {
+        ++sum.solver_failures;
+      }
+    } else {
+      ++consecutive;
+      sum.max_consecutive_missed = std::max(sum.max_consecutive_missed, consecutive);
+      counters.failures.fetch_add(1, std::memory_order_relaxed);
+      if (realtime) {
+        ++sum.late_commands;
+        if (late_fresh) {
+          for (Index j = 0; j < nq; ++j) held[j] = command.tau()[static_cast<std::size_t>(j)];
+          have_held = true;
+          ++sum.late_applied;
+        }
+        if (have_held) {
+          tau = held;
+        } else {
+          tau.setZero();
+        }
+      } else {
+        ++sum.missed_ticks;
+        tau.setZero();  // the watchdog cuts torque
+      }
+    }
+    for (Index j = 0; j < nq; ++j) row.tau[static_cast<std::size_t>(j)] = tau[j];
+
+    const StepStatus status = simulator.Step(tau);
+    ++sum.ticks;
+    counters.last_tick.store(static_cast<std::uint64_t>(k), std::memory_order_relaxed);
+    if (status != StepStatus::kOk) {
+      diverged = true;
+      diverged_reason = std::string("simulator: ") + ToString(status) + " at tick " +
+                        std::to_string(k);
+      ++k;
+      break;
+    }
+    const model::RobotState& now = simulator.state();
+    const bool standing = monitor.Update(now, simulator.contacts());
+    row.base_z = now.p_WB.z();
+    row.height_error = now.p_WB.z() - setup.height;
+    row.tilt_deg = monitor.tilt_deg();
+    if (monitor.in_window() && k > 0) {
+      for (Index j = 0; j < nq; ++j) {
+        const double rate = std::abs(tau[j] - prev_tau[j]) / h;
+        if (rate > sum.max_dtau_dt) {
+          sum.max_dtau_dt = rate;
+          sum.max_dtau_joint = static_cast<int>(j);
+          sum.max_dtau_time = row.t;
+        }
+      }
+    }
+    prev_tau = tau;
+    if (!standing) {
+      fell = true;
+      ++k;
+      break;
+    }
+    if (consecutive >= options.max_missed) {
+      lost = true;
+      ++k;
+      break;
+    }
+    if (k + 1 < ticks) Publish(static_cast<std::uint64_t>(k + 1), status);
+    const std::int64_t step_end = bus::NowNs();
+    const double us = 1e-3 * static_cast<double>(step_end - step_start);
+    step_us[static_cast<std::size_t>(k)] = us;
+    reporter.AddCompute(us);
+    if (realtime) {
+      period_start += h_ns;  // the period that steps tick k + 1
+      if (step_end > period_start) {
+        ++sum.overruns;
+        period_start = step_end + h_ns;  // restart the clock: no catch-up bursts
+      }
+    }
+    if (options.progress && (k + 1) % progress_every == 0) {
+      long late_arrivals = 0;
+      {
+        std::lock_guard<std::mutex> lock(inbox->mutex);
+        late_arrivals = inbox->late_arrivals;
+      }
+      bus::Log(bus::LogLevel::kInfo,
+               "t %6.2f s  height error %+8.5f m  tilt %6.3f deg  modes %ld/%ld/%ld  "
+               "missed %ld  late %ld (arrived %ld)  overruns %ld",
+               now.time, row.height_error, row.tilt_deg, sum.normal, sum.fallback, sum.safe,
+               sum.missed_ticks, sum.late_commands, late_arrivals, sum.overruns);
+    }
+  }
+  rows_used = std::min<long>(k, ticks);
+  const std::int64_t t_end = bus::NowNs();
+  {
+    std::lock_guard<std::mutex> lock(inbox->mutex);
+    inbox->accepting = false;
+    sum.commands_received = inbox->received;
+    sum.stale_commands = inbox->stale;
+    sum.duplicate_commands = inbox->duplicates;
+    sum.rejected_commands = inbox->rejected;
+    sum.late_arrivals = inbox->late_arrivals;
+  }
+  if (realtime) sum.missed_ticks = std::max<long>(0, sum.late_commands - sum.late_arrivals);
+  sum.safe_ticks = sum.safe;
+  sum.fallback_ticks = sum.fallback;
+  sum.simulated_s = simulator.time();
+  sum.wall_s = 1e-9 * static_cast<double>(t_end - t_started);
+  sum.real_time_factor = sum.wall_s > 0.0 ? sum.simulated_s / sum.wall_s : 0.0;
+  sum.window_start_s = monitor.window_start();
+  sum.base_height_error_m = monitor.max_height_error();
+  sum.tilt_deg = monitor.max_tilt_deg();
+  sum.foot_slip_m = monitor.max_foot_slip();
+  sum.foot_slide_m = monitor.max_foot_slide();
+  if (sum.max_dtau_joint >= 0) {
+    sum.max_dtau_joint_name = setup.model.joint_names()[static_cast<std::size_t>(sum.max_dtau_joint)];
+  }
+  for (int m = 0; m < kMetricCount; ++m) {
+    scratch.clear();
+    // From tick 1: command 0 answers one of the states re-sent during
+    // discovery, so its latency measures the startup, not the chain.
+    for (long i = 1; i < rows_used; ++i) {
+      const double v = rows[static_cast<std::size_t>(i)].latency_us[static_cast<std::size_t>(m)];
+      if (std::isfinite(v)) scratch.push_back(v);
+    }
+    sum.latency[static_cast<std::size_t>(m)] = ToStat(bus::Summarize(scratch));
+  }
+  scratch.clear();
+  for (long i = 0; i < rows_used; ++i) {
+    if (step_us[static_cast<std::size_t>(i)] > 0.0) scratch.push_back(step_us[static_cast<std::size_t>(i)]);
+  }
+  const bus::LatencySummary st = bus::Summarize(scratch);
+  sum.step_median_us = st.median;
+  sum.step_max_us = st.max;
+
+  if (stopped) {
+    sum.verdict = RunVerdict::kInterrupted;
+    sum.reason = "stopped at tick " + std::to_string(k) + " of " + std::to_string(ticks);
+  } else if (diverged) {
+    sum.verdict = RunVerdict::kDiverged;
+    sum.reason = diverged_reason;
+  } else if (fell) {
+    sum.verdict = RunVerdict::kFell;
+    sum.reason = monitor.reason();
+  } else if (lost) {
+    sum.verdict = RunVerdict::kControllerLost;
+    sum.reason = "controller lost: " + std::to_string(consecutive) +
+                 " consecutive ticks without a command, at t = " +
+                 std::to_string(simulator.time()) + " s";
+  } else {
+    std::string reason;
+    const stand::Verdict v = monitor.Finish("", &reason);
+    sum.verdict = v == stand::Verdict::kStood        ? RunVerdict::kStood
+                  : v == stand::Verdict::kOutOfBounds ? RunVerdict::kOutOfBounds
+                                                      : RunVerdict::kFell;
+    sum.reason = reason;
+  }
+  return sum;
+}
+
+void SimNode::Impl::WriteCsv(const std::string& path) const {
+  FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error(path + ": cannot write the telemetry file");
+  std::fprintf(f, "tick,t,base_z,height_error,tilt_deg,mode,reason,command");
+  for (int m = 0; m < kMetricCount; ++m) std::fprintf(f, ",%s_us", MetricName(m));
+  for (Index j = 0; j < nq; ++j) std::fprintf(f, ",tau_%ld", static_cast<long>(j));
+  std::fprintf(f, "\n");
+  std::lock_guard<std::mutex> lock(inbox->mutex);
+  for (long i = 0; i < rows_used; ++i) {
+    const TelemetryRow& r = inbox->rows[static_cast<std::size_t>(i)];
+    std::fprintf(f, "%llu,%.6f,%.9g,%.9g,%.6g,%d,%d,%d", static_cast<unsigned long long>(r.tick),
+                 r.t, r.base_z, r.height_error, r.tilt_deg, r.mode, r.reason,
+                 static_cast<int>(r.use));
+    for (int m = 0; m < kMetricCount; ++m) {
+      const double v = r.latency_us[static_cast<std::size_t>(m)];
+      if (std::isfinite(v)) {
+        std::fprintf(f, ",%.3f", v);
+      } else {
+        std::fprintf(f, ",nan");
+      }
+    }
+    for (Index j = 0; j < nq; ++j) std::fprintf(f, ",%.9g", r.tau[static_cast<std::size_t>(j)]);
+    std::fprintf(f, "\n");
+  }
+  const bool ok = std::ferror(f) == 0;
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(path + ": writing the telemetry failed");
+}
+
+SimNode::SimNode(const stand::StandConfig& config, bus::Bus& bus, const SimNodeOptions& options)
+    : impl_(std::make_unique<Impl>(config, bus, options)) {}
+SimNode::~SimNode() = default;
+SimSummary SimNode::Run(const std::function<bool()>& stop) { return impl_->Run(stop); }
+const std::vector<TelemetryRow>& SimNode::telemetry() const { return impl_->inbox->rows; }
+void SimNode::WriteTelemetryCsv(const std::string& path) const { impl_->WriteCsv(path); }
+bus::StageCounters& SimNode::counters() { return impl_->reporter.counters(); }
+void SimNode::PublishReport() { impl_->reporter.Publish(); }
+std::string SimNode::ReportJson() { return impl_->reporter.Json(); }
+const model::Model& SimNode::model() const { return impl_->setup.model; }
+const model::RobotState& SimNode::nominal() const { return impl_->setup.nominal; }
+double SimNode::nominal_height() const { return impl_->setup.height; }
+long SimNode::planned_ticks() const { return impl_->ticks; }
+
+// ---- summary ----
+
+std::string ToJson(const SimSummary& s) {
+  nlohmann::json j;
+  j["verdict"] = ToString(s.verdict);
+  j["reason"] = s.reason;
+  j["robot"] = s.robot;
+  j["config"] = s.config;
+  j["timing"] = ToString(s.timing);
+  j["motion"] = s.motion;
+  j["ticks"] = s.ticks;
+  j["h_s"] = s.h;
+  j["simulated_s"] = s.simulated_s;
+  j["wall_s"] = s.wall_s;
+  j["startup_s"] = s.startup_s;
+  j["real_time_factor"] = s.real_time_factor;
+  j["nominal_height_m"] = s.nominal_height_m;
+  j["window_start_s"] = s.window_start_s;
+  j["base_height_error_m"] = s.base_height_error_m;
+  j["tilt_deg"] = s.tilt_deg;
+  j["foot_slip_m"] = s.foot_slip_m;
+  j["foot_slide_m"] = s.foot_slide_m;
+  j["max_dtau_dt_Nm_per_s"] = s.max_dtau_dt;
+  j["max_dtau_dt_joint"] = s.max_dtau_joint_name;
+  j["max_dtau_dt_t_s"] = s.max_dtau_time;
+  nlohmann::json lat = nlohmann::json::object();
+  for (int m = 0; m < kMetricCount; ++m) {
+    const LatencyStat& l = s.latency[static_cast<std::size_t>(m)];
+    lat[MetricName(m)] = {{"count", l.count},
+                          {"median_us", l.median_us},
+                          {"p99_us", l.p99_us},
+                          {"max_us", l.max_us}};
+  }
+  j["latency"] = lat;
+  j["commands_received"] = s.commands_received;
+  j["missed_ticks"] = s.missed_ticks;
+  j["late_commands"] = s.late_commands;
+  j["late_arrivals"] = s.late_arrivals;
+  j["late_applied"] = s.late_applied;
+  j["stale_commands"] = s.stale_commands;
+  j["duplicate_commands"] = s.duplicate_commands;
+  j["rejected_commands"] = s.rejected_commands;
+  j["max_consecutive_missed"] = s.max_consecutive_missed;
+  j["overruns"] = s.overruns;
+  j["modes"] = {{"normal", s.normal}, {"fallback", s.fallback}, {"safe", s.safe}};
+  j["solver_failures"] = s.solver_failures;
+  j["safe_ticks"] = s.safe_ticks;
+  j["fallback_ticks"] = s.fallback_ticks;
+  j["step_us"] = {{"median", s.step_median_us}, {"max", s.step_max_us}};
+  return j.dump();
+}
+
+}  // namespace stance::sim

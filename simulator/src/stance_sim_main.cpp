@@ -1,0 +1,161 @@
+// stance-sim: the simulator process. The Simbody world of a robot config on
+// the bus: publishes RobotState (stance/robot_state) and steps with
+// JointCommand (stance/joint_command), in lockstep or on a 1 kHz wall clock,
+// measures the run and the chain's latencies (docs/sim-node.md).
+//
+// Writes: progress lines on stderr (one per simulated second), one JSON
+//         summary line on stdout (and --summary FILE), --telemetry FILE.csv.
+// Exit:   0 the run finished and the robot stood; 4 it finished but the robot
+//         fell, went out of bounds or the controller was lost; 1 runtime
+//         failure (diverged, no controller at start, interrupted by a
+//         signal); 2 bad input (flags, config, model); 3 DDS setup.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "stance/bus/bus.hpp"
+#include "stance/bus/node.hpp"
+#include "stance/sim/sim_node.hpp"
+#include "stance/stand/stand_config.hpp"
+
+namespace {
+
+using stance::bus::InputError;
+using stance::bus::Log;
+using stance::bus::LogLevel;
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text << "\n";
+  out.close();
+  if (!out) throw std::runtime_error(path + ": cannot write the summary file");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // First, before any thread exists: every thread inherits the blocked mask.
+  stance::bus::Signals signals;
+
+  CLI::App app{
+      "stance-sim: the Simbody simulator process of the stance component set. Publishes "
+      "stance/robot_state, steps with stance/joint_command (docs/sim-node.md)."};
+  stance::bus::NodeOptions node;
+  stance::bus::AddNodeOptions(app, node);
+  std::string robot = stance::stand::DefaultConfigPath();
+  std::string timing = "lockstep";
+  double duration = -1.0;
+  std::string motion;
+  stance::sim::SimNodeOptions options;
+  std::string telemetry, summary_path;
+  app.add_option("--robot", robot, "Robot / stand config (JSON, docs/stand-config.md)")
+      ->capture_default_str();
+  app.add_option("--timing", timing,
+                 "lockstep: wait for command k before stepping; realtime: step on a 1/h wall "
+                 "clock and count late commands")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  app.add_option("--duration", duration, "Simulated time [s] (default: the robot config's)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--motion", motion, "Override the config's desired motion: stand or sway")
+      ->check(CLI::IsMember({"stand", "sway"}));
+  app.add_option("--command-timeout-ms", options.command_timeout_ms,
+                 "Lockstep: how long to wait for command k before stepping with zero torque")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-missed", options.max_missed,
+                 "Consecutive missing commands after which the controller is lost (run ends)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--start-timeout", options.start_timeout,
+                 "Seconds to wait for the command of tick 0 (discovery of the whole chain)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--telemetry", telemetry, "Write per-tick telemetry to this CSV file");
+  app.add_option("--summary", summary_path, "Also write the JSON summary to this file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return stance::bus::kExitBadInput;
+  }
+
+  const std::string name = stance::bus::InstanceName(node, "simulator");
+  stance::bus::SetLogIdentity(name, node.verbose ? LogLevel::kDebug : LogLevel::kInfo);
+  return stance::bus::RunGuarded([&]() -> int {
+    options.node = node;
+    options.timing =
+        timing == "realtime" ? stance::sim::Timing::kRealtime : stance::sim::Timing::kLockstep;
+    options.duration = duration;
+    if (motion == "stand") options.motion = stance::stand::MotionType::kStand;
+    if (motion == "sway") options.motion = stance::stand::MotionType::kSway;
+
+    stance::stand::StandConfig config;
+    try {
+      config = stance::stand::LoadStandConfigFile(robot);
+    } catch (const stance::stand::ConfigError& e) {
+      throw InputError(std::string("--robot: ") + e.what());
+    }
+    stance::bus::BusOptions bus_options = node.bus;
+    bus_options.name = "stance/" + name;
+    stance::bus::Bus bus(bus_options);
+    stance::sim::SimNode sim(config, bus, options);
+    for (const std::string& w : sim.model().description().warnings) {
+      Log(LogLevel::kWarn, "%s", w.c_str());
+    }
+    Log(LogLevel::kInfo,
+        "%s (%s): %ld joints, %ld feet, %.2f kg, nominal height %.4f m; %ld ticks, %s, "
+        "domain %d, %s transport",
+        sim.model().name().c_str(), config.source.c_str(), static_cast<long>(sim.model().nq()),
+        static_cast<long>(sim.model().num_feet()), sim.model().total_mass(),
+        sim.nominal_height(), sim.planned_ticks(), timing.c_str(), node.bus.domain,
+        node.bus.transport.c_str());
+
+    // Signals and the 1 Hz stage report on their own thread, off the tick path.
+    std::atomic<bool> done{false};
+    std::thread watcher([&] {
+      auto last = std::chrono::steady_clock::now();
+      while (!done.load() && !signals.stop_requested()) {
+        if (signals.Wait(0.1) != 0) {
+          Log(LogLevel::kInfo, "signal received: stopping");
+          break;
+        }
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last >= std::chrono::seconds(1)) {
+          last = now;
+          sim.PublishReport();
+        }
+      }
+    });
+    stance::sim::SimSummary summary;
+    try {
+      summary = sim.Run([&] { return signals.stop_requested(); });
+    } catch (...) {
+      done.store(true);
+      watcher.join();
+      throw;
+    }
+    done.store(true);
+    watcher.join();
+    sim.PublishReport();
+    bus.Stop();
+
+    if (!telemetry.empty()) sim.WriteTelemetryCsv(telemetry);
+    const std::string json = stance::sim::ToJson(summary);
+    if (!summary_path.empty()) WriteText(summary_path, json);
+    std::printf("%s\n", json.c_str());
+    std::fflush(stdout);
+    Log(LogLevel::kInfo, "report %s", sim.ReportJson().c_str());
+    const int code = stance::sim::ExitCode(summary.verdict);
+    Log(code == 0 ? LogLevel::kInfo : LogLevel::kWarn, "%s%s%s (exit %d)",
+        stance::sim::ToString(summary.verdict), summary.reason.empty() ? "" : ": ",
+        summary.reason.c_str(), code);
+    return code;
+  });
+}

@@ -1,0 +1,1 @@
+stance_add_test(stance_actuation_test SOURCES actuation_test.cpp LIBS stance_actuation stance_allocation_counter)

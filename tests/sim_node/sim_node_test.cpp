@@ -1,0 +1,415 @@
+// SimNode on a real bus (its own DDS domain per test, shared memory) against
+// a test-side fake actuation: lockstep answers, missed / stale / rejected
+// commands, the controller lost, no controller, realtime late commands,
+// interruption, the telemetry CSV and the summary JSON.
+#include "stance/sim/sim_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "fake_actuation.hpp"
+#include "stance/core/allocation_counter.hpp"
+#include "stance/stand/robot_setup.hpp"
+#include "stance/stand/stand_config.hpp"
+
+namespace stance::sim {
+namespace {
+
+::testing::Environment* const kShm =
+    ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
+
+using stance::testing::Answer;
+using stance::testing::FakeActuation;
+using stance::testing::Torques;
+
+stand::StandConfig Config(double duration) {
+  stand::StandConfig c = stand::LoadStandConfigFile(stand::DefaultConfigPath());
+  c.duration = duration;
+  return c;
+}
+
+bus::BusOptions BusOn(int domain) {
+  bus::BusOptions o;
+  o.domain = domain;
+  o.name = "stance/test-sim";
+  return o;
+}
+
+SimNodeOptions Options(Timing timing = Timing::kLockstep) {
+  SimNodeOptions o;
+  o.timing = timing;
+  o.start_timeout = 10.0;
+  o.progress = false;
+  return o;
+}
+
+bool AllZero(const TelemetryRow& r, Index nq) {
+  for (Index j = 0; j < nq; ++j) {
+    if (r.tau[static_cast<std::size_t>(j)] != 0.0) return false;
+  }
+  return true;
+}
+
+/// One run: the sim on `domain`, the fake actuation beside it.
+struct Rig {
+  Rig(int domain, double duration, const SimNodeOptions& options, Torques torques,
+      stance::testing::Policy policy = {})
+      : config(Config(duration)),
+        setup(config),
+        sim_bus(BusOn(domain)),
+        node(config, sim_bus, options),
+        fake(domain, setup, torques, std::move(policy)) {}
+
+  SimSummary Go(const std::function<bool()>& stop = {}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    SimSummary s = node.Run(stop);
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return s;
+  }
+  const TelemetryRow& row(long k) const { return node.telemetry()[static_cast<std::size_t>(k)]; }
+  Index nq() const { return setup.model.nq(); }
+
+  stand::StandConfig config;
+  stand::RobotSetup setup;
+  bus::Bus sim_bus;
+  SimNode node;
+  FakeActuation fake;
+  double wall = 0.0;
+};
+
+TEST(SimNodeLockstep, AnswersEveryTickWithTheInProcessController) {
+  Rig run(61, 1.0, Options(), Torques::kController);
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.verdict, RunVerdict::kStood) << s.reason;
+  EXPECT_EQ(ExitCode(s.verdict), 0);
+  EXPECT_EQ(s.ticks, 1000);
+  EXPECT_NEAR(s.simulated_s, 1.0, 1e-9);
+  EXPECT_EQ(s.missed_ticks, 0);
+  EXPECT_EQ(s.stale_commands, 0);
+  EXPECT_EQ(s.rejected_commands, 0);
+  EXPECT_EQ(s.late_commands, 0);
+  EXPECT_EQ(s.normal, 1000);
+  EXPECT_EQ(s.latency[kStateToCommand].count, 999u);  // tick 0 is startup
+  EXPECT_EQ(s.latency[kHopCommand].count, 999u);
+  EXPECT_GT(s.latency[kStateToCommand].median_us, 0.0);
+  EXPECT_GT(s.max_dtau_dt, 0.0);
+  EXPECT_FALSE(s.max_dtau_joint_name.empty());
+  for (long k = 0; k < s.ticks; ++k) {
+    ASSERT_EQ(run.row(k).use, CommandUse::kOnTime) << k;
+    ASSERT_EQ(run.row(k).tick, static_cast<std::uint64_t>(k));
+  }
+  std::printf("lockstep, in-process controller behind DDS: %.0f ticks/s (wall %.3f s), "
+              "state-to-command median %.1f us p99 %.1f us, step median %.1f us\n",
+              static_cast<double>(s.ticks) / s.wall_s, s.wall_s,
+              s.latency[kStateToCommand].median_us, s.latency[kStateToCommand].p99_us,
+              s.step_median_us);
+  ::testing::Test::RecordProperty("ticks_per_second",
+                                  std::to_string(static_cast<double>(s.ticks) / s.wall_s));
+}
+
+TEST(SimNodeLockstep, MissingCommandIsCountedAndZeroTorqueApplied) {
+  SimNodeOptions o = Options();
+  o.command_timeout_ms = 30;
+  Rig run(62, 0.2, o, Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick >= 50 && tick <= 52) a.send = false;
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 200);
+  EXPECT_EQ(s.missed_ticks, 3);
+  EXPECT_EQ(s.max_consecutive_missed, 3);
+  EXPECT_EQ(s.normal, 197);
+  for (long k : {50, 51, 52}) {
+    EXPECT_EQ(run.row(k).use, CommandUse::kMissed) << k;
+    EXPECT_EQ(run.row(k).mode, -1);
+    EXPECT_TRUE(AllZero(run.row(k), run.nq())) << k;
+    EXPECT_TRUE(std::isnan(run.row(k).latency_us[kStateToCommand]));
+  }
+  EXPECT_EQ(run.row(49).use, CommandUse::kOnTime);
+  EXPECT_FALSE(AllZero(run.row(49), run.nq()));
+  EXPECT_EQ(run.row(53).use, CommandUse::kOnTime);
+  EXPECT_FALSE(AllZero(run.row(53), run.nq()));
+}
+
+TEST(SimNodeLockstep, CommandForAnotherTickIsStaleAndNotApplied) {
+  SimNodeOptions o = Options();
+  o.command_timeout_ms = 30;
+  Rig run(63, 0.1, o, Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick == 40) a.tick = 39;     // an old tick
+    if (tick == 60) a.tick = 5000;   // a tick from nowhere
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 100);
+  EXPECT_EQ(s.stale_commands, 2);
+  EXPECT_EQ(s.missed_ticks, 2);
+  for (long k : {40, 60}) {
+    EXPECT_EQ(run.row(k).use, CommandUse::kMissed) << k;
+    EXPECT_TRUE(AllZero(run.row(k), run.nq())) << k;
+  }
+  EXPECT_EQ(run.row(39).use, CommandUse::kOnTime);
+  EXPECT_EQ(run.row(41).use, CommandUse::kOnTime);
+}
+
+TEST(SimNodeLockstep, NonFiniteTorqueAndUnknownModeAreRejected) {
+  SimNodeOptions o = Options();
+  o.command_timeout_ms = 30;
+  Rig run(64, 0.1, o, Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick == 30) a.nan = true;
+    if (tick == 60) a.mode = 7;
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 100);
+  EXPECT_EQ(s.rejected_commands, 2);
+  EXPECT_EQ(s.missed_ticks, 2);
+  for (long k : {30, 60}) {
+    EXPECT_EQ(run.row(k).use, CommandUse::kMissed) << k;
+    EXPECT_TRUE(AllZero(run.row(k), run.nq())) << k;
+  }
+  for (long k = 0; k < s.ticks; ++k) {
+    for (Index j = 0; j < run.nq(); ++j) {
+      ASSERT_TRUE(std::isfinite(run.row(k).tau[static_cast<std::size_t>(j)]));
+    }
+  }
+}
+
+TEST(SimNodeLockstep, ModesAndSolverFailuresAreCounted) {
+  Rig run(65, 0.1, Options(), Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick % 10 == 1) a.mode = 1, a.reason = 1;                          // fallback
+    if (tick % 10 == 2) a.mode = 2, a.reason = 3, a.phase1_status = 99;   // safe, no input
+    if (tick % 10 == 3) a.mode = 2, a.reason = 4, a.phase1_status = 2;    // phase I failed
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 100);
+  EXPECT_EQ(s.fallback, 10);
+  EXPECT_EQ(s.safe, 20);
+  EXPECT_EQ(s.normal, 70);
+  EXPECT_EQ(s.safe_ticks, 20);
+  EXPECT_EQ(s.fallback_ticks, 10);
+  EXPECT_EQ(s.solver_failures, 10);
+  EXPECT_EQ(run.row(12).mode, 2);
+  EXPECT_EQ(run.row(12).reason, 3);
+}
+
+TEST(SimNodeLockstep, ControllerLostEndsTheRun) {
+  SimNodeOptions o = Options();
+  o.command_timeout_ms = 5;
+  o.max_missed = 5;
+  Rig run(66, 1.0, o, Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick >= 20) a.send = false;
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.verdict, RunVerdict::kControllerLost) << s.reason;
+  EXPECT_EQ(ExitCode(s.verdict), kExitNotStood);
+  EXPECT_EQ(s.ticks, 25);
+  EXPECT_EQ(s.missed_ticks, 5);
+}
+
+TEST(SimNode, NoControllerWithinTheStartTimeout) {
+  const stand::StandConfig c = Config(0.1);
+  bus::Bus b(BusOn(67));
+  SimNodeOptions o = Options();
+  o.start_timeout = 0.3;
+  SimNode node(c, b, o);
+  const auto t0 = std::chrono::steady_clock::now();
+  const SimSummary s = node.Run();
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(s.verdict, RunVerdict::kNoController);
+  EXPECT_EQ(ExitCode(s.verdict), 1);
+  EXPECT_NE(s.reason.find("controller not found: no command for tick 0 within 0.3 s"),
+            std::string::npos)
+      << s.reason;
+  EXPECT_EQ(s.ticks, 0);
+  EXPECT_GE(waited, 0.3);
+  EXPECT_LT(waited, 1.5);
+}
+
+TEST(SimNode, BadOptionsAreInputErrors) {
+  const stand::StandConfig c = Config(0.1);
+  bus::Bus b(BusOn(68));
+  SimNodeOptions o = Options();
+  o.max_missed = 0;
+  EXPECT_THROW(SimNode(c, b, o), bus::InputError);
+  o = Options();
+  o.duration = 0.0;
+  EXPECT_THROW(SimNode(c, b, o), bus::InputError);
+  stand::StandConfig bad = c;
+  bad.model_path = "/nonexistent.urdf";
+  try {
+    SimNode node(bad, b, Options());
+    FAIL() << "no InputError";
+  } catch (const bus::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent.urdf"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SimNodeLockstep, StopRequestInterruptsTheRun) {
+  Rig run(69, 1.0, Options(), Torques::kPd);
+  const bus::StageCounters& counters = run.node.counters();
+  const SimSummary s = run.Go([&] { return counters.last_tick.load() >= 50; });
+  EXPECT_EQ(s.verdict, RunVerdict::kInterrupted);
+  EXPECT_EQ(ExitCode(s.verdict), 1);
+  EXPECT_GE(s.ticks, 51);
+  EXPECT_LT(s.ticks, 60);
+}
+
+TEST(SimNodeLockstep, TelemetryCsvAndSummaryJson) {
+  Rig run(70, 0.1, Options(), Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick == 10) a.send = false;
+  });
+  SimNodeOptions o = Options();
+  const SimSummary s = run.Go();
+  const std::string path = ::testing::TempDir() + "sim_node_telemetry.csv";
+  run.node.WriteTelemetryCsv(path);
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("tick,t,base_z,height_error,tilt_deg,mode,reason,command,"
+                         "state_to_command_us,estimator_us,phase1_us,phase2_us,actuation_us,"
+                         "hop_state_us,hop_problem_us,hop_phase1_us,hop_phase2_us,hop_command_us,"
+                         "tau_0,",
+                         0),
+            0u)
+      << header;
+  EXPECT_NE(header.find(",tau_11"), std::string::npos);
+  long lines = 0;
+  std::string line, row10;
+  while (std::getline(in, line)) {
+    if (lines == 10) row10 = line;
+    ++lines;
+    std::size_t commas = 0;
+    for (char ch : line) commas += ch == ',' ? 1 : 0;
+    ASSERT_EQ(commas, 8u + kMetricCount + 12u - 1u) << line;
+  }
+  EXPECT_EQ(lines, 100);
+  EXPECT_EQ(row10.rfind("10,0.010000,", 0), 0u) << row10;
+  EXPECT_NE(row10.find(",-1,-1,1,nan,"), std::string::npos) << row10;
+
+  const nlohmann::json j = nlohmann::json::parse(ToJson(s));
+  for (const char* key :
+       {"verdict", "reason", "robot", "timing", "ticks", "simulated_s", "wall_s",
+        "real_time_factor", "base_height_error_m", "tilt_deg", "foot_slip_m",
+        "max_dtau_dt_Nm_per_s", "max_dtau_dt_joint", "max_dtau_dt_t_s", "latency", "missed_ticks",
+        "late_commands", "stale_commands", "rejected_commands", "overruns", "modes",
+        "solver_failures", "safe_ticks", "fallback_ticks"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  for (int m = 0; m < kMetricCount; ++m) {
+    const auto& l = j["latency"][MetricName(m)];
+    EXPECT_EQ(l["count"].get<long>(), 98) << MetricName(m);  // ticks 1..99 but 10
+    EXPECT_TRUE(l.contains("median_us") && l.contains("p99_us") && l.contains("max_us"));
+  }
+  EXPECT_EQ(j["timing"], "lockstep");
+  EXPECT_EQ(j["missed_ticks"].get<long>(), 1);
+  EXPECT_EQ(j["modes"]["normal"].get<long>(), 99);
+}
+
+TEST(SimNodeLockstep, TickPathAllocatesNothingBeyondStepAndWrite) {
+  // Allocations on the simulator's thread per tick, from the growth between
+  // a short and a longer run (setup and summary cost the same in both),
+  // against what Simulator::Step (the same torques replayed on a fresh
+  // simulator: the same trajectory) and Writer::Write (to the same matched
+  // reader) allocate by themselves. SimNode's own code must add nothing.
+  std::size_t counts[2] = {0, 0};
+  long ticks[2] = {0, 0};
+  double step_per_tick = 0.0, write_per_tick = 0.0;
+  const double durations[2] = {0.1, 0.5};
+  for (int i = 0; i < 2; ++i) {
+    Rig run(71 + i, durations[i], Options(), Torques::kPd);
+    std::size_t n = 0;
+    {
+      CountAllocations count;
+      const SimSummary s = run.Go();
+      n = count.count();
+      ticks[i] = s.ticks;
+      EXPECT_EQ(s.missed_ticks, 0);
+    }
+    counts[i] = n;
+    if (i == 1) {
+      Simulator replay(run.setup.model, run.config.simulator);
+      replay.Reset(run.setup.nominal);
+      VectorX tau(run.nq());
+      CountAllocations count;
+      for (long k = 0; k < ticks[i]; ++k) {
+        for (Index j = 0; j < run.nq(); ++j) tau[j] = run.row(k).tau[static_cast<std::size_t>(j)];
+        replay.Step(tau);
+      }
+      step_per_tick = static_cast<double>(count.count()) / static_cast<double>(ticks[i]);
+      bus::Writer<msg::RobotState> w = run.sim_bus.MakeWriter<msg::RobotState>();
+      msg::RobotState state;
+      for (int k = 0; k < 20; ++k) w.Write(state);
+      CountAllocations writes;
+      for (int k = 0; k < 200; ++k) w.Write(state);
+      write_per_tick = static_cast<double>(writes.count()) / 200.0;
+    }
+  }
+  const double per_tick = static_cast<double>(counts[1] - std::min(counts[1], counts[0])) /
+                          static_cast<double>(ticks[1] - ticks[0]);
+  std::printf("allocations per tick: SimNode::Run %.1f = Simulator::Step %.1f + Writer::Write "
+              "%.1f + %.1f\n",
+              per_tick, step_per_tick, write_per_tick, per_tick - step_per_tick - write_per_tick);
+  EXPECT_LE(per_tick, step_per_tick + write_per_tick + 1.0);
+}
+
+TEST(SimNodeRealtime, StepsOnTheWallClockWithNoLateCommandsWhenTheControllerIsFast) {
+  Rig run(73, 1.0, Options(Timing::kRealtime), Torques::kPd);
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 1000);
+  EXPECT_EQ(s.timing, Timing::kRealtime);
+  // 1000 periods of 1 ms (overruns restart the clock, they never shorten it).
+  EXPECT_GT(s.wall_s, 0.99);
+  EXPECT_LT(s.real_time_factor, 1.01);
+  // A fast answer, but on a 2-core machine shared with other tests (and
+  // builds): only a sanity bound here; the benchmark measures the real rate.
+  EXPECT_LT(s.late_commands, s.ticks / 2);
+  EXPECT_EQ(s.late_commands, s.late_arrivals + s.missed_ticks);
+  std::printf("realtime, PD fake: late %ld (%.2f%%), late arrivals %ld, overruns %ld, "
+              "state-to-command median %.1f us p99 %.1f us max %.1f us, rtf %.4f\n",
+              s.late_commands, 100.0 * static_cast<double>(s.late_commands) / s.ticks,
+              s.late_arrivals, s.overruns, s.latency[kStateToCommand].median_us,
+              s.latency[kStateToCommand].p99_us, s.latency[kStateToCommand].max_us,
+              s.real_time_factor);
+}
+
+TEST(SimNodeRealtime, SlowAnswersAreLateAndTheLastCommandIsHeld) {
+  Rig run(74, 1.0, Options(Timing::kRealtime), Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick > 0 && tick % 100 == 0) a.delay_us = 3000;
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 1000);
+  EXPECT_GE(s.late_commands, 9);
+  EXPECT_GE(s.late_arrivals, 9);
+  EXPECT_EQ(s.missed_ticks, s.late_commands - s.late_arrivals);
+  for (long k = 100; k < 1000; k += 100) {
+    EXPECT_EQ(run.row(k).use, CommandUse::kLateArrived) << k;
+  }
+  // A late tick holds the torques of the last command applied in time.
+  long last_on_time = -1;
+  for (long k = 0; k < s.ticks; ++k) {
+    const TelemetryRow& r = run.row(k);
+    if (r.use == CommandUse::kOnTime) {
+      last_on_time = k;
+      continue;
+    }
+    ASSERT_TRUE(r.use == CommandUse::kLate || r.use == CommandUse::kLateArrived) << k;
+    for (Index j = 0; j < run.nq(); ++j) {
+      const double expected =
+          last_on_time < 0 ? 0.0 : run.row(last_on_time).tau[static_cast<std::size_t>(j)];
+      ASSERT_EQ(r.tau[static_cast<std::size_t>(j)], expected) << k;
+    }
+  }
+  // The late answers' latencies are in the statistics (beyond one period).
+  EXPECT_GT(s.latency[kStateToCommand].max_us, 2500.0);
+  std::printf("realtime, 3 ms delay every 100th tick: late %ld, late arrivals %ld, missed %ld, "
+              "overruns %ld\n",
+              s.late_commands, s.late_arrivals, s.missed_ticks, s.overruns);
+}
+
+}  // namespace
+}  // namespace stance::sim

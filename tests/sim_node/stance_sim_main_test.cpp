@@ -1,0 +1,83 @@
+// stance-sim as a program: --help, exit codes for bad input (2) and for no
+// controller (1, with the summary still written), the JSON line on stdout.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "fake_actuation.hpp"
+
+namespace {
+
+::testing::Environment* const kShm =
+    ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
+
+const std::string kBinary = STANCE_SIM_BINARY;
+
+struct Outcome {
+  int code = -1;
+  std::string out;
+};
+
+Outcome Execute(const std::string& args) {
+  const std::string command = kBinary + " " + args + " 2>/dev/null";
+  Outcome run;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return run;
+  char buffer[4096];
+  while (fgets(buffer, sizeof buffer, pipe) != nullptr) run.out += buffer;
+  const int status = pclose(pipe);
+  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(StanceSim, HelpExitsZero) {
+  const Outcome run = Execute("--help");
+  EXPECT_EQ(run.code, 0);
+  EXPECT_NE(run.out.find("--timing"), std::string::npos);
+}
+
+TEST(StanceSim, BadInputExitsTwo) {
+  EXPECT_EQ(Execute("--no-such-flag").code, 2);
+  EXPECT_EQ(Execute("--timing fast").code, 2);
+  EXPECT_EQ(Execute("--motion walk").code, 2);
+  EXPECT_EQ(Execute("--duration -1").code, 2);
+  EXPECT_EQ(Execute("--max-missed 0").code, 2);
+  EXPECT_EQ(Execute("--robot /nonexistent.json").code, 2);
+  EXPECT_EQ(Execute("--robot " + Write("typo.json", R"({"model": "x.urdf", "durration": 1})")).code,
+            2);
+  EXPECT_EQ(Execute("--domain 80 --robot " +
+                    Write("nourdf.json", R"({"model": "/nonexistent.urdf"})"))
+                .code,
+            2);
+}
+
+TEST(StanceSim, BadQosFileExitsThree) {
+  EXPECT_EQ(Execute("--domain 81 --qos /nonexistent.xml --start-timeout 0.2").code, 3);
+}
+
+TEST(StanceSim, NoControllerExitsOneAndStillWritesTheSummary) {
+  const std::string summary = ::testing::TempDir() + "no_controller_summary.json";
+  std::remove(summary.c_str());
+  const Outcome run = Execute("--domain 82 --start-timeout 0.3 --duration 0.1 --summary " + summary);
+  EXPECT_EQ(run.code, 1) << run.out;
+  EXPECT_EQ(run.out.rfind("{\"", 0), 0u) << run.out;
+  EXPECT_NE(run.out.find("\"verdict\":\"no_controller\""), std::string::npos) << run.out;
+  std::ifstream in(summary);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("controller not found: no command for tick 0 within 0.3 s"),
+            std::string::npos)
+      << text.str();
+}
+
+}  // namespace
