@@ -1,0 +1,29 @@
+# Launched multi-process tests: deploy/stance-launch starts the DDS component
+# set (the stance-* node programs), the scripts assert on the launcher's
+# launch.json, the simulator's summary.json and the stages' logs
+# (docs/launch.md). RUN_SERIAL: they are timing-sensitive and the machine
+# may have two cores. Each test has its own DDS domain (40 + offset).
+set(IT ${CMAKE_CURRENT_SOURCE_DIR})
+if(TARGET stance-sim)
+  set(STANCE_NODE_BIN $<TARGET_FILE_DIR:stance-sim>)
+else()
+  # The nodes are not part of this build (yet): the tests fail, saying so.
+  set(STANCE_NODE_BIN ${CMAKE_BINARY_DIR}/bin)
+endif()
+
+# The launcher's config checks and --dry-run: no processes, no DDS.
+add_test(NAME integration.launch_config_errors COMMAND bash ${IT}/launch_config_errors.sh)
+set_tests_properties(integration.launch_config_errors PROPERTIES TIMEOUT 60 LABELS "integration;launch")
+
+function(stance_launch_test name offset timeout)
+  add_test(NAME integration.${name} COMMAND bash ${ARGN} --bin ${STANCE_NODE_BIN} --domain ${offset})
+  set_tests_properties(integration.${name} PROPERTIES
+    TIMEOUT ${timeout} RUN_SERIAL TRUE LABELS "integration;launch" SKIP_RETURN_CODE 77)
+endfunction()
+
+stance_launch_test(set_stands_lockstep 0 300 ${IT}/set_stands_lockstep.sh)
+stance_launch_test(kill_phase1 1 400 ${IT}/kill_stage.sh phase1)
+stance_launch_test(kill_phase2 2 400 ${IT}/kill_stage.sh phase2)
+stance_launch_test(kill_estimator 3 400 ${IT}/kill_stage.sh estimator)
+stance_launch_test(kill_actuation 4 400 ${IT}/kill_stage.sh actuation)
+stance_launch_test(netns_udp 5 300 ${IT}/netns_udp.sh)

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# stance-launch's config checks and --dry-run, no processes started: every
+# bad config exits 2 with a message naming the file and the key; the shipped
+# set configs are valid and produce the expected commands.
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+repo=$(cd "$here/../.." && pwd)
+PY=$( [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || command -v python3 )
+launch="$repo/deploy/stance-launch"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+expect() {  # expect CODE STDERR_REGEX CONFIG_JSON [launcher args]
+  local code=$1 re=$2 json=$3
+  shift 3
+  printf '%s\n' "$json" > "$tmp/set.json"
+  local rc=0 err
+  err=$("$PY" "$launch" "$tmp/set.json" --bin "$tmp/bin" --logs "$tmp/logs" --dry-run "$@" 2>&1 >/dev/null) || rc=$?
+  if [ $rc -ne "$code" ] || ! grep -Eq -- "$re" <<<"$err"; then
+    echo "FAIL: $json $*: exit $rc (want $code), stderr: $err (want /$re/)"
+    fails=$((fails + 1))
+  else
+    echo "ok    exit $code /$re/"
+  fi
+}
+expect 2 "set\.json: unknown key 'dration'" '{"dration": 5, "stages": [{"name": "sim"}]}'
+expect 2 "set\.json: unknown key 'hots' in stages\[1\]" '{"stages": [{"name": "phase1"}, {"name": "sim", "hots": "a"}]}'
+expect 2 "set\.json: unknown key 'ssh' in hosts\.a" '{"hosts": {"a": {"ssh": "x"}}, "stages": [{"name": "sim", "host": "a"}]}'
+expect 2 "set\.json: stage 'sim': host 'b' is not in 'hosts'" '{"hosts": {"a": {}}, "stages": [{"name": "sim", "host": "b"}]}'
+expect 2 "set\.json: 'timing' must be lockstep or realtime" '{"timing": "fast", "stages": [{"name": "sim"}]}'
+expect 2 "set\.json: 'domain' must be an integer" '{"domain": "4", "stages": [{"name": "sim"}]}'
+expect 2 "set\.json: stage 'solver': key 'kind' missing" '{"stages": [{"name": "solver"}]}'
+expect 2 "set\.json: two stages named 'phase1'" '{"stages": [{"name": "phase1"}, {"name": "phase1"}]}'
+expect 2 "set\.json: 2 stages of kind 'sim'" '{"stages": [{"name": "sim"}, {"name": "plant", "kind": "sim"}]}'
+expect 2 "set\.json:2:[0-9]+: JSON parse error" '{"stages": [{"name": "sim"}],
+  "duration": }'
+expect 2 "set\.json: missing key 'stages'" '{"domain": 3}'
+expect 2 "--kill phase9@3: no stage 'phase9'" '{"stages": [{"name": "sim"}]}' --kill phase9@3
+expect 2 "--kill sim: expected STAGE@SECONDS" '{"stages": [{"name": "sim"}]}' --kill sim
+expect 2 "--netns x=ns1: .* has no host 'x'" '{"stages": [{"name": "sim"}]}' --netns x=ns1
+# Valid: the command of each stage (controllers first, the simulator last).
+printf '%s\n' '{"robot": "r.json", "domain": 7, "transport": "shm", "timing": "lockstep", "duration": 2, "motion": "sway",
+  "hosts": {"p": {"netns": "nsp"}},
+  "stages": [{"name": "sim", "host": "p"}, {"name": "estimator", "args": ["--verbose"], "env": {"X": "{logs}"}},
+             {"name": "phase2b", "kind": "phase2", "args": ["--strength", "20"]}]}' > "$tmp/set.json"
+out=$("$PY" "$launch" "$tmp/set.json" --bin /opt/b --logs /tmp/L --dry-run --duration 3 2>/dev/null)
+want="X=/tmp/L /opt/b/stance-estimator --domain 7 --transport shm --name estimator --robot $tmp/r.json --motion sway --verbose
+/opt/b/stance-phase2 --domain 7 --transport shm --name phase2b --strength 20
+ip netns exec nsp /opt/b/stance-sim --domain 7 --transport shm --name sim --robot $tmp/r.json --timing lockstep --duration 3.0 --motion sway --summary /tmp/L/summary.json --telemetry /tmp/L/telemetry.csv"
+if [ "$out" = "$want" ]; then echo "ok    --dry-run commands"; else
+  echo "FAIL: --dry-run printed:"; echo "$out"; echo "want:"; echo "$want"; fails=$((fails + 1)); fi
+for f in "$repo"/deploy/sets/*.json; do
+  if "$PY" "$launch" "$f" --dry-run --bin /opt/b --logs /tmp/L >/dev/null 2>&1; then echo "ok    $(basename "$f") is valid"
+  else echo "FAIL: $f: $("$PY" "$launch" "$f" --dry-run --bin /opt/b --logs /tmp/L 2>&1 >/dev/null)"; fails=$((fails + 1)); fi
+done
+[ $fails -eq 0 ]

@@ -1,0 +1,130 @@
+# Shared by the launched multi-process tests (sourced, not run).
+#
+#   source lib.sh; it_init "$@"        # --bin DIR [--domain N] [--keep]
+#   run_set CONFIG [launcher args...]  # runs deploy/stance-launch; sets $launch_rc
+#   check "what" 'python expression'   # L: launch.json, S: summary.json, logs: log folder
+#   it_finish                          # exit 0 when every check passed, else 1
+#
+# Each test gets its own DDS domain (ids from 40 up, shifted by
+# $STANCE_TEST_DOMAIN_BASE - 40 when that is set, so two checkouts can test on
+# one machine), a temporary log folder (kept, and its path printed, when a
+# check fails or with --keep / STANCE_TEST_KEEP_LOGS=1), and Fast DDS leftovers
+# in /dev/shm removed before and after, unless another process still uses them.
+set -u
+
+IT_DIR=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+REPO=$(cd "$IT_DIR/../.." && pwd)
+LAUNCH="$REPO/deploy/stance-launch"
+# The system python3 when there is one (a pyenv shim costs ~0.6 s a start).
+PY=$( [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || command -v python3 )
+SETS="$REPO/deploy/sets"
+it_name=$(basename "$0" .sh)
+it_failures=0
+it_checks=0
+launch_rc=""
+
+it_log() { echo "[$it_name] $*"; }
+
+# Removes Fast DDS shared-memory files that no process uses (a DDS
+# participant of another run on this machine keeps its own).
+clean_shm() { it_log "$("$REPO/deploy/clean-shm.sh")"; }
+
+it_cleanup_hooks=()
+it_on_exit() {
+  local rc=$?
+  local h
+  for h in "${it_cleanup_hooks[@]+"${it_cleanup_hooks[@]}"}"; do eval "$h" || true; done
+  clean_shm
+  if [ -n "${logs:-}" ] && [ -d "$logs" ]; then
+    if [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ] || [ "$it_keep" = 1 ]; then
+      it_log "logs kept in $logs"
+    else
+      rm -rf "$logs"
+    fi
+  fi
+  exit "$rc"
+}
+
+it_init() {
+  BIN=""
+  it_keep=${STANCE_TEST_KEEP_LOGS:-0}
+  local domain_offset=0
+  while [ $# -gt 0 ]; do
+    case "$1" in
+      --bin) BIN=$2; shift ;;
+      --domain) domain_offset=$2; shift ;;
+      --keep) it_keep=1 ;;
+      *) echo "$it_name: unknown argument $1" >&2; exit 2 ;;
+    esac
+    shift
+  done
+  [ -n "$BIN" ] || { echo "$it_name: --bin DIR is required" >&2; exit 2; }
+  DOMAIN=$(( ${STANCE_TEST_DOMAIN_BASE:-40} + domain_offset ))
+  local prog missing=""
+  for prog in stance-sim stance-estimator stance-phase1 stance-phase2 stance-actuation; do
+    [ -x "$BIN/$prog" ] || missing="$missing $prog"
+  done
+  if [ -n "$missing" ]; then
+    echo "$it_name: FAIL: not built in $BIN:$missing" >&2
+    exit 1
+  fi
+  logs=$(mktemp -d "${TMPDIR:-/tmp}/stance-it-$it_name.XXXXXX")
+  trap it_on_exit EXIT
+  trap 'exit 130' INT
+  trap 'exit 143' TERM
+  clean_shm
+}
+
+# run_set CONFIG [launcher args]: the launcher with this test's domain, logs and bin.
+run_set() {
+  local config=$1
+  shift
+  it_log "stance-launch $(basename "$config") --domain $DOMAIN $*"
+  local t0 t1
+  t0=$(date +%s.%N)
+  launch_rc=0
+  "$PY" "$LAUNCH" "$config" --bin "$BIN" --logs "$logs" --domain "$DOMAIN" --clean-shm --quiet "$@" ||
+    launch_rc=$?
+  t1=$(date +%s.%N)
+  it_log "stance-launch exited $launch_rc after $("$PY" -c "print('%.1f' % ($t1 - $t0))") s"
+}
+
+# check "what" 'python expression': passes when the expression (check.py lists
+# what it can use: L = launch.json, S = summary.json, stage(), counters(), ...)
+# is true; prints it, and why, when not.
+check() {
+  local what=$1 expr=$2
+  it_checks=$((it_checks + 1))
+  local out rc=0
+  out=$("$PY" "$IT_DIR/check.py" "$logs" "$launch_rc" "$expr" 2>&1) || rc=$?
+  if [ $rc -eq 0 ]; then
+    it_log "ok    $what"
+  else
+    it_failures=$((it_failures + 1))
+    it_log "FAIL  $what"
+    it_log "      $expr ${out:+-> $out}"
+  fi
+}
+
+# Prints the summary and the controller stages' exit counters (for the ctest log).
+show_results() {
+  if [ -f "$logs/summary.json" ]; then
+    it_log "summary.json: $("$PY" -c 'import json,sys; print(json.dumps(json.load(open(sys.argv[1]))))' "$logs/summary.json" | head -c 3000)"
+  else
+    it_log "no summary.json"
+  fi
+}
+
+it_finish() {
+  if [ $it_failures -eq 0 ]; then
+    it_log "PASS ($it_checks checks)"
+    exit 0
+  fi
+  it_log "FAILED: $it_failures of $it_checks checks"
+  for f in "$logs"/*.log; do
+    [ -f "$f" ] || continue
+    echo "--- tail of $(basename "$f")"
+    tail -n 15 "$f"
+  done
+  exit 1
+}
