@@ -1,45 +1,76 @@
 #!/usr/bin/env bash
 # The README's main command: installs the Debian packages, builds stance and
-# runs the main job, printing a summary at the end.
+# runs the main job, with a summary at the end.
 #
-# Until the distributed component set lands (issue 4), the main job is the
-# in-process closed loop: our quadruped stands 10 s in Simbody under
-# estimator → Phase I → Phase II (stance-stand), then the contact-solver demo
-# and the solver benchmark.
+# The main job is the distributed component set: the Simbody simulator and
+# the estimator, Phase I, Phase II and actuation processes on typed DDS
+# topics over shared memory (deploy/sets/local-lockstep.json), started,
+# watched and stopped by deploy/stance-launch. The quadruped stands for 10 s
+# while its base sways; the launcher collects the logs, the simulator's
+# summary and telemetry, and plots torques and per-stage latency (run.png).
+# Then the same controller in one process (stance-stand), as the baseline
+# that shows what the DDS hops cost.
+#   deploy/run-demo.sh [stance-launch options, e.g. --timing realtime]
+# Logs: ${STANCE_DEMO_LOGS:-<repo>/stance-logs/demo-<date>}.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 "$here/deploy/build.sh"
 build="${STANCE_BUILD_DIR:-$here/build}"
+logs="${STANCE_DEMO_LOGS:-$here/stance-logs/demo-$(date +%Y%m%d-%H%M%S)}"
+PY=$([ -x /usr/bin/python3 ] && echo /usr/bin/python3 || command -v python3)
 
-echo "== stance-stand: the quadruped stands 10 s, controller and simulator in one process =="
+echo "== the distributed set: simulator + estimator + Phase I + Phase II + actuation over DDS, 10 s of sway =="
+launch_rc=0
+"$PY" "$here/deploy/stance-launch" "$here/deploy/sets/local-lockstep.json" \
+  --bin "$build/bin" --logs "$logs" --clean-shm --duration 10 --motion sway "$@" || launch_rc=$?
+
+echo "== the baseline: the same controller and simulator in one process (stance-stand), 10 s of sway =="
 stand_rc=0
-"$build/bin/stance-stand" --config "$here/deploy/robots/quadruped.json" || stand_rc=$?
-
-echo "== Phase I + Phase II on the standing point-foot quadruped (1000 solves) =="
-"$build/bin/stance-solve" contact "$here/tests/data/contact/point_foot_quadruped.json" --repeat 1000 |
-  python3 -c '
-import json, sys
-r = json.load(sys.stdin)
-p1, p2, t = r["phase1"], r["phase2"], r["timing"]
-print("phase1: %s, %d pivots, normal impulses %s N*s" % (p1["status"], p1["lcp"]["pivots"], ["%.5f" % c for c in p1["impulses"]["normal"]]))
-print("phase2: %s, torque norm %.3f N*m (phase1 %.3f), normal impulses %s N*s" % (p2["status"], p2["torque_norm"], p2["torque_norm_phase1"], ["%.5f" % c for c in p2["impulses"]["normal"]]))
-for k in ("phase1", "phase2"):
-    print("%s time (cold start): min %.1f us, median %.1f us, max %.1f us over %d solves" % (k, 1e6 * t[k]["min_s"], 1e6 * t[k]["median_s"], 1e6 * t[k]["max_s"], t[k]["repeat"]))
-'
-echo "== stance-bench =="
-bench_rc=0
-"$build/bin/stance-bench" || bench_rc=$?
+"$build/bin/stance-stand" --config "$here/deploy/robots/quadruped.json" --motion sway --quiet \
+  >"$logs/stance-stand.json" 2>"$logs/stance-stand.log" || stand_rc=$?
+tail -n 1 "$logs/stance-stand.log" || true
 
 echo "== summary =="
-case $stand_rc in
-  0) echo "stance-stand: the quadruped stood (exit 0)" ;;
-  1) echo "stance-stand: the quadruped did NOT stand (exit 1)" ;;
-  *) echo "stance-stand: failed to run (exit $stand_rc)" ;;
-esac
-case $bench_rc in
-  0) echo "stance-bench: every answer verified, no reference solver beat Lemke (exit 0)" ;;
-  1) echo "stance-bench: some answers failed their checks or fell back to Phase I (exit 1; see the notes above)" ;;
-  *) echo "stance-bench: failed to run (exit $bench_rc)" ;;
-esac
-# The main job is the standing robot; the benchmark's findings are reported above.
-exit $stand_rc
+"$PY" - "$logs" "$launch_rc" "$stand_rc" <<'EOF'
+import json, os, sys
+logs, launch_rc, stand_rc = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+def load(name):
+    try:
+        with open(os.path.join(logs, name)) as f:
+            text = f.read().strip()
+        return json.loads(text.splitlines()[-1]) if text else {}
+    except (OSError, ValueError, IndexError):
+        return {}
+s, b = load("summary.json"), load("stance-stand.json")
+meaning = {0: "ok", 4: "the robot fell", 5: "a stage crashed", 2: "bad config", 1: "failed"}
+print("launcher: exit %d (%s), logs in %s" % (launch_rc, meaning.get(launch_rc, "failed"), logs))
+if s:
+    print("verdict %s%s; %d ticks (%s, %s), real-time factor %.2f" % (
+        s["verdict"], (" (%s)" % s["reason"]) if s.get("reason") else "", s["ticks"], s["timing"],
+        s["motion"], s["real_time_factor"]))
+    print("base height error %.4f m, tilt %.3f deg, largest |dtau/dt| %.1f N*m/s (%s at %.3f s)" % (
+        s["base_height_error_m"], s["tilt_deg"], s["max_dtau_dt_Nm_per_s"], s["max_dtau_dt_joint"],
+        s["max_dtau_dt_t_s"]))
+    print("missed ticks %d, late commands %d, solver failures %d, modes normal/fallback/safe %d/%d/%d" % (
+        s["missed_ticks"], s["late_commands"], s["solver_failures"], s["modes"]["normal"],
+        s["modes"]["fallback"], s["modes"]["safe"]))
+    print("%-18s %10s %10s %10s" % ("latency [us]", "median", "p99", "max"))
+    for k in ("estimator", "phase1", "phase2", "actuation", "hop_state", "hop_problem",
+              "hop_phase1", "hop_phase2", "hop_command", "state_to_command"):
+        l = s["latency"][k]
+        print("%-18s %10.1f %10.1f %10.1f" % (k, l["median_us"], l["p99_us"], l["max_us"]))
+else:
+    print("no simulator summary: see %s/launch.log" % logs)
+if b:
+    c = b.get("controller_latency", {})
+    print("in one process (stance-stand): verdict %s, controller median %.1f us, p99 %.1f us, max %.1f us" % (
+        b.get("verdict"), c.get("median_us", 0), c.get("p99_us", 0), c.get("max_us", 0)))
+    if s and c.get("median_us"):
+        print("distributed state-to-command / in-process controller, median: %.1fx" % (
+            s["latency"]["state_to_command"]["median_us"] / c["median_us"]))
+else:
+    print("stance-stand: no summary (exit %d; see %s/stance-stand.log)" % (stand_rc, logs))
+png = os.path.join(logs, "run.png")
+print("plot: %s" % (png if os.path.isfile(png) else "not written (gnuplot missing?)"))
+EOF
+exit $launch_rc
