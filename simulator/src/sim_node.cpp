@@ -78,14 +78,6 @@ std::chrono::steady_clock::time_point ToTimePoint(std::int64_t ns) {
   return std::chrono::steady_clock::time_point(std::chrono::nanoseconds(ns));
 }
 
-LatencyStat ToStat(const bus::LatencySummary& s) {
-  LatencyStat out;
-  out.count = s.count;
-  out.median_us = s.median;
-  out.p99_us = s.p99;
-  out.max_us = s.max;
-  return out;
-}
 
 }  // namespace
 
@@ -621,7 +613,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
       const double v = rows[static_cast<std::size_t>(i)].latency_us[static_cast<std::size_t>(m)];
       if (std::isfinite(v)) scratch.push_back(v);
     }
-    sum.latency[static_cast<std::size_t>(m)] = ToStat(bus::Summarize(scratch));
+    sum.latency[static_cast<std::size_t>(m)] = Summarize(scratch);
   }
   scratch.clear();
   for (long i = 0; i < rows_used; ++i) {
@@ -725,11 +717,12 @@ std::string ToJson(const SimSummary& s) {
   j["max_dtau_dt_t_s"] = s.max_dtau_time;
   nlohmann::json lat = nlohmann::json::object();
   for (int m = 0; m < kMetricCount; ++m) {
-    const LatencyStat& l = s.latency[static_cast<std::size_t>(m)];
+    const OrderStats& l = s.latency[static_cast<std::size_t>(m)];
     lat[MetricName(m)] = {{"count", l.count},
-                          {"median_us", l.median_us},
-                          {"p99_us", l.p99_us},
-                          {"max_us", l.max_us}};
+                          {"min_us", l.min},
+                          {"median_us", l.median},
+                          {"p99_us", l.p99},
+                          {"max_us", l.max}};
   }
   j["latency"] = lat;
   j["commands_received"] = s.commands_received;

@@ -98,7 +98,7 @@ TEST(SimNodeLockstep, AnswersEveryTickWithTheInProcessController) {
   EXPECT_EQ(s.normal, 1000);
   EXPECT_EQ(s.latency[kStateToCommand].count, 999u);  // tick 0 is startup
   EXPECT_EQ(s.latency[kHopCommand].count, 999u);
-  EXPECT_GT(s.latency[kStateToCommand].median_us, 0.0);
+  EXPECT_GT(s.latency[kStateToCommand].median, 0.0);
   EXPECT_GT(s.max_dtau_dt, 0.0);
   EXPECT_FALSE(s.max_dtau_joint_name.empty());
   for (long k = 0; k < s.ticks; ++k) {
@@ -108,7 +108,7 @@ TEST(SimNodeLockstep, AnswersEveryTickWithTheInProcessController) {
   std::printf("lockstep, in-process controller behind DDS: %.0f ticks/s (wall %.3f s), "
               "state-to-command median %.1f us p99 %.1f us, step median %.1f us\n",
               static_cast<double>(s.ticks) / s.wall_s, s.wall_s,
-              s.latency[kStateToCommand].median_us, s.latency[kStateToCommand].p99_us,
+              s.latency[kStateToCommand].median, s.latency[kStateToCommand].p99,
               s.step_median_us);
   ::testing::Test::RecordProperty("ticks_per_second",
                                   std::to_string(static_cast<double>(s.ticks) / s.wall_s));
@@ -372,8 +372,8 @@ TEST(SimNodeRealtime, StepsOnTheWallClockWithNoLateCommandsWhenTheControllerIsFa
   std::printf("realtime, PD fake: late %ld (%.2f%%), late arrivals %ld, overruns %ld, "
               "state-to-command median %.1f us p99 %.1f us max %.1f us, rtf %.4f\n",
               s.late_commands, 100.0 * static_cast<double>(s.late_commands) / s.ticks,
-              s.late_arrivals, s.overruns, s.latency[kStateToCommand].median_us,
-              s.latency[kStateToCommand].p99_us, s.latency[kStateToCommand].max_us,
+              s.late_arrivals, s.overruns, s.latency[kStateToCommand].median,
+              s.latency[kStateToCommand].p99, s.latency[kStateToCommand].max,
               s.real_time_factor);
 }
 
@@ -405,7 +405,7 @@ TEST(SimNodeRealtime, SlowAnswersAreLateAndTheLastCommandIsHeld) {
     }
   }
   // The late answers' latencies are in the statistics (beyond one period).
-  EXPECT_GT(s.latency[kStateToCommand].max_us, 2500.0);
+  EXPECT_GT(s.latency[kStateToCommand].max, 2500.0);
   std::printf("realtime, 3 ms delay every 100th tick: late %ld, late arrivals %ld, missed %ld, "
               "overruns %ld\n",
               s.late_commands, s.late_arrivals, s.missed_ticks, s.overruns);

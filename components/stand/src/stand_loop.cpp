@@ -18,20 +18,6 @@
 namespace stance::stand {
 namespace {
 
-/// Nearest-rank order statistics of `v` (sorted in place), as
-/// stance::bus::Summarize computes them for the distributed set.
-void Summarize(std::vector<double>& v, LatencyStats* s) {
-  s->count = static_cast<long>(v.size());
-  if (v.empty()) return;
-  std::sort(v.begin(), v.end());
-  const auto rank = [&](double p) {
-    const std::size_t k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
-    return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
-  };
-  s->median_us = rank(0.5);
-  s->p99_us = rank(0.99);
-  s->max_us = v.back();
-}
 
 }  // namespace
 
@@ -232,7 +218,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   rep.force_rms_error = n_err > 0 ? std::sqrt(sq_err / n_err) : 0.0;
   rep.total_force_rms_error = n_total > 0 ? std::sqrt(sq_total / n_total) : 0.0;
   rep.wall_seconds = wall.Seconds();
-  Summarize(controller_us, &rep.controller_latency);
+  rep.controller_latency = Summarize(controller_us);
   rep.window_start = monitor.window_start();
   rep.max_height_error = monitor.max_height_error();
   rep.max_tilt_deg = monitor.max_tilt_deg();
@@ -284,9 +270,10 @@ std::string ToJson(const StandReport& r) {
   j["phase1_max_ms"] = 1e3 * r.phase1_max_seconds;
   j["phase2_max_ms"] = 1e3 * r.phase2_max_seconds;
   j["controller_latency"] = {{"count", r.controller_latency.count},
-                             {"median_us", r.controller_latency.median_us},
-                             {"p99_us", r.controller_latency.p99_us},
-                             {"max_us", r.controller_latency.max_us}};
+                             {"min_us", r.controller_latency.min},
+                             {"median_us", r.controller_latency.median},
+                             {"p99_us", r.controller_latency.p99},
+                             {"max_us", r.controller_latency.max}};
   return j.dump();
 }
 

@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "stance/bus/bus.hpp"
+#include "stance/core/order_stats.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/model/model.hpp"
 #include "stance/stand/stand_config.hpp"
@@ -120,10 +121,6 @@ struct TelemetryRow {
   std::array<double, msg::MAX_JOINTS> tau{};  ///< Applied torques (first nq) [N·m, N].
 };
 
-struct LatencyStat {
-  std::size_t count = 0;
-  double median_us = 0.0, p99_us = 0.0, max_us = 0.0;
-};
 
 struct SimSummary {
   RunVerdict verdict = RunVerdict::kFell;
@@ -150,7 +147,7 @@ struct SimSummary {
   int max_dtau_joint = -1;
   std::string max_dtau_joint_name;
   double max_dtau_time = 0.0;  ///< Start of tick k [s].
-  std::array<LatencyStat, kMetricCount> latency{};
+  std::array<OrderStats, kMetricCount> latency{};  ///< [µs]
   // Commands:
   long commands_received = 0;  ///< Every valid or invalid sample taken.
   long missed_ticks = 0;       ///< Lockstep: timeouts; realtime: commands that never came.

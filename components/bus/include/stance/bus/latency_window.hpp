@@ -6,12 +6,11 @@
 #include <cstddef>
 #include <vector>
 
+#include "stance/core/order_stats.hpp"
+
 namespace stance::bus {
 
-struct LatencySummary {
-  std::size_t count = 0;
-  double min = 0, median = 0, p99 = 0, max = 0;  ///< Same unit as Add()'s.
-};
+using LatencySummary = OrderStats;  ///< Same unit as Add()'s.
 
 class LatencyWindow {
  public:
@@ -26,7 +25,6 @@ class LatencyWindow {
   std::size_t size_ = 0, next_ = 0;
 };
 
-/// Order statistics of all `values` (sorted in place): nearest rank.
-LatencySummary Summarize(std::vector<double>& values);
+using stance::Summarize;  ///< Order statistics of all `values` (sorted in place).
 
 }  // namespace stance::bus

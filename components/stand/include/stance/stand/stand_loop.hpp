@@ -22,6 +22,7 @@
 #include <memory>
 #include <string>
 
+#include "stance/core/order_stats.hpp"
 #include "stance/model/model.hpp"
 #include "stance/stand/stand_config.hpp"
 #include "stance/stand/stand_monitor.hpp"  // Verdict, the measurements
@@ -40,12 +41,6 @@ struct Progress {
   long solver_failures = 0;          ///< Phase I failures so far.
 };
 using ProgressCallback = std::function<void(const Progress&)>;
-
-/// Order statistics of a per-tick duration over the whole run (nearest rank).
-struct LatencyStats {
-  long count = 0;
-  double median_us = 0.0, p99_us = 0.0, max_us = 0.0;
-};
 
 struct StandReport {
   Verdict verdict = Verdict::kFell;
@@ -90,7 +85,7 @@ struct StandReport {
   /// The controller's time per tick (estimator + Phase I + Phase II +
   /// actuation, no DDS): the in-process baseline of the distributed set's
   /// state-to-command latency.
-  LatencyStats controller_latency;
+  OrderStats controller_latency;  ///< [µs]
   double real_time_factor() const { return wall_seconds > 0 ? simulated / wall_seconds : 0.0; }
   double sim_real_time_factor() const { return sim_seconds > 0 ? simulated / sim_seconds : 0.0; }
 };
