@@ -79,6 +79,32 @@ std::chrono::steady_clock::time_point ToTimePoint(std::int64_t ns) {
 }
 
 
+/// Counts a command applied in time under the instance id of each stage it
+/// passed, and records a switch when an id differs from the one that stage
+/// had in the previous such command.
+void TrackInstances(const msg::TickHeader& h, long tick, double gap_ms,
+                    std::array<std::uint32_t, msg::STAGE_COUNT>& last, SimSummary& sum) {
+  for (std::size_t s = kEst; s <= kAct; ++s) {
+    if (h.received_ns()[s] <= 0) continue;  // the command did not pass this stage (safe mode)
+    const std::uint32_t id = h.instance()[s];
+    for (auto& slot : sum.instance_ticks[s]) {
+      if (slot.second == 0 || slot.first == id) {
+        slot.first = id;
+        ++slot.second;
+        break;
+      }
+    }
+    if (last[s] != 0 && id != last[s]) {  // 0: none seen yet
+      if (sum.switch_count < kMaxInstanceSwitches) {
+        sum.switches[static_cast<std::size_t>(sum.switch_count)] =
+            InstanceSwitch{static_cast<int>(s), last[s], id, tick, gap_ms};
+      }
+      ++sum.switch_count;
+    }
+    last[s] = id;
+  }
+}
+
 }  // namespace
 
 const char* ToString(Timing timing) {
@@ -429,6 +455,8 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   bool have_held = false;
   bool late_fresh = false;  // realtime: a late command newer than the held one
   long consecutive = 0;
+  std::array<std::uint32_t, msg::STAGE_COUNT> last_instance{};
+  std::int64_t last_arrival_ns = 0;  // of the previous command applied in time
   bool lost = false, diverged = false, fell = false;
   std::string diverged_reason;
   long k = 0;
@@ -472,8 +500,16 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
     TelemetryRow& row = rows[static_cast<std::size_t>(k)];
     row.tick = static_cast<std::uint64_t>(k);
     row.t = simulator.time();
+    int switches_before = sum.switch_count;
     if (use == CommandUse::kOnTime) {
       consecutive = 0;
+      const std::int64_t arrival = command.header().received_ns()[kSim];
+      const double gap_ms =
+          last_arrival_ns > 0 ? 1e-6 * static_cast<double>(arrival - last_arrival_ns) : 0.0;
+      if (k > 0) sum.max_gap_ms = std::max(sum.max_gap_ms, gap_ms);
+      switches_before = sum.switch_count;
+      TrackInstances(command.header(), k, gap_ms, last_instance, sum);
+      last_arrival_ns = arrival;
       for (Index j = 0; j < nq; ++j) tau[j] = command.tau()[static_cast<std::size_t>(j)];
       held = tau;
       have_held = true;
@@ -518,6 +554,16 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
       }
     }
     for (Index j = 0; j < nq; ++j) row.tau[static_cast<std::size_t>(j)] = tau[j];
+    if (k > 0) {
+      const double rate = (tau - prev_tau).lpNorm<Eigen::Infinity>() / h;
+      // Compared over the stand criteria's window (after landing), as max_dtau_dt.
+      if (sum.switch_count == switches_before && monitor.in_window()) {
+        sum.max_dtau_dt_without_switch = std::max(sum.max_dtau_dt_without_switch, rate);
+      }
+      for (int i = switches_before; i < std::min(sum.switch_count, kMaxInstanceSwitches); ++i) {
+        sum.switches[static_cast<std::size_t>(i)].dtau_dt = rate;
+      }
+    }
 
     const StepStatus status = simulator.Step(tau);
     ++sum.ticks;
@@ -740,6 +786,29 @@ std::string ToJson(const SimSummary& s) {
   j["safe_ticks"] = s.safe_ticks;
   j["fallback_ticks"] = s.fallback_ticks;
   j["step_us"] = {{"median", s.step_median_us}, {"max", s.step_max_us}};
+  j["max_command_gap_ms"] = s.max_gap_ms;
+  j["max_dtau_dt_without_switch_Nm_per_s"] = s.max_dtau_dt_without_switch;
+  nlohmann::json inst = nlohmann::json::object();
+  for (std::size_t st = kEst; st <= kAct; ++st) {
+    nlohmann::json per = nlohmann::json::object();
+    for (const auto& slot : s.instance_ticks[st]) {
+      if (slot.second > 0) per[std::to_string(slot.first)] = slot.second;
+    }
+    inst[bus::ToString(static_cast<bus::Stage>(st))] = per;
+  }
+  j["instances"] = inst;
+  nlohmann::json sw = nlohmann::json::array();
+  for (int i = 0; i < std::min(s.switch_count, kMaxInstanceSwitches); ++i) {
+    const InstanceSwitch& x = s.switches[static_cast<std::size_t>(i)];
+    sw.push_back({{"stage", bus::ToString(static_cast<bus::Stage>(x.stage))},
+                  {"from", x.from},
+                  {"to", x.to},
+                  {"tick", x.tick},
+                  {"gap_ms", x.gap_ms},
+                  {"dtau_dt_Nm_per_s", x.dtau_dt}});
+  }
+  j["instance_switches"] = sw;
+  j["instance_switch_count"] = s.switch_count;
   return j.dump();
 }
 

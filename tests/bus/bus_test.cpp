@@ -158,8 +158,10 @@ TEST(Bus, WithDefaultQosTheStrongerWriterOwnsTheTopic) {
     strong.Write(s);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  // No deadline here: the owner keeps the topic however late it writes.
-  EXPECT_EQ(from_strong.load(), 100);
+  // No deadline here: the owner keeps the topic however late it writes. (KEEP_LAST 2 may
+  // replace a sample the reader has not taken yet on a loaded machine: most, not all,
+  // of the owner's samples arrive.)
+  EXPECT_GT(from_strong.load(), 50);
   EXPECT_EQ(from_weak.load(), 0);
 }
 

@@ -27,3 +27,15 @@ stance_launch_test(kill_phase2 2 400 ${IT}/kill_stage.sh phase2)
 stance_launch_test(kill_estimator 3 400 ${IT}/kill_stage.sh estimator)
 stance_launch_test(kill_actuation 4 400 ${IT}/kill_stage.sh actuation)
 stance_launch_test(netns_udp 5 300 ${IT}/netns_udp.sh)
+
+# Failover (issue 5): kill -9 of each primary stage with a hot standby running.
+stance_launch_test(failover_estimator 6 300 ${IT}/failover.sh estimator)
+stance_launch_test(failover_phase1 7 300 ${IT}/failover.sh phase1)
+stance_launch_test(failover_phase2 8 300 ${IT}/failover.sh phase2)
+stance_launch_test(failover_actuation 9 300 ${IT}/failover.sh actuation)
+
+# Hot swap (issue 5): each stage replaced by a new instance while the robot stands.
+stance_launch_test(hot_swap_estimator 10 300 ${IT}/hot_swap.sh estimator)
+stance_launch_test(hot_swap_phase1 11 300 ${IT}/hot_swap.sh phase1)
+stance_launch_test(hot_swap_phase2 12 300 ${IT}/hot_swap.sh phase2)
+stance_launch_test(hot_swap_actuation 13 300 ${IT}/hot_swap.sh actuation)

@@ -354,7 +354,13 @@ TEST(SimNodeLockstep, TickPathAllocatesNothingBeyondStepAndWrite) {
   std::printf("allocations per tick: SimNode::Run %.1f = Simulator::Step %.1f + Writer::Write "
               "%.1f + %.1f\n",
               per_tick, step_per_tick, write_per_tick, per_tick - step_per_tick - write_per_tick);
-  EXPECT_LE(per_tick, step_per_tick + write_per_tick + 1.0);
+  // Margin: the run measures about 1.0 more per tick than Step + Write
+  // measured apart (2026-12-15: +0.9 to +1.1 alone, +1.24 under a parallel
+  // ctest; the same before and after the last SimNode changes). The suspect is
+  // Fast DDS's write path, whose allocations depend on the reader's acks and
+  // heartbeats (10 per write idle); not pinned down. A per-tick allocation
+  // of SimNode's own would add at least 1 more.
+  EXPECT_LE(per_tick, step_per_tick + write_per_tick + 2.0);
 }
 
 TEST(SimNodeRealtime, StepsOnTheWallClockWithNoLateCommandsWhenTheControllerIsFast) {

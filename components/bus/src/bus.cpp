@@ -199,7 +199,13 @@ bool Bus::WriteRaw(dds::DataWriter* writer, const void* sample) {
   return writer->write(const_cast<void*>(sample));
 }
 
-void Bus::AssertRaw(dds::DataWriter* writer) { writer->assert_liveliness(); }
+void Bus::AssertRaw(dds::DataWriter* writer) {
+  // Only manual liveliness can be asserted: with AUTOMATIC (the default
+  // profiles) Fast DDS would log an error, and allocate, on every call.
+  if (writer->get_qos().liveliness().kind != dds::AUTOMATIC_LIVELINESS_QOS) {
+    writer->assert_liveliness();
+  }
+}
 
 int Bus::MatchedRaw(dds::DataWriter* writer) {
   dds::PublicationMatchedStatus status;

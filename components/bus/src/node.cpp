@@ -71,6 +71,32 @@ int Signals::Wait(double seconds) {
   return 0;
 }
 
+void ServeUntilStopped(Signals& signals, StageReporter& report,
+                       const std::function<int()>& output_matched) {
+  constexpr double kSlice = 0.05;  // [s]
+  bool serving = false, matched = false;
+  std::uint64_t outputs_at_match = 0;
+  double since_report = 0.0;
+  while (signals.Wait(kSlice) == 0) {
+    since_report += kSlice;
+    if (since_report >= 1.0) {
+      report.Publish();
+      since_report = 0.0;
+    }
+    if (serving) continue;
+    const std::uint64_t outputs = report.counters().outputs.load(std::memory_order_relaxed);
+    const int readers = output_matched();
+    if (!matched && readers > 0) {
+      matched = true;
+      outputs_at_match = outputs;
+    } else if (matched && outputs > outputs_at_match) {
+      serving = true;
+      Log(LogLevel::kInfo, "serving: output matched by %d reader(s), %llu outputs written", readers,
+          static_cast<unsigned long long>(outputs));
+    }
+  }
+}
+
 // ---- logging ----
 
 namespace {

@@ -60,6 +60,7 @@ class ActuationStage {
   }
 
   bus::StageReporter& report() { return report_; }
+  int matched() const { return out_.matched(); }
 
   void OnState(const msg::RobotState& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -260,7 +261,7 @@ int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& s
   bus::Log(bus::LogLevel::kInfo, "ready: %s, %lld joints, domain %d (%s), strength %d",
            robot.model.name().c_str(), static_cast<long long>(robot.model.nq()), opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  while (signals.Wait(1.0) == 0) stage->report().Publish();
+  bus::ServeUntilStopped(signals, stage->report(), [&] { return stage->matched(); });
   dds.Stop();
   stop.store(true);
   timing.join();

@@ -99,7 +99,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
            model.name().c_str(), static_cast<long long>(model.nq()),
            static_cast<long long>(model.num_feet()), stand::ToString(robot.config.motion),
            opt.bus.domain, opt.bus.transport.c_str());
-  while (signals.Wait(1.0) == 0) report.Publish();
+  bus::ServeUntilStopped(signals, report, [&] { return out.matched(); });
   dds.Stop();
   report.Publish();
   bus::Log(bus::LogLevel::kInfo, "stopped: %s", report.Json().c_str());

@@ -71,7 +71,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params, bu
 
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d", opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  while (signals.Wait(1.0) == 0) report.Publish();
+  bus::ServeUntilStopped(signals, report, [&] { return out.matched(); });
   dds.Stop();
   report.Publish();
   bus::Log(bus::LogLevel::kInfo, "stopped: %s", report.Json().c_str());

@@ -27,6 +27,7 @@ class Phase2Stage {
         workspace_(msg::MAX_DOF, msg::MAX_CONTACTS) {}
 
   bus::StageReporter& report() { return report_; }
+  int matched() const { return out_.matched(); }
 
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -151,7 +152,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase2Parameters& params,
       bus::kPhase1Topic);
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d", opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  while (signals.Wait(1.0) == 0) stage.report().Publish();
+  bus::ServeUntilStopped(signals, stage.report(), [&] { return stage.matched(); });
   dds.Stop();
   stage.report().Publish();
   bus::Log(bus::LogLevel::kInfo, "stopped: %s", stage.report().Json().c_str());

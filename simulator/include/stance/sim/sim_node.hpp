@@ -122,6 +122,19 @@ struct TelemetryRow {
 };
 
 
+/// The controller instance of a stage changed between two commands applied
+/// in time (failover to a standby, or a hot swap): from the stamps
+/// TickHeader.instance (each instance's --strength).
+struct InstanceSwitch {
+  int stage = 0;  ///< bus::Stage index (1 estimator … 4 actuation).
+  std::uint32_t from = 0, to = 0;
+  long tick = 0;        ///< First tick whose command came through `to`.
+  double gap_ms = 0.0;  ///< Wall time since the previous command in time arrived.
+  double dtau_dt = 0.0;  ///< |τ_k − τ_{k−1}|∞ / h of the applied torques at that tick [N·m/s].
+};
+inline constexpr int kMaxInstanceSwitches = 32;
+inline constexpr int kMaxInstancesPerStage = 4;
+
 struct SimSummary {
   RunVerdict verdict = RunVerdict::kFell;
   std::string reason;
@@ -163,6 +176,15 @@ struct SimSummary {
   long solver_failures = 0;
   long safe_ticks = 0, fallback_ticks = 0;
   double step_median_us = 0.0, step_max_us = 0.0;  ///< Simulator::Step + measurements.
+  /// Commands applied in time, per stage and instance id (first ids seen).
+  std::array<std::array<std::pair<std::uint32_t, long>, kMaxInstancesPerStage>, msg::STAGE_COUNT>
+      instance_ticks{};
+  std::array<InstanceSwitch, kMaxInstanceSwitches> switches{};
+  int switch_count = 0;  ///< May exceed kMaxInstanceSwitches; only the first are kept.
+  double max_gap_ms = 0.0;  ///< Longest wall time between two commands applied in time.
+  /// Largest |τ_k − τ_{k−1}|∞ / h over the window's ticks at which no
+  /// instance switched: what a switch's dtau_dt compares with [N·m/s].
+  double max_dtau_dt_without_switch = 0.0;
 };
 
 /// One JSON object on one line (docs/sim-node.md lists the keys).

@@ -98,7 +98,8 @@ class Writer {
   Writer() = default;
   /// Writes one sample; false when DDS refused it (counted in failures()).
   bool Write(const Msg& sample);
-  /// Manual-by-topic liveliness: asserts this writer is alive without writing.
+  /// Manual liveliness (stance_failover.xml): asserts this writer is alive
+  /// without writing. Does nothing when the profile's liveliness is automatic.
   void AssertLiveliness();
   std::uint64_t failures() const { return failures_; }
   /// Readers currently matched (discovered, QoS compatible).

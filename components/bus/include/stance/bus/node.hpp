@@ -110,6 +110,15 @@ class StageReporter {
   LatencySummary all_time_;
 };
 
+/// A stage's main loop, until SIGINT/SIGTERM: a StageReport every second,
+/// and one log line "INFO serving: ..." as soon as the stage's output writer
+/// has been matched by a reader (`output_matched()` > 0) and has written
+/// since. That line is what a hot swap waits for before it retires the old
+/// instance: "ready" only says the entities exist, "serving" that the
+/// downstream stage receives this instance's output.
+void ServeUntilStopped(Signals& signals, StageReporter& report,
+                       const std::function<int()>& output_matched);
+
 /// Runs `body` and maps exceptions to exit codes (InputError and CLI errors
 /// 2, BusError 3, anything else 1), logging the message.
 int RunGuarded(const std::function<int()>& body);

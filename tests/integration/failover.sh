@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Failover (issue 5): every controller stage runs with a hot standby
+# (deploy/sets/local-failover.json: strength 10 and 5, the failover QoS with
+# Deadline and manual-by-topic liveliness of 5 ms). The primary of STAGE is
+# SIGKILLed 1.5 s (wall clock) into a lockstep run of 3 simulated seconds.
+# The standby's output must take over and the robot must keep standing: the
+# simulator sees the stage's instance switch from 10 to 5 for good, and
+# reports how long it waited at the switch (a few ms when the deadline hands
+# over; one command timeout, i.e. one missed tick, when the tick in flight at
+# the kill was lost with the primary).
+#   failover.sh STAGE --bin BUILD/bin [--domain OFFSET] [--keep]
+victim=$1
+shift
+source "$(dirname "$0")/lib.sh"
+it_name="failover_$victim"
+it_init "$@"
+
+run_set "$SETS/local-failover.json" --timing lockstep --duration 3 --kill "$victim@1.5"
+show_results
+"$PY" - "$logs/summary.json" "$victim" <<'PYEOF' || true
+import json, sys
+s = json.load(open(sys.argv[1]))
+last = [x for x in s.get("instance_switches", []) if x["stage"] == sys.argv[2]]
+if last:
+    x = last[-1]
+    print("[failover_%s] takeover: %s %d -> %d at tick %d, the simulator waited %.2f ms for that command"
+          % (sys.argv[2], x["stage"], x["from"], x["to"], x["tick"], x["gap_ms"]))
+PYEOF
+
+sw='[x for x in S.get("instance_switches", []) if x["stage"] == "'$victim'"]'
+check "launcher exit 5: the primary crashed, the run finished" 'rc == 5'
+check "launch.json: only the primary $victim crashed, by SIGKILL" \
+  'L["crashed"] == ["'$victim'"] and stage("'$victim'")["signal"] == 9'
+check "every standby lived to the end and stopped cleanly" \
+  'all(stage(n)["exit_code"] == 0 for n in ("estimator-standby", "phase1-standby", "phase2-standby", "actuation-standby"))'
+check "summary: verdict stood, all 3000 ticks" 'S.get("verdict") == "stood" and S.get("ticks") == 3000'
+check "summary: at most one missed tick (the one in flight at the kill)" 'S.get("missed_ticks", 99) <= 1'
+check "the $victim instance switched to the standby (10 -> 5) for good" \
+  'len('"$sw"') > 0 and '"$sw"'[-1]["from"] == 10 and '"$sw"'[-1]["to"] == 5'
+check "the standby's $victim output drove the last ticks (> 500 commands)" \
+  'get(S, "instances.'$victim'.5", 0) > 500'
+check "at the switch the simulator waited at most one command timeout (50 ms) and a bit" \
+  ''"$sw"'[-1]["gap_ms"] < 80.0'
+it_finish
