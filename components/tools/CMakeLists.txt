@@ -10,3 +10,7 @@ endif()
 # The cost of one DDS hop with stance's topics and QoS (docs/benchmarks.md).
 add_executable(stance-bus-bench bus_bench.cpp)
 target_link_libraries(stance-bus-bench PRIVATE stance_bus CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+
+# Observe, record and replay the bus from another process (docs/observe.md).
+add_executable(stance-spy stance_spy.cpp)
+target_link_libraries(stance-spy PRIVATE stance_bus CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

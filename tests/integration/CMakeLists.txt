@@ -39,3 +39,6 @@ stance_launch_test(hot_swap_estimator 10 300 ${IT}/hot_swap.sh estimator)
 stance_launch_test(hot_swap_phase1 11 300 ${IT}/hot_swap.sh phase1)
 stance_launch_test(hot_swap_phase2 12 300 ${IT}/hot_swap.sh phase2)
 stance_launch_test(hot_swap_actuation 13 300 ${IT}/hot_swap.sh actuation)
+
+# stance-spy against a running set; record, replay, compare (issue 5).
+stance_launch_test(spy_record_replay 14 300 ${IT}/spy_record_replay.sh)

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -98,6 +99,61 @@ class Listener : public dds::DataReaderListener {
   const std::atomic<bool>* stopped_;
 };
 
+std::string GuidPrefix(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
+  static const char* const kHex = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < eprosima::fastrtps::rtps::GuidPrefix_t::size; ++i) {
+    out += kHex[prefix.value[i] >> 4];
+    out += kHex[prefix.value[i] & 0xf];
+  }
+  return out;
+}
+
+/// Turns Fast DDS's discovery callbacks into DiscoveryEvents.
+class DiscoveryListener : public dds::DomainParticipantListener {
+ public:
+  explicit DiscoveryListener(std::function<void(const DiscoveryEvent&)> callback)
+      : callback_(std::move(callback)) {}
+  void on_participant_discovery(dds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    if (info.status == Info::CHANGED_QOS_PARTICIPANT) return;
+    DiscoveryEvent e;
+    e.kind = DiscoveryEvent::Kind::kParticipant;
+    e.alive = info.status == Info::DISCOVERED_PARTICIPANT;
+    e.participant = GuidPrefix(info.info.m_guid.guidPrefix);
+    e.name = info.info.m_participantName.to_string();
+    callback_(e);
+  }
+  void on_publisher_discovery(dds::DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
+    if (info.status == Info::CHANGED_QOS_WRITER) return;
+    DiscoveryEvent e;
+    e.kind = DiscoveryEvent::Kind::kWriter;
+    e.alive = info.status == Info::DISCOVERED_WRITER;
+    e.participant = GuidPrefix(info.info.guid().guidPrefix);
+    e.topic = info.info.topicName().to_string();
+    e.type = info.info.typeName().to_string();
+    callback_(e);
+  }
+  void on_subscriber_discovery(dds::DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
+    if (info.status == Info::CHANGED_QOS_READER) return;
+    DiscoveryEvent e;
+    e.kind = DiscoveryEvent::Kind::kReader;
+    e.alive = info.status == Info::DISCOVERED_READER;
+    e.participant = GuidPrefix(info.info.guid().guidPrefix);
+    e.topic = info.info.topicName().to_string();
+    e.type = info.info.typeName().to_string();
+    callback_(e);
+  }
+
+ private:
+  std::function<void(const DiscoveryEvent&)> callback_;
+};
+
 }  // namespace
 
 struct Bus::Impl {
@@ -107,6 +163,7 @@ struct Bus::Impl {
   std::map<std::string, dds::Topic*> topics;
   std::vector<std::unique_ptr<Listener>> listeners;
   std::atomic<bool> stopped{false};
+  std::unique_ptr<DiscoveryListener> discovery;
 
   dds::Topic* GetTopic(const std::string& name, const std::string& type_name,
                        TypeFactory make_type) {
@@ -141,8 +198,14 @@ Bus::Bus(const BusOptions& options)
   if (options.domain < 0 || options.domain > 232) {
     throw BusError("DDS domain " + std::to_string(options.domain) + " is outside 0..232");
   }
+  // Discovery callbacks come whatever the status mask; none of the
+  // participant's other statuses are wanted here.
+  if (options.on_discovery) {
+    impl_->discovery = std::make_unique<DiscoveryListener>(options.on_discovery);
+  }
+  const dds::StatusMask mask = dds::StatusMask::none();
   impl_->participant = factory->create_participant(static_cast<dds::DomainId_t>(options.domain),
-                                                   pqos);
+                                                   pqos, impl_->discovery.get(), mask);
   if (impl_->participant == nullptr) {
     throw BusError("could not create a DDS participant on domain " +
                    std::to_string(options.domain) + " with profile '" + options.transport + "'");

@@ -70,6 +70,16 @@ struct TopicOf<msg::ContactSolution> {
 inline constexpr const char* kPhase1Topic = "stance/phase1_solution";
 inline constexpr const char* kPhase2Topic = "stance/phase2_solution";
 
+/// What DDS discovery reported (BusOptions::on_discovery).
+struct DiscoveryEvent {
+  enum class Kind { kParticipant, kWriter, kReader };
+  Kind kind = Kind::kParticipant;
+  bool alive = true;         ///< false: removed, dropped (lease expired)
+  std::string participant;   ///< GUID prefix of the participant, hex
+  std::string name;          ///< participant name (kParticipant only)
+  std::string topic, type;   ///< kWriter / kReader
+};
+
 struct BusOptions {
   int domain = 0;
   /// Fast DDS XML profiles file; empty: $FASTRTPS_DEFAULT_PROFILES_FILE if set,
@@ -79,6 +89,9 @@ struct BusOptions {
   std::string transport = "shm";
   /// Participant name, shown by discovery tools ("stance/phase1#10").
   std::string name = "stance";
+  /// Called on Fast DDS's thread for every participant, writer and reader
+  /// discovered or lost on the domain (stance-spy); empty: not listened to.
+  std::function<void(const DiscoveryEvent&)> on_discovery;
 };
 
 /// Counters a reader keeps; read from any thread.

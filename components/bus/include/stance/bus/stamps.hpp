@@ -46,4 +46,26 @@ inline std::int64_t StampPublished(msg::TickHeader& header, Stage s) {
   return now;
 }
 
+/// The latencies of one tick through the chain, from the stamps of the
+/// JointCommand that ends it (the order of stance-sim's telemetry columns and
+/// summary, and of stance-spy's latency table).
+enum Metric : int {
+  kStateToCommand = 0,  ///< sim published state k → sim received command k (the round trip)
+  kEstimatorCompute,    ///< each stage: published − received
+  kPhase1Compute,
+  kPhase2Compute,
+  kActuationCompute,
+  kHopState,    ///< sim published → estimator received
+  kHopProblem,  ///< estimator published → phase1 received
+  kHopPhase1,   ///< phase1 published → phase2 received
+  kHopPhase2,   ///< phase2 published → actuation received
+  kHopCommand,  ///< actuation published → sim received
+  kMetricCount
+};
+/// "state_to_command", "estimator", ..., "hop_command".
+const char* MetricName(int metric);
+/// Every metric of `header` [µs]; NaN where a stamp is missing (a stage the
+/// tick did not pass, e.g. Phase II in a fallback command).
+void ChainLatencies(const msg::TickHeader& header, double (&out_us)[kMetricCount]);
+
 }  // namespace stance::bus
