@@ -23,7 +23,7 @@ done
 sleep 0.3
 "$SPY" --domain "$DOMAIN" record --out "$logs/problems.rec" --topic stance/contact_problem --count 300 --seconds 10 \
   >"$logs/spy-record.json" 2>"$logs/spy-record.log"
-"$SPY" --domain "$DOMAIN" topics --seconds 1.5 >"$logs/spy-topics.json" 2>"$logs/spy-topics.log"
+"$SPY" --domain "$DOMAIN" topics --seconds 4 >"$logs/spy-topics.json" 2>"$logs/spy-topics.log"
 "$SPY" --domain "$DOMAIN" echo stance/joint_command --count 3 --seconds 10 >"$logs/spy-echo.jsonl" 2>"$logs/spy-echo.log"
 "$SPY" --domain "$DOMAIN" rates --seconds 2.1 --json >"$logs/spy-rates.jsonl" 2>"$logs/spy-rates.log"
 "$SPY" --domain "$DOMAIN" latency --seconds 1.1 --json >"$logs/spy-latency.jsonl" 2>"$logs/spy-latency.log"
