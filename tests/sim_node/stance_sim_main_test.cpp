@@ -1,12 +1,13 @@
 // stance-sim as a program: --help, exit codes for bad input (2) and for no
 // controller (1, with the summary still written), the JSON line on stdout.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "run_program.hpp"
 
 #include "fake_actuation.hpp"
 
@@ -17,27 +18,12 @@ namespace {
 
 const std::string kBinary = STANCE_SIM_BINARY;
 
-struct Outcome {
-  int code = -1;
-  std::string out;
-};
+using stance::testing::Outcome;
 
-Outcome Execute(const std::string& args) {
-  const std::string command = kBinary + " " + args + " 2>/dev/null";
-  Outcome run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  while (fgets(buffer, sizeof buffer, pipe) != nullptr) run.out += buffer;
-  const int status = pclose(pipe);
-  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+Outcome Execute(const std::string& args) { return stance::testing::Execute(kBinary, args); }
 
 std::string Write(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << text;
-  return path;
+  return stance::testing::WriteTempFile(name, text);
 }
 
 TEST(StanceSim, HelpExitsZero) {

@@ -1,6 +1,6 @@
 stance_add_test(stand_config_test SOURCES stand_config_test.cpp LIBS stance_stand)
 stance_add_test(stand_loop_test SOURCES stand_loop_test.cpp LIBS stance_stand)
-stance_add_test(stance_stand_main_test SOURCES stance_stand_main_test.cpp LIBS)
+stance_add_test(stance_stand_main_test SOURCES stance_stand_main_test.cpp LIBS stance_test_programs)
 add_dependencies(stance_stand_main_test stance-stand)
 target_compile_definitions(stance_stand_main_test PRIVATE STANCE_STAND_BINARY="$<TARGET_FILE:stance-stand>")
 foreach(t stand_config_test stand_loop_test stance_stand_main_test)

@@ -1,39 +1,25 @@
 // stance-stand: exit codes (0 stood, 1 did not, 2 bad input), the JSON summary
 // on stdout, progress lines on stderr.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
 
+#include "run_program.hpp"
+
 namespace {
 
 const std::string kBinary = STANCE_STAND_BINARY;
 const std::string kSource = STANCE_SOURCE_DIR;
 
-struct Outcome {
-  int code = -1;
-  std::string out;
-};
+using stance::testing::Outcome;
 
-Outcome Execute(const std::string& args) {
-  const std::string command = kBinary + " " + args + " 2>/dev/null";
-  Outcome run;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  char buffer[4096];
-  while (fgets(buffer, sizeof buffer, pipe) != nullptr) run.out += buffer;
-  const int status = pclose(pipe);
-  run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
+Outcome Execute(const std::string& args) { return stance::testing::Execute(kBinary, args); }
 
-std::string WriteConfig(const std::string& name, const std::string& json) {
-  const std::string path = ::testing::TempDir() + name;
-  std::ofstream(path) << json;
-  return path;
+std::string WriteConfig(const std::string& name, const std::string& text) {
+  return stance::testing::WriteTempFile(name, text);
 }
 
 TEST(StanceStand, HelpExitsZero) { EXPECT_EQ(Execute("--help").code, 0); }

@@ -14,3 +14,7 @@ target_compile_definitions(stance_test_robots INTERFACE STANCE_SOURCE_DIR="${PRO
 add_library(stance_test_shm INTERFACE)
 target_include_directories(stance_test_shm INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(stance_test_shm INTERFACE STANCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Running our programs from CLI tests (run_program.hpp).
+add_library(stance_test_programs INTERFACE)
+target_include_directories(stance_test_programs INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
