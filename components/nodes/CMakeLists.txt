@@ -4,7 +4,7 @@ add_executable(stance-estimator src/estimator_main.cpp)
 target_link_libraries(stance-estimator PRIVATE stance_bus stance_estimator stance_stand)
 
 add_executable(stance-phase1 src/phase1_main.cpp)
-target_link_libraries(stance-phase1 PRIVATE stance_bus stance_contact)
+target_link_libraries(stance-phase1 PRIVATE stance_bus stance_contact stance_reference)
 
 add_executable(stance-phase2 src/phase2_main.cpp)
 target_link_libraries(stance-phase2 PRIVATE stance_bus stance_contact)

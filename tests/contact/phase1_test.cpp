@@ -267,3 +267,28 @@ TEST(Phase1, SolveDoesNotAllocateAtConstantContactCount) {
 
 }  // namespace
 }  // namespace stance::contact
+
+namespace stance::contact {
+namespace {
+
+TEST(TorquesFromImpulses, ReproducesPhaseOneTorquesAndBaseVelocity) {
+  std::mt19937 rng(29);
+  for (int trial = 0; trial < 40; ++trial) {
+    const ContactProblem p = testing::RandomContactProblem(rng, 3 + trial % 6, 6 + 3 * (trial % 3));
+    const Phase1Result r = SolvePhase1(p);
+    ASSERT_EQ(r.status, PhaseStatus::kSolved) << "trial " << trial;
+    VectorX x;
+    Vector6 v_b_plus;
+    TorquesFromImpulses(p, r.z, x, v_b_plus);
+    const double scale = 1.0 + r.x.cwiseAbs().maxCoeff();
+    EXPECT_LT((x - r.x).cwiseAbs().maxCoeff(), 1e-9 * scale) << "trial " << trial;
+    EXPECT_LT((v_b_plus - r.v_b_plus).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + r.v_b_plus.norm()));
+  }
+  const ContactProblem p = testing::RandomContactProblem(rng, 4, 12);
+  VectorX x;
+  Vector6 v;
+  EXPECT_THROW(TorquesFromImpulses(p, VectorX::Zero(7), x, v), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace stance::contact

@@ -30,6 +30,29 @@ MatrixX RMatrix(const ContactProblem& problem) {
 
 }  // namespace
 
+void TorquesFromImpulses(const ContactProblem& problem, const VectorX& z, VectorX& x,
+                         Vector6& v_b_plus) {
+  RequireValid(problem);
+  const Index nq = problem.nq();
+  if (z.size() != 5 * problem.contacts()) {
+    throw std::invalid_argument("TorquesFromImpulses: z has " + std::to_string(z.size()) +
+                                " entries, the problem needs 5n = " +
+                                std::to_string(5 * problem.contacts()));
+  }
+  const double h = problem.h;
+  const Matrix6 A = problem.M.topLeftCorner<6, 6>();
+  const Eigen::LLT<Matrix6> llt(A);
+  if (llt.info() != Eigen::Success) throw std::invalid_argument("contact problem: M's base block is not positive definite");
+  const MatrixX B = problem.M.topRightCorner(6, nq);
+  const MatrixX C = problem.M.bottomRightCorner(nq, nq);
+  const MatrixX R = RMatrix(problem);
+  const Vector6 v_b = problem.v.head<6>();
+  const Vector6 p = v_b + llt.solve(h * (problem.f.head<6>() - B * problem.qdd_des));
+  v_b_plus = llt.solve(R.topRows(6) * z) + p;  // Z z + p
+  x = (B.transpose() * (v_b_plus - v_b) + h * (C * problem.qdd_des) - R.bottomRows(nq) * z) / h -
+      problem.f.tail(nq);
+}
+
 DenseQp BuildPhase1Qp(const ContactProblem& problem, double kappa) {
   RequireValid(problem);
   const Index nq = problem.nq(), n = problem.contacts(), m = 5 * n;

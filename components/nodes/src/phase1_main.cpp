@@ -3,17 +3,66 @@
 // Pure math: it knows nothing about the robot. Each problem is solved in the
 // reader's callback (one thread hop per stage) with a workspace sized once
 // for the message capacities, so the tick allocates nothing.
+//
+// --solver ipopt solves the same QP with Ipopt instead of Lemke (the
+// interior-point reference; it allocates and takes milliseconds): an
+// implementation to hot-swap in, or to compare with Lemke on a recording.
+// It solves without the row 1ᵀc_N ≤ κ (as Lemke with --no-normal-limit),
+// returns the interior point of the optimal face rather than a vertex, and
+// reports Ipopt's iterations as "pivots".
+#include <chrono>
 #include <cstdio>
 
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/contact/phase1.hpp"
+#include "stance/contact/qp_form.hpp"
+#include "stance/reference/ipopt_qp.hpp"
 
 namespace {
 
 using namespace stance;
 
-int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params, bus::Signals& signals) {
+/// Phase I by Ipopt on the explicit QP, checked the way Phase1Solver checks its own.
+void SolveWithIpopt(reference::IpoptQpSolver& ipopt, const contact::ContactProblem& problem,
+                    double verify_tolerance, contact::Phase1Result& result) {
+  const auto start = std::chrono::steady_clock::now();
+  result.lcp = {};
+  result.kappa = 0.0;
+  try {
+    const contact::DenseQp qp = contact::BuildPhase1Qp(problem);
+    const reference::ReferenceResult r = ipopt.Solve(qp);
+    result.lcp.pivots = r.iterations;
+    const double scale = 1.0 + (r.x.size() > 0 ? r.x.cwiseAbs().maxCoeff() : 0.0) +
+                         problem.v.cwiseAbs().maxCoeff();
+    const bool ok = (r.status == reference::ReferenceStatus::kSolved ||
+                     r.status == reference::ReferenceStatus::kAcceptable) &&
+                    r.max_violation <= verify_tolerance * scale;
+    if (ok) {
+      result.z = r.x;
+      contact::TorquesFromImpulses(problem, result.z, result.x, result.v_b_plus);
+      result.objective = r.objective;
+      result.max_violation = r.max_violation;
+      result.lcp.status = lcp::LcpStatus::kSolved;
+      result.status = contact::PhaseStatus::kSolved;
+    } else {
+      result.z = r.x.size() > 0 ? r.x : VectorX::Zero(5 * problem.contacts());
+      result.x.setZero(problem.nq());
+      result.max_violation = r.max_violation;
+      result.lcp.status = lcp::LcpStatus::kNumericalFailure;
+      result.status = contact::PhaseStatus::kSolverFailure;
+    }
+  } catch (const std::invalid_argument&) {
+    result.z.setZero(5 * problem.contacts());
+    result.x.setZero(problem.nq());
+    result.lcp.status = lcp::LcpStatus::kBadInput;
+    result.status = contact::PhaseStatus::kBadInput;
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
+        const std::string& solver, bus::Signals& signals) {
   const std::string name = bus::InstanceName(opt, "phase1");
   bus::BusOptions bo = opt.bus;
   bo.name = "stance/" + name;
@@ -24,6 +73,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params, bu
       dds.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic, opt.strength);
 
   contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
+  const bool use_ipopt = solver == "ipopt";
+  reference::IpoptQpSolver ipopt;
   contact::ContactProblem problem;
   contact::Phase1Result result;
   msg::ContactSolution solution;
@@ -54,8 +105,12 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params, bu
           bus::Log(bus::LogLevel::kWarn, "tick %llu: problem not usable: %s",
                    static_cast<unsigned long long>(tick), bad);
         } else {
-          if (in.contact_set_changed() != 0) workspace.ResetWarmStart();
-          contact::Phase1Solver::Solve(problem, params, workspace, result);
+          if (use_ipopt) {
+            SolveWithIpopt(ipopt, problem, params.verify_tolerance, result);
+          } else {
+            if (in.contact_set_changed() != 0) workspace.ResetWarmStart();
+            contact::Phase1Solver::Solve(problem, params, workspace, result);
+          }
           if (result.status != contact::PhaseStatus::kSolved) {
             n.failures.fetch_add(1, std::memory_order_relaxed);
             bus::Log(bus::LogLevel::kWarn, "tick %llu: Phase I %s (LCP %s, %d pivots)",
@@ -69,8 +124,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params, bu
         report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
       });
 
-  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d", opt.bus.domain,
-           opt.bus.transport.c_str(), opt.strength);
+  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, solver %s",
+           opt.bus.domain, opt.bus.transport.c_str(), opt.strength, solver.c_str());
   bus::ServeUntilStopped(signals, report, [&] { return out.matched(); });
   dds.Stop();
   report.Publish();
@@ -91,6 +146,12 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-warm-start", params.warm_start, "Solve every tick from scratch");
   app.add_flag("!--no-normal-limit", params.limit_normal_impulse,
                "Drop the row 1ᵀc_N ≤ κ (the paper's bound on the total normal impulse)");
+  std::string solver = "lemke";
+  app.add_option("--solver", solver,
+                 "lemke (ours, allocation-free) or ipopt (the interior-point reference; "
+                 "without the normal-impulse row, milliseconds per solve)")
+      ->check(CLI::IsMember({"lemke", "ipopt"}))
+      ->capture_default_str();
   app.add_option("--max-pivots", params.lemke.max_pivots,
                  "Lemke pivot cap (0: 20 n + 100)")
       ->check(CLI::NonNegativeNumber);
@@ -101,5 +162,5 @@ int main(int argc, char** argv) {
   }
   bus::SetLogIdentity(bus::InstanceName(opt, "phase1"),
                       opt.verbose ? bus::LogLevel::kDebug : bus::LogLevel::kInfo);
-  return bus::RunGuarded([&] { return Run(opt, params, signals); });
+  return bus::RunGuarded([&] { return Run(opt, params, solver, signals); });
 }

@@ -29,6 +29,14 @@ struct DenseQp {
 /// Throws std::invalid_argument when Validate(problem) fails or A is not PD.
 DenseQp BuildPhase1Qp(const ContactProblem& problem, double kappa = -1.0);
 
+/// For contact impulses z (5n) of Phase I's QP, whoever solved it: the joint
+/// torques x(z) (nq) and the base velocity after the step v_b⁺ (6), by the
+/// formulas of docs/contact-qp.md that Phase1Solver uses for its own z. So a
+/// reference solver's Phase I answer becomes a Phase1Result. Throws
+/// std::invalid_argument when Validate(problem) fails or z has the wrong size.
+void TorquesFromImpulses(const ContactProblem& problem, const VectorX& z, VectorX& x,
+                         Vector6& v_b_plus);
+
 /// Phase II in w (free, dim null(R_b)) around Phase I's impulses z_star (5n)
 /// and torques x_star (nq), exactly as Phase2Solver forms it (same P, same ε),
 /// without the constant term: objective = ½‖x* − Ww‖² + ½ε‖z* + Pw‖² − const.
