@@ -10,6 +10,7 @@ Names available to EXPR:
   counters(name)   the stage's exit counters (the last JSON object in its log)
   os, re, json
 """
+import csv
 import json
 import os
 import re

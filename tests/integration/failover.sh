@@ -3,11 +3,12 @@
 # (deploy/sets/local-failover.json: strength 10 and 5, the failover QoS with
 # Deadline and manual-by-topic liveliness of 5 ms). The primary of STAGE is
 # SIGKILLed 1.5 s (wall clock) into a lockstep run of 3 simulated seconds.
-# The standby's output must take over and the robot must keep standing: the
-# simulator sees the stage's instance switch from 10 to 5 for good, and
-# reports how long it waited at the switch (a few ms when the deadline hands
-# over; one command timeout, i.e. one missed tick, when the tick in flight at
-# the kill was lost with the primary).
+# The standby's output must take over with no tick lost and the robot must
+# keep standing: the simulator sees the stage's instance switch from 10 to 5
+# for good, every tick around it had its command in time (the standby's
+# output for the tick in flight gets through when the stages re-send their
+# last output after 6 ms, --republish-ms), the simulator waited less than
+# 20 ms for it, and the torque did not jump.
 #   failover.sh STAGE --bin BUILD/bin [--domain OFFSET] [--keep]
 victim=$1
 shift
@@ -34,11 +35,15 @@ check "launch.json: only the primary $victim crashed, by SIGKILL" \
 check "every standby lived to the end and stopped cleanly" \
   'all(stage(n)["exit_code"] == 0 for n in ("estimator-standby", "phase1-standby", "phase2-standby", "actuation-standby"))'
 check "summary: verdict stood, all 3000 ticks" 'S.get("verdict") == "stood" and S.get("ticks") == 3000'
-check "summary: at most one missed tick (the one in flight at the kill)" 'S.get("missed_ticks", 99) <= 1'
+near='[r for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))) if abs(int(r["tick"]) - '"$sw"'[-1]["tick"]) <= 200]'
+check "around the takeover (±200 ticks) every tick had its command in time, in normal mode" \
+  'len('"$sw"') > 0 and len('"$near"') > 300 and all(r["command"] == "0" and r["mode"] == "0" for r in '"$near"')'
 check "the $victim instance switched to the standby (10 -> 5) for good" \
   'len('"$sw"') > 0 and '"$sw"'[-1]["from"] == 10 and '"$sw"'[-1]["to"] == 5'
 check "the standby's $victim output drove the last ticks (> 500 commands)" \
   'get(S, "instances.'$victim'.5", 0) > 500'
-check "at the switch the simulator waited at most one command timeout (50 ms) and a bit" \
-  ''"$sw"'[-1]["gap_ms"] < 80.0'
+check "the standby's command for the tick in flight came within 20 ms (5 ms deadline + 6 ms re-send)" \
+  ''"$sw"'[-1]["gap_ms"] < 20.0'
+check "the torque change at the takeover is no larger than between two normal ticks" \
+  ''"$sw"'[-1]["dtau_dt_Nm_per_s"] <= S["max_dtau_dt_without_switch_Nm_per_s"]'
 it_finish

@@ -29,6 +29,15 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   app.add_flag("--verbose,-v", o.verbose, "Log debug lines");
 }
 
+void AddRepublishOption(CLI::App& app, NodeOptions& o) {
+  app.add_option("--republish-ms", o.republish_ms,
+                 "Re-send the last output once after this long without a newer one, so a "
+                 "standby's output for the tick in flight gets through after a failover "
+                 "(0: never; deploy/sets/local-failover.json uses 6)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
 std::string InstanceName(const NodeOptions& o, const char* stage) {
   return o.name.empty() ? std::string(stage) + "#" + std::to_string(o.strength) : o.name;
 }
@@ -72,12 +81,14 @@ int Signals::Wait(double seconds) {
 }
 
 void ServeUntilStopped(Signals& signals, StageReporter& report,
-                       const std::function<int()>& output_matched) {
-  constexpr double kSlice = 0.05;  // [s]
+                       const std::function<int()>& output_matched,
+                       const std::function<void()>& poll) {
+  const double kSlice = poll ? 0.001 : 0.05;  // [s]
   bool serving = false, matched = false;
   std::uint64_t outputs_at_match = 0;
   double since_report = 0.0;
   while (signals.Wait(kSlice) == 0) {
+    if (poll) poll();
     since_report += kSlice;
     if (since_report >= 1.0) {
       report.Publish();

@@ -55,12 +55,14 @@ class ActuationStage {
         actuation_(MakeParameters(ao, robot)),
         report_(dds, bus::Stage::kActuation, opt),
         out_(dds.MakeWriter<msg::JointCommand>(bus::TopicOf<msg::JointCommand>::kDefaultTopic,
-                                               opt.strength)) {
+                                               opt.strength)),
+        again_(out_, opt.republish_ms) {
     command_.tau.setZero(nq_);
   }
 
   bus::StageReporter& report() { return report_; }
   int matched() const { return out_.matched(); }
+  bus::Republisher<msg::JointCommand>& again() { return again_; }
 
   void OnState(const msg::RobotState& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -191,6 +193,7 @@ class ActuationStage {
     bus::CopyOut(command_.tau, message_.tau());
     const std::int64_t sent = bus::StampPublished(message_.header(), bus::Stage::kActuation);
     if (out_.Write(message_)) n.outputs.fetch_add(1, std::memory_order_relaxed);
+    again_.Sent(message_);
     report_.AddCompute(1e-3 * static_cast<double>(sent - taken));
     sent_ = true;
     if (command_.mode == actuation::Mode::kFallback) n.fallbacks.fetch_add(1);
@@ -211,6 +214,7 @@ class ActuationStage {
   actuation::Actuation actuation_;
   bus::StageReporter report_;
   bus::Writer<msg::JointCommand> out_;
+  bus::Republisher<msg::JointCommand> again_;
   std::mutex mutex_;
   std::condition_variable wake_;
   bool have_tick_ = false, sent_ = false, state_ok_ = false;
@@ -261,7 +265,9 @@ int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& s
   bus::Log(bus::LogLevel::kInfo, "ready: %s, %lld joints, domain %d (%s), strength %d",
            robot.model.name().c_str(), static_cast<long long>(robot.model.nq()), opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  bus::ServeUntilStopped(signals, stage->report(), [&] { return stage->matched(); });
+  bus::ServeUntilStopped(
+      signals, stage->report(), [&] { return stage->matched(); },
+      stage->again().enabled() ? std::function<void()>([&] { stage->again().Poll(); }) : nullptr);
   dds.Stop();
   stop.store(true);
   timing.join();
@@ -281,6 +287,7 @@ int main(int argc, char** argv) {
       "stance/phase1_solution and stance/phase2_solution; publishes stance/joint_command."};
   bus::NodeOptions opt;
   bus::AddNodeOptions(app, opt);
+  bus::AddRepublishOption(app, opt);
   ActuationOptions ao;
   ao.robot = stand::DefaultConfigPath();
   app.add_option("--robot", ao.robot, "Robot config (effort limits, standing posture)")

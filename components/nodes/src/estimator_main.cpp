@@ -43,6 +43,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
   auto& n = report.counters();
   bus::Writer<msg::ContactProblem> out = dds.MakeWriter<msg::ContactProblem>(
       bus::TopicOf<msg::ContactProblem>::kDefaultTopic, opt.strength);
+  bus::Republisher<msg::ContactProblem> again(out, opt.republish_ms);
 
   estimator::Workspace workspace(model);
   estimator::MotionSample sample = robot.motion.MakeSample();
@@ -92,6 +93,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
     }
     const std::int64_t sent = bus::StampPublished(message.header(), bus::Stage::kEstimator);
     if (out.Write(message)) n.outputs.fetch_add(1, std::memory_order_relaxed);
+    again.Sent(message);
     report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
   });
 
@@ -99,7 +101,8 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
            model.name().c_str(), static_cast<long long>(model.nq()),
            static_cast<long long>(model.num_feet()), stand::ToString(robot.config.motion),
            opt.bus.domain, opt.bus.transport.c_str());
-  bus::ServeUntilStopped(signals, report, [&] { return out.matched(); });
+  bus::ServeUntilStopped(signals, report, [&] { return out.matched(); },
+                         again.enabled() ? std::function<void()>([&] { again.Poll(); }) : nullptr);
   dds.Stop();
   report.Publish();
   bus::Log(bus::LogLevel::kInfo, "stopped: %s", report.Json().c_str());
@@ -115,6 +118,7 @@ int main(int argc, char** argv) {
       "Subscribes stance/robot_state, publishes stance/contact_problem."};
   bus::NodeOptions opt;
   bus::AddNodeOptions(app, opt);
+  bus::AddRepublishOption(app, opt);
   EstimatorOptions eo;
   eo.robot = stand::DefaultConfigPath();
   app.add_option("--robot", eo.robot, "Robot config (docs/stand-config.md)")->capture_default_str();

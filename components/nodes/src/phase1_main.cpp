@@ -71,6 +71,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
   auto& n = report.counters();
   bus::Writer<msg::ContactSolution> out =
       dds.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic, opt.strength);
+  bus::Republisher<msg::ContactSolution> again(out, opt.republish_ms);
 
   contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
   const bool use_ipopt = solver == "ipopt";
@@ -121,12 +122,14 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
         bus::ToMessage(result, solution);
         const std::int64_t sent = bus::StampPublished(solution.header(), bus::Stage::kPhase1);
         if (out.Write(solution)) n.outputs.fetch_add(1, std::memory_order_relaxed);
+        again.Sent(solution);
         report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
       });
 
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, solver %s",
            opt.bus.domain, opt.bus.transport.c_str(), opt.strength, solver.c_str());
-  bus::ServeUntilStopped(signals, report, [&] { return out.matched(); });
+  bus::ServeUntilStopped(signals, report, [&] { return out.matched(); },
+                         again.enabled() ? std::function<void()>([&] { again.Poll(); }) : nullptr);
   dds.Stop();
   report.Publish();
   bus::Log(bus::LogLevel::kInfo, "stopped: %s", report.Json().c_str());
@@ -142,6 +145,7 @@ int main(int argc, char** argv) {
       "Subscribes stance/contact_problem, publishes stance/phase1_solution."};
   bus::NodeOptions opt;
   bus::AddNodeOptions(app, opt);
+  bus::AddRepublishOption(app, opt);
   contact::Phase1Parameters params;
   app.add_flag("!--no-warm-start", params.warm_start, "Solve every tick from scratch");
   app.add_flag("!--no-normal-limit", params.limit_normal_impulse,

@@ -24,10 +24,12 @@ class Phase2Stage {
         params_(params),
         report_(dds, bus::Stage::kPhase2, opt),
         out_(dds.MakeWriter<msg::ContactSolution>(bus::kPhase2Topic, opt.strength)),
+        again_(out_, opt.republish_ms),
         workspace_(msg::MAX_DOF, msg::MAX_CONTACTS) {}
 
   bus::StageReporter& report() { return report_; }
   int matched() const { return out_.matched(); }
+  bus::Republisher<msg::ContactSolution>& again() { return again_; }
 
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -115,6 +117,7 @@ class Phase2Stage {
     bus::ToMessage(result_, solution_);
     const std::int64_t sent = bus::StampPublished(solution_.header(), bus::Stage::kPhase2);
     if (out_.Write(solution_)) n.outputs.fetch_add(1, std::memory_order_relaxed);
+    again_.Sent(solution_);
     report_.AddCompute(1e-3 * static_cast<double>(sent - taken));
     n.last_tick.store(tick, std::memory_order_relaxed);
     done_any_ = true;
@@ -126,6 +129,7 @@ class Phase2Stage {
   contact::Phase2Parameters params_;
   bus::StageReporter report_;
   bus::Writer<msg::ContactSolution> out_;
+  bus::Republisher<msg::ContactSolution> again_;
   std::mutex mutex_;
   contact::Phase2Workspace workspace_;
   contact::ContactProblem problem_;
@@ -152,7 +156,9 @@ int Run(const bus::NodeOptions& opt, const contact::Phase2Parameters& params,
       bus::kPhase1Topic);
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d", opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  bus::ServeUntilStopped(signals, stage.report(), [&] { return stage.matched(); });
+  bus::ServeUntilStopped(
+      signals, stage.report(), [&] { return stage.matched(); },
+      stage.again().enabled() ? std::function<void()>([&] { stage.again().Poll(); }) : nullptr);
   dds.Stop();
   stage.report().Publish();
   bus::Log(bus::LogLevel::kInfo, "stopped: %s", stage.report().Json().c_str());
@@ -169,6 +175,7 @@ int main(int argc, char** argv) {
       "publishes stance/phase2_solution."};
   bus::NodeOptions opt;
   bus::AddNodeOptions(app, opt);
+  bus::AddRepublishOption(app, opt);
   contact::Phase2Parameters params;
   app.add_option("--regularization", params.regularization,
                  "Tie-break weight relative to ||R_q/h||_F^2")

@@ -38,6 +38,8 @@ struct NodeOptions {
   BusOptions bus;
   /// Ownership strength of this instance's writers; also its id in the stamps.
   int strength = 10;
+  /// Re-send the last output once after this long without a newer one [ms]; 0: never.
+  double republish_ms = 0.0;
   /// Instance name for logs and reports; default "<stage>#<strength>".
   std::string name;
   bool verbose = false;
@@ -46,6 +48,8 @@ struct NodeOptions {
 /// Adds --domain, --qos, --transport, --strength, --name, --verbose and
 /// --config FILE (CLI11's TOML/INI config: `key = value` per flag name).
 void AddNodeOptions(CLI::App& app, NodeOptions& options);
+/// Adds --republish-ms (the controller stages: see Republisher).
+void AddRepublishOption(CLI::App& app, NodeOptions& options);
 
 // ---- signals ----
 
@@ -110,14 +114,59 @@ class StageReporter {
   LatencySummary all_time_;
 };
 
+/// Re-sends a stage's last output once when no newer one followed within a
+/// delay (--republish-ms; 0: off). For failover: a standby's output for the
+/// tick in flight when its primary died was dropped by the readers (the
+/// primary still owned the topic); once the primary's deadline has expired,
+/// the re-sent sample is the standby's and gets through, and that tick is not
+/// lost. Downstream stages see the repeat as a second sample of a tick they
+/// may already have (counted, never mixed). Sent() on the thread that wrote,
+/// Poll() from the main loop.
+template <class Msg>
+class Republisher {
+ public:
+  Republisher(const Writer<Msg>& writer, double delay_ms)
+      : writer_(writer), delay_ns_(static_cast<std::int64_t>(delay_ms * 1e6)) {}
+  bool enabled() const { return delay_ns_ > 0; }
+  void Sent(const Msg& sample) {
+    if (!enabled()) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_ = sample;
+    sent_ns_ = NowNs();
+    pending_ = true;
+  }
+  void Poll() {
+    if (!enabled()) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!pending_ || NowNs() - sent_ns_ < delay_ns_) return;
+    pending_ = false;
+    if (writer_.Write(last_)) ++count_;
+  }
+  std::uint64_t count() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return count_;
+  }
+
+ private:
+  Writer<Msg> writer_;  // its own copy: the same DDS writer, its own failure count
+  std::int64_t delay_ns_;
+  mutable std::mutex mutex_;
+  Msg last_;
+  std::int64_t sent_ns_ = 0;
+  bool pending_ = false;
+  std::uint64_t count_ = 0;
+};
+
 /// A stage's main loop, until SIGINT/SIGTERM: a StageReport every second,
 /// and one log line "INFO serving: ..." as soon as the stage's output writer
 /// has been matched by a reader (`output_matched()` > 0) and has written
 /// since. That line is what a hot swap waits for before it retires the old
 /// instance: "ready" only says the entities exist, "serving" that the
 /// downstream stage receives this instance's output.
+/// `poll`, when given, is called every millisecond (a Republisher's Poll).
 void ServeUntilStopped(Signals& signals, StageReporter& report,
-                       const std::function<int()>& output_matched);
+                       const std::function<int()>& output_matched,
+                       const std::function<void()>& poll = {});
 
 /// Runs `body` and maps exceptions to exit codes (InputError and CLI errors
 /// 2, BusError 3, anything else 1), logging the message.
