@@ -28,6 +28,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -411,6 +412,8 @@ int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
     found = wait_answer(first->first, 50.0);
   }
   if (!found) throw std::runtime_error("no answer on " + expect + " within 10 s: is the stage running on domain " + std::to_string(opt.bus.domain) + "?");
+  // Let answers to the repeated first tick drain before timing starts.
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   {
     std::lock_guard<std::mutex> lock(mutex);
     answers.clear();
