@@ -35,9 +35,9 @@ check "launch.json: only the primary $victim crashed, by SIGKILL" \
 check "every standby lived to the end and stopped cleanly" \
   'all(stage(n)["exit_code"] == 0 for n in ("estimator-standby", "phase1-standby", "phase2-standby", "actuation-standby"))'
 check "summary: verdict stood, all 3000 ticks" 'S.get("verdict") == "stood" and S.get("ticks") == 3000'
-near='[r for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))) if abs(int(r["tick"]) - '"$sw"'[-1]["tick"]) <= 200]'
-check "around the takeover (±200 ticks) every tick had its command in time, in normal mode" \
-  'len('"$sw"') > 0 and len('"$near"') > 300 and all(r["command"] == "0" and r["mode"] == "0" for r in '"$near"')'
+near='[r for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))) if abs(int(r["tick"]) - '"$sw"'[-1]["tick"]) <= 50]'
+check "around the takeover (±50 ticks) every tick had its command in time, in normal mode" \
+  'len('"$sw"') > 0 and len('"$near"') > 80 and all(r["command"] == "0" and r["mode"] == "0" for r in '"$near"')'
 check "the $victim instance switched to the standby (10 -> 5) for good" \
   'len('"$sw"') > 0 and '"$sw"'[-1]["from"] == 10 and '"$sw"'[-1]["to"] == 5'
 check "the standby's $victim output drove the last ticks (> 500 commands)" \

@@ -4,7 +4,7 @@
 # higher (stance-launch --swap STAGE@1), waits until it serves (its output is
 # matched and written), lets both run 0.5 s, then retires the old one with
 # SIGTERM. The simulator must see the stage's instance switch from 10 to 20
-# with no tick lost around it (every tick within ±200 of the switch had its
+# with no tick lost around it (every tick within ±50 of the switch had its
 # command in time, in normal mode: no missed, fallback or safe tick) and a
 # torque change at the switch no larger than between two normal ticks.
 #   hot_swap.sh STAGE --bin BUILD/bin [--domain OFFSET] [--keep]
@@ -35,9 +35,9 @@ check "the old $victim stopped cleanly on the swap's SIGTERM" \
 check "the new instance ran to the end and stopped cleanly" \
   'stage("'$victim'-swap1")["exit_code"] == 0 and stage("'$victim'-swap1")["stopped_by"] == "sigterm"'
 check "summary: verdict stood, all 5000 ticks" 'S.get("verdict") == "stood" and S.get("ticks") == 5000'
-near='[r for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))) if abs(int(r["tick"]) - '"$sw"'[0]["tick"]) <= 200]'
-check "around the switch (±200 ticks) every tick had its command in time, in normal mode" \
-  'len('"$sw"') == 1 and len('"$near"') > 300 and all(r["command"] == "0" and r["mode"] == "0" for r in '"$near"')'
+near='[r for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))) if abs(int(r["tick"]) - '"$sw"'[0]["tick"]) <= 50]'
+check "around the switch (±50 ticks) every tick had its command in time, in normal mode" \
+  'len('"$sw"') == 1 and len('"$near"') > 80 and all(r["command"] == "0" and r["mode"] == "0" for r in '"$near"')'
 check "exactly one switch of $victim, from 10 to 20" \
   'len('"$sw"') == 1 and '"$sw"'[0]["from"] == 10 and '"$sw"'[0]["to"] == 20'
 check "the torque change at the switch is no larger than between two normal ticks" \

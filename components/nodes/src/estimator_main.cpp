@@ -101,12 +101,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
            model.name().c_str(), static_cast<long long>(model.nq()),
            static_cast<long long>(model.num_feet()), stand::ToString(robot.config.motion),
            opt.bus.domain, opt.bus.transport.c_str());
-  bus::ServeUntilStopped(signals, report, [&] { return out.matched(); },
-                         again.enabled() ? std::function<void()>([&] { again.Poll(); }) : nullptr);
-  dds.Stop();
-  report.Publish();
-  bus::Log(bus::LogLevel::kInfo, "stopped: %s", report.Json().c_str());
-  return bus::kExitOk;
+  return bus::ServeStage(signals, dds, report, [&] { return out.matched(); }, again);
 }
 
 }  // namespace

@@ -128,12 +128,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
 
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, solver %s",
            opt.bus.domain, opt.bus.transport.c_str(), opt.strength, solver.c_str());
-  bus::ServeUntilStopped(signals, report, [&] { return out.matched(); },
-                         again.enabled() ? std::function<void()>([&] { again.Poll(); }) : nullptr);
-  dds.Stop();
-  report.Publish();
-  bus::Log(bus::LogLevel::kInfo, "stopped: %s", report.Json().c_str());
-  return bus::kExitOk;
+  return bus::ServeStage(signals, dds, report, [&] { return out.matched(); }, again);
 }
 
 }  // namespace

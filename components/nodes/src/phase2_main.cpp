@@ -156,13 +156,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase2Parameters& params,
       bus::kPhase1Topic);
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d", opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  bus::ServeUntilStopped(
-      signals, stage.report(), [&] { return stage.matched(); },
-      stage.again().enabled() ? std::function<void()>([&] { stage.again().Poll(); }) : nullptr);
-  dds.Stop();
-  stage.report().Publish();
-  bus::Log(bus::LogLevel::kInfo, "stopped: %s", stage.report().Json().c_str());
-  return bus::kExitOk;
+  return bus::ServeStage(signals, dds, stage.report(), [&] { return stage.matched(); },
+                         stage.again());
 }
 
 }  // namespace

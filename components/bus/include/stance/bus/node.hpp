@@ -168,6 +168,20 @@ void ServeUntilStopped(Signals& signals, StageReporter& report,
                        const std::function<int()>& output_matched,
                        const std::function<void()>& poll = {});
 
+/// The end of a one-output stage's main(): ServeUntilStopped (polling
+/// `again` when it is enabled), then the bus stopped, a last report and the
+/// "stopped" log line with the counters. Returns kExitOk.
+template <class Msg>
+int ServeStage(Signals& signals, Bus& dds, StageReporter& report,
+               const std::function<int()>& output_matched, Republisher<Msg>& again) {
+  ServeUntilStopped(signals, report, output_matched,
+                    again.enabled() ? std::function<void()>([&again] { again.Poll(); }) : nullptr);
+  dds.Stop();
+  report.Publish();
+  Log(LogLevel::kInfo, "stopped: %s", report.Json().c_str());
+  return kExitOk;
+}
+
 /// Runs `body` and maps exceptions to exit codes (InputError and CLI errors
 /// 2, BusError 3, anything else 1), logging the message.
 int RunGuarded(const std::function<int()>& body);
