@@ -383,7 +383,7 @@ TEST(SimNodeRealtime, StepsOnTheWallClockWithNoLateCommandsWhenTheControllerIsFa
               s.real_time_factor);
 }
 
-TEST(SimNodeRealtime, SlowAnswersAreLateAndTheLastCommandIsHeld) {
+TEST(SimNodeRealtime, SlowAnswersAreLateAndTheNewestCommandIsHeld) {
   Rig run(74, 1.0, Options(Timing::kRealtime), Torques::kPd, [](std::uint64_t tick, Answer& a) {
     if (tick > 0 && tick % 100 == 0) a.delay_us = 3000;
   });
@@ -395,21 +395,24 @@ TEST(SimNodeRealtime, SlowAnswersAreLateAndTheLastCommandIsHeld) {
   for (long k = 100; k < 1000; k += 100) {
     EXPECT_EQ(run.row(k).use, CommandUse::kLateArrived) << k;
   }
-  // A late tick holds the torques of the last command applied in time.
-  long last_on_time = -1;
-  for (long k = 0; k < s.ticks; ++k) {
+  // A late tick steps with the newest command there is: it holds the torques
+  // applied in the tick before, unless a command came late since (then those,
+  // counted in late_applied). So the torques change at exactly late_applied
+  // of the late ticks.
+  long changed = 0;
+  for (long k = 1; k < s.ticks; ++k) {
     const TelemetryRow& r = run.row(k);
-    if (r.use == CommandUse::kOnTime) {
-      last_on_time = k;
-      continue;
-    }
+    if (r.use == CommandUse::kOnTime) continue;
     ASSERT_TRUE(r.use == CommandUse::kLate || r.use == CommandUse::kLateArrived) << k;
+    bool same = true;
     for (Index j = 0; j < run.nq(); ++j) {
-      const double expected =
-          last_on_time < 0 ? 0.0 : run.row(last_on_time).tau[static_cast<std::size_t>(j)];
-      ASSERT_EQ(r.tau[static_cast<std::size_t>(j)], expected) << k;
+      same = same && r.tau[static_cast<std::size_t>(j)] == run.row(k - 1).tau[static_cast<std::size_t>(j)];
     }
+    if (!same) ++changed;
   }
+  // (Whether a late command gets applied depends on the host's timing: 0 here
+  // when idle, 1 or more under load; the realtime set applies hundreds.)
+  EXPECT_EQ(changed, s.late_applied);
   // The late answers' latencies are in the statistics (beyond one period).
   EXPECT_GT(s.latency[kStateToCommand].max, 2500.0);
   std::printf("realtime, 3 ms delay every 100th tick: late %ld, late arrivals %ld, missed %ld, "
