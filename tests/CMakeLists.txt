@@ -2,11 +2,17 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # stance_add_test(NAME SOURCES... LIBS ...): one GoogleTest binary, discovered by ctest.
+# stance_add_test(NAME SOURCES ... LIBS ... [SERIAL]): SERIAL for tests that
+# measure timing on the bus, which other tests running beside them disturb.
 function(stance_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(ARG_SERIAL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endfunction()
 
 add_subdirectory(support)

@@ -3,7 +3,7 @@
 # it shares with stance-stand.
 stance_add_test(sim_node_test SOURCES sim_node_test.cpp
   LIBS stance_sim_node stance_estimator stance_contact stance_allocation_counter
-       nlohmann_json::nlohmann_json Threads::Threads stance_test_shm)
+       nlohmann_json::nlohmann_json Threads::Threads stance_test_shm SERIAL)
 stance_add_test(stance_sim_main_test SOURCES stance_sim_main_test.cpp
   LIBS stance_sim_node Threads::Threads stance_test_shm stance_test_programs)
 add_dependencies(stance_sim_main_test stance-sim)
