@@ -38,27 +38,6 @@ constexpr std::uint32_t kPhaseSolved = 0;
 constexpr std::uint32_t kPhaseNone = 99;
 constexpr std::uint32_t kReasonPhase1Failed = 4;
 
-/// (later − earlier) [µs], NaN when either stamp is missing.
-double Span(std::int64_t earlier, std::int64_t later) {
-  if (earlier <= 0 || later <= 0) return kNaN;
-  return 1e-3 * static_cast<double>(later - earlier);
-}
-
-void Latencies(const msg::TickHeader& h, std::array<double, kMetricCount>& out) {
-  const auto& r = h.received_ns();
-  const auto& p = h.published_ns();
-  out[kStateToCommand] = Span(p[kSim], r[kSim]);
-  out[kEstimatorCompute] = Span(r[kEst], p[kEst]);
-  out[kPhase1Compute] = Span(r[kP1], p[kP1]);
-  out[kPhase2Compute] = Span(r[kP2], p[kP2]);
-  out[kActuationCompute] = Span(r[kAct], p[kAct]);
-  out[kHopState] = Span(p[kSim], r[kEst]);
-  out[kHopProblem] = Span(p[kEst], r[kP1]);
-  out[kHopPhase1] = Span(p[kP1], r[kP2]);
-  out[kHopPhase2] = Span(p[kP2], r[kAct]);
-  out[kHopCommand] = Span(p[kAct], r[kSim]);
-}
-
 timespec ToTimespec(std::int64_t ns) {
   timespec ts;
   ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000LL);
@@ -144,12 +123,6 @@ int ExitCode(RunVerdict verdict) {
   }
 }
 
-const char* MetricName(int metric) {
-  static const char* const kNames[kMetricCount] = {
-      "state_to_command", "estimator",   "phase1",      "phase2",     "actuation",
-      "hop_state",        "hop_problem", "hop_phase1",  "hop_phase2", "hop_command"};
-  return metric >= 0 && metric < kMetricCount ? kNames[metric] : "unknown";
-}
 
 // ---- the command slot (shared with the reader callback) ----
 
@@ -191,7 +164,7 @@ struct Inbox {
     if (tick == awaited && !have && tick < rows.size()) {
       slot = c;
       bus::StampReceived(slot.header(), bus::Stage::kSimulator, taken_ns, instance);
-      Latencies(slot.header(), rows[tick].latency_us);
+      bus::ChainLatencies(slot.header(), rows[tick].latency_us);
       have = true;
       cv.notify_one();
       return;
@@ -208,7 +181,7 @@ struct Inbox {
       ++late_arrivals;
       msg::TickHeader h = c.header();
       bus::StampReceived(h, bus::Stage::kSimulator, taken_ns, instance);
-      Latencies(h, rows[tick].latency_us);
+      bus::ChainLatencies(h, rows[tick].latency_us);
       rows[tick].use = CommandUse::kLateArrived;
       if (!have_late || tick > late.header().tick()) {
         late = c;
@@ -304,7 +277,7 @@ struct SimNode::Impl {
     step_us.resize(static_cast<std::size_t>(ticks), 0.0);
     scratch.reserve(static_cast<std::size_t>(ticks) + 1);
     TelemetryRow blank;
-    blank.latency_us.fill(kNaN);
+    std::fill(std::begin(blank.latency_us), std::end(blank.latency_us), kNaN);
     inbox->rows.assign(static_cast<std::size_t>(ticks), blank);
     inbox->nq = static_cast<std::uint32_t>(nq);
     inbox->instance = static_cast<std::uint32_t>(o.node.strength);

@@ -75,23 +75,12 @@ enum class CommandUse : int {
   kLateArrived = 3,  ///< As kLate, and command k came afterwards (discarded).
 };
 
-/// The per-tick latencies, in the order of the telemetry columns and the
-/// summary's "latency" object.
-enum Metric : int {
-  kStateToCommand = 0,  ///< state k published → command k received (the sim's round trip)
-  kEstimatorCompute,    ///< each stage: published − received
-  kPhase1Compute,
-  kPhase2Compute,
-  kActuationCompute,
-  kHopState,    ///< sim published → estimator received
-  kHopProblem,  ///< estimator published → phase1 received
-  kHopPhase1,   ///< phase1 published → phase2 received
-  kHopPhase2,   ///< phase2 published → actuation received
-  kHopCommand,  ///< actuation published → sim received
-  kMetricCount
-};
-/// "state_to_command", "estimator", ..., "hop_command".
-const char* MetricName(int metric);
+// The per-tick latencies (bus::Metric), in the order of the telemetry
+// columns and the summary's "latency" object.
+using bus::kMetricCount;
+using bus::kStateToCommand;
+using bus::kHopCommand;
+using bus::MetricName;
 
 struct SimNodeOptions {
   bus::NodeOptions node;  ///< Strength (writer strength, instance id), name.
@@ -117,7 +106,7 @@ struct TelemetryRow {
   CommandUse use = CommandUse::kMissed;
   /// Metric values [µs] from command k's stamps; NaN when a stamp is missing
   /// or the command never came.
-  std::array<double, kMetricCount> latency_us{};
+  double latency_us[kMetricCount] = {};
   std::array<double, msg::MAX_JOINTS> tau{};  ///< Applied torques (first nq) [N·m, N].
 };
 
