@@ -473,14 +473,13 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
     TelemetryRow& row = rows[static_cast<std::size_t>(k)];
     row.tick = static_cast<std::uint64_t>(k);
     row.t = simulator.time();
-    int switches_before = sum.switch_count;
+    const int switches_before = sum.switch_count;
     if (use == CommandUse::kOnTime) {
       consecutive = 0;
       const std::int64_t arrival = command.header().received_ns()[kSim];
       const double gap_ms =
           last_arrival_ns > 0 ? 1e-6 * static_cast<double>(arrival - last_arrival_ns) : 0.0;
       if (k > 0) sum.max_gap_ms = std::max(sum.max_gap_ms, gap_ms);
-      switches_before = sum.switch_count;
       TrackInstances(command.header(), k, gap_ms, last_instance, sum);
       last_arrival_ns = arrival;
       for (Index j = 0; j < nq; ++j) tau[j] = command.tau()[static_cast<std::size_t>(j)];
@@ -527,8 +526,12 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
       }
     }
     for (Index j = 0; j < nq; ++j) row.tau[static_cast<std::size_t>(j)] = tau[j];
+    // |τ_k − τ_{k−1}|∞ / h and its joint, once per tick: for the switches and
+    // both maxima below.
+    double rate = 0.0;
+    Index rate_joint = -1;
+    if (k > 0 && nq > 0) rate = (tau - prev_tau).cwiseAbs().maxCoeff(&rate_joint) / h;
     if (k > 0) {
-      const double rate = (tau - prev_tau).lpNorm<Eigen::Infinity>() / h;
       // Compared over the stand criteria's window (after landing), as max_dtau_dt.
       if (sum.switch_count == switches_before && monitor.in_window()) {
         sum.max_dtau_dt_without_switch = std::max(sum.max_dtau_dt_without_switch, rate);
@@ -553,15 +556,10 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
     row.base_z = now.p_WB.z();
     row.height_error = now.p_WB.z() - setup.height;
     row.tilt_deg = monitor.tilt_deg();
-    if (monitor.in_window() && k > 0) {
-      for (Index j = 0; j < nq; ++j) {
-        const double rate = std::abs(tau[j] - prev_tau[j]) / h;
-        if (rate > sum.max_dtau_dt) {
-          sum.max_dtau_dt = rate;
-          sum.max_dtau_joint = static_cast<int>(j);
-          sum.max_dtau_time = row.t;
-        }
-      }
+    if (monitor.in_window() && k > 0 && rate > sum.max_dtau_dt) {
+      sum.max_dtau_dt = rate;
+      sum.max_dtau_joint = static_cast<int>(rate_joint);
+      sum.max_dtau_time = row.t;
     }
     prev_tau = tau;
     if (!standing) {
