@@ -33,56 +33,57 @@ class Phase2Stage {
 
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto& n = report_.counters();
-    n.inputs.fetch_add(1, std::memory_order_relaxed);
     const std::uint64_t tick = in.header().tick();
-    if (done_any_ && tick < done_tick_) {
-      n.stale.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    if (have_problem_ && problem_tick_ != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
+    if (!Admit(tick, have_problem_, problem_tick_)) return;
     have_problem_ = false;
     problem_status_ = in.status() == 0 ? bus::FromMessage(in, problem_) : "estimator reported a bad state";
     reset_warm_start_ = reset_warm_start_ || in.contact_set_changed() != 0;
     problem_tick_ = tick;
     problem_taken_ns_ = taken_ns;
     have_problem_ = true;
-    if (have_phase1_) {
-      if (phase1_tick_ == tick) {
-        Solve();
-      } else if (phase1_tick_ < tick) {  // its problem never came: overtaken
-        n.mismatched.fetch_add(1, std::memory_order_relaxed);
-        have_phase1_ = false;
-      }
-    }
+    Pair(tick, have_phase1_, phase1_tick_);
   }
 
   void OnPhase1(const msg::ContactSolution& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto& n = report_.counters();
-    n.inputs.fetch_add(1, std::memory_order_relaxed);
     const std::uint64_t tick = in.header().tick();
-    if (done_any_ && tick < done_tick_) {
-      n.stale.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    if (have_phase1_ && phase1_tick_ != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
+    if (!Admit(tick, have_phase1_, phase1_tick_)) return;
     phase1_header_ = in.header();
     phase1_status_ = bus::FromMessage(in, phase1_);
     phase1_tick_ = tick;
     phase1_taken_ns_ = taken_ns;
     have_phase1_ = true;
-    if (have_problem_) {
-      if (problem_tick_ == tick) {
-        Solve();
-      } else if (problem_tick_ < tick) {
-        n.mismatched.fetch_add(1, std::memory_order_relaxed);
-        have_problem_ = false;
-      }
-    }
+    Pair(tick, have_problem_, problem_tick_);
   }
 
  private:
+  // An input of either kind (mutex held): counted; false (dropped, stale) when
+  // older than the last tick solved. One of another tick held on the same
+  // side is replaced by it (mismatched).
+  bool Admit(std::uint64_t tick, bool have_same_side, std::uint64_t same_side_tick) {
+    auto& n = report_.counters();
+    n.inputs.fetch_add(1, std::memory_order_relaxed);
+    if (done_any_ && tick < done_tick_) {
+      n.stale.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    if (have_same_side && same_side_tick != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
+    return true;
+  }
+
+  // One side now holds `tick` (mutex held): solve when the other side holds
+  // the same tick; an older input held on the other side was overtaken and
+  // will never be paired (mismatched, dropped).
+  void Pair(std::uint64_t tick, bool& have_other, std::uint64_t other_tick) {
+    if (!have_other) return;
+    if (other_tick == tick) {
+      Solve();
+    } else if (other_tick < tick) {
+      report_.counters().mismatched.fetch_add(1, std::memory_order_relaxed);
+      have_other = false;
+    }
+  }
+
   // Both inputs of one tick are here (mutex held).
   void Solve() {
     auto& n = report_.counters();
