@@ -1,15 +1,18 @@
-// Bus over real Fast DDS in one process (shared memory, own domain): the QoS
-// profiles load, samples arrive intact, and exclusive ownership with the
-// failover profiles' deadline hands a topic to the standby when the owner
-// goes quiet.
+// Bus over real Fast DDS in one process (shared memory, own domain) with the
+// default QoS: the profiles load, a second profiles file is refused, samples
+// arrive intact, and the stronger writer owns a topic. The failover QoS has
+// its own binary (bus_failover_test.cpp): Fast DDS keeps profiles
+// process-wide, so one process uses one profiles file.
 #include "stance/bus/bus.hpp"
 
 #include <gtest/gtest.h>
 
+#include "bus_test_support.hpp"
 #include "clean_shm.hpp"
 
 #include <atomic>
 #include <chrono>
+#include <string>
 #include <cstdlib>
 #include <thread>
 
@@ -20,24 +23,23 @@ constexpr int kDomain = 31;
 
 const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
 
-template <class Predicate>
-bool WaitFor(Predicate done, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return done();
-}
+}  // namespace
 
-BusOptions Options(const char* name, const std::string& qos_file = "") {
+namespace testing {
+BusOptions Options(const char* name, const std::string& qos_file) {
   BusOptions o;
   o.domain = kDomain;
   o.name = name;
   o.qos_file = qos_file;
   return o;
 }
-const std::string kFailoverQos = STANCE_SOURCE_DIR "/deploy/qos/stance_failover.xml";
+}  // namespace testing
+
+namespace {
+using testing::Options;
+using testing::TwoWriters;
+using testing::WaitFor;
+
 
 TEST(Bus, UnknownProfileAndMissingFileAreNamed) {
   BusOptions o = Options("bad");
@@ -51,6 +53,18 @@ TEST(Bus, UnknownProfileAndMissingFileAreNamed) {
   o.transport = "shm";
   o.qos_file = "/nonexistent/profiles.xml";
   EXPECT_THROW(Bus{o}, BusError);
+}
+
+TEST(Bus, ASecondProfilesFileInTheSameProcessIsRefusedAndNamed) {
+  Bus first(Options("first"));  // the default file
+  try {
+    Bus second(Options("second", STANCE_SOURCE_DIR "/deploy/qos/stance_failover.xml"));
+    FAIL() << "expected BusError";
+  } catch (const BusError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("stance_failover.xml"), std::string::npos) << what;
+    EXPECT_NE(what.find("stance_profiles.xml"), std::string::npos) << what;
+  }
 }
 
 TEST(Bus, SampleArrivesIntactWithItsTick) {
@@ -76,70 +90,15 @@ TEST(Bus, SampleArrivesIntactWithItsTick) {
   EXPECT_EQ(reader.counters().samples.load(), 1u);
 }
 
-TEST(Bus, WithFailoverQosTheStrongerWriterOwnsTheTopicAndTheStandbyTakesOverWhenItStops) {
-  Bus weak_bus(Options("weak", kFailoverQos)), strong_bus(Options("strong", kFailoverQos)),
-      sub(Options("sub", kFailoverQos));
-  std::atomic<int> from_weak{0}, from_strong{0};
-  auto reader = sub.MakeReader<msg::JointCommand>([&](const msg::JointCommand& c, std::int64_t) {
-    (c.header().instance()[4] == 20 ? from_strong : from_weak)++;
-  });
-  auto weak = weak_bus.MakeWriter<msg::JointCommand>(TopicOf<msg::JointCommand>::kDefaultTopic, 10);
-  auto strong =
-      strong_bus.MakeWriter<msg::JointCommand>(TopicOf<msg::JointCommand>::kDefaultTopic, 20);
-  ASSERT_TRUE(WaitFor([&] { return weak.matched() > 0 && strong.matched() > 0; }, 10.0));
-  msg::JointCommand w, s;
-  w.header().instance()[4] = 10;
-  s.header().instance()[4] = 20;
-  // Both publish every millisecond: the strong one is delivered. The weak
-  // one gets through only while the strong one misses its 5 ms deadline,
-  // which a loaded 2-core host does now and then between two writes.
-  for (int k = 0; k < 20; ++k) {  // warm-up: both discovered and alive
-    weak.Write(w);
-    strong.Write(s);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  from_weak = 0;
-  from_strong = 0;
-  for (int k = 0; k < 200; ++k) {
-    w.header().tick(k);
-    s.header().tick(k);
-    weak.Write(w);
-    strong.Write(s);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  std::printf("owner delivered %d, standby %d of 200\n", from_strong.load(), from_weak.load());
-  EXPECT_GT(from_strong.load(), 150);
-  EXPECT_LT(from_weak.load(), 20);
-  from_weak = 0;
-  // The strong writer stops writing (as if killed): after its 5 ms deadline
-  // the weak one's samples get through.
-  const auto quiet = std::chrono::steady_clock::now();
-  int k = 200;
-  while (from_weak.load() == 0 && std::chrono::steady_clock::now() - quiet < std::chrono::seconds(2)) {
-    w.header().tick(k++);
-    weak.Write(w);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  const double handover_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - quiet).count();
-  ASSERT_GT(from_weak.load(), 0) << "the standby never took over";
-  std::printf("handover after the owner went quiet: %.1f ms\n", handover_ms);
-  EXPECT_LT(handover_ms, 100.0);
-}
-
 TEST(Bus, WithDefaultQosTheStrongerWriterOwnsTheTopic) {
-  Bus weak_bus(Options("weak")), strong_bus(Options("strong")), sub(Options("sub"));
-  std::atomic<int> from_weak{0}, from_strong{0};
-  auto reader = sub.MakeReader<msg::JointCommand>([&](const msg::JointCommand& c, std::int64_t) {
-    (c.header().instance()[4] == 20 ? from_strong : from_weak)++;
-  });
-  auto weak = weak_bus.MakeWriter<msg::JointCommand>(TopicOf<msg::JointCommand>::kDefaultTopic, 10);
-  auto strong =
-      strong_bus.MakeWriter<msg::JointCommand>(TopicOf<msg::JointCommand>::kDefaultTopic, 20);
-  ASSERT_TRUE(WaitFor([&] { return weak.matched() > 0 && strong.matched() > 0; }, 10.0));
-  msg::JointCommand w, s;
-  w.header().instance()[4] = 10;
-  s.header().instance()[4] = 20;
+  TwoWriters rig("");
+  ASSERT_TRUE(rig.Matched());
+  std::atomic<int>& from_weak = rig.from_weak;
+  std::atomic<int>& from_strong = rig.from_strong;
+  auto& weak = rig.weak;
+  auto& strong = rig.strong;
+  auto& w = rig.w;
+  auto& s = rig.s;
   // Warm-up: until the reader has discovered the owner (matched() is the
   // writers' side of discovery; the reader's may come later).
   ASSERT_TRUE(WaitFor(

@@ -52,20 +52,26 @@ std::string ResolveQosFile(const std::string& requested) {
   return STANCE_DEFAULT_QOS_FILE;
 }
 
-/// Profiles are process-wide in Fast DDS: load each file once.
+/// Profiles are process-wide in Fast DDS, and a name defined again by a
+/// second file is ignored (the first definition wins): a process uses one
+/// profiles file, loaded once; another one is refused instead of being
+/// silently half-applied.
 void LoadProfiles(const std::string& file) {
   static std::mutex mutex;
-  static std::vector<std::string> loaded;
+  static std::string loaded;
   std::lock_guard<std::mutex> lock(mutex);
-  for (const auto& f : loaded) {
-    if (f == file) return;
+  if (loaded == file) return;
+  if (!loaded.empty()) {
+    throw BusError(file + ": this process already uses the QoS profiles of " + loaded +
+                   "; Fast DDS keeps profiles process-wide (the first definition of a name "
+                   "wins), so a process uses one profiles file");
   }
   if (!FileExists(file)) throw BusError("QoS profiles file not found: " + file);
   if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
       ReturnCode_t::RETCODE_OK) {
     throw BusError(file + ": Fast DDS could not parse this XML profiles file");
   }
-  loaded.push_back(file);
+  loaded = file;
 }
 
 class Listener : public dds::DataReaderListener {
