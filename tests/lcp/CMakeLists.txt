@@ -1,1 +1,2 @@
 stance_add_test(lemke_test SOURCES lemke_test.cpp LIBS stance_lcp stance_allocation_counter)
+stance_add_test(low_rank_lemke_test SOURCES low_rank_lemke_test.cpp LIBS stance_lcp stance_allocation_counter)

@@ -1,0 +1,469 @@
+// Lemke's algorithm on w = U Vᵀ z + q with a compact basis. See
+// low_rank_lemke.hpp and docs/solver.md.
+#include "stance/lcp/low_rank_lemke.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "dense_lu.hpp"
+#include "stance/core/clock.hpp"
+
+namespace stance::lcp {
+
+LowRankLcpWorkspace::LowRankLcpWorkspace(Index capacity, Index max_rank)
+    : capacity_(capacity),
+      max_rank_(max_rank),
+      u_(capacity * max_rank),
+      q_(capacity),
+      d_(capacity),
+      b_(capacity),
+      wval_(capacity),
+      wdir_(capacity),
+      block_((max_rank + 1) * (max_rank + 1)),
+      cval_(max_rank + 1),
+      cdir_(max_rank + 1),
+      small_(4 * (max_rank + 1)),
+      lex_(capacity * (max_rank + 1) + (max_rank + 1) * (max_rank + 1)),
+      perm_(max_rank + 1),
+      rows_(max_rank + 1),
+      cols_(max_rank + 1),
+      row_pos_(capacity),
+      ties_(capacity + max_rank + 1),
+      tie_map_(capacity + max_rank + 1),
+      w_basic_(capacity) {}
+
+namespace {
+
+/// Solves Aᵀ y = g in place (g becomes y) with the factors P A = L U of
+/// internal::LuFactor. `scratch` has room for n doubles.
+template <typename MatrixType, typename VectorType>
+void LuSolveTransposedInPlace(const MatrixType& LU, const int* perm, VectorType& g, double* scratch) {
+  const Index n = LU.rows();
+  Eigen::Map<VectorX> s(scratch, n);
+  s = g;
+  LU.template triangularView<Eigen::Upper>().transpose().solveInPlace(s);
+  LU.template triangularView<Eigen::UnitLower>().transpose().solveInPlace(s);
+  for (Index i = 0; i < n; ++i) g[perm[i]] = s[i];
+}
+
+}  // namespace
+
+/// One run of Lemke's algorithm on the scaled problem held by the workspace.
+/// Variables: w_i = i, z_i = n + i, z₀ = 2n. A basic variable lives in a
+/// slot: slot i < n is the slack w_i (when basic), slot n + b is the b-th
+/// structural column (cols_[b]).
+class LowRankPivoting {
+ public:
+  LowRankPivoting(Index n, Index r, const ConstMatrixRef& V, const LemkeParameters& params,
+                  LowRankLcpWorkspace& ws)
+      : n_(n),
+        r_(r),
+        kmax_(r + 1),
+        V_(V),
+        params_(params),
+        ws_(ws),
+        U_(ws.u_.data(), n, r),
+        q_(ws.q_.data(), n),
+        d_(ws.d_.data(), n),
+        b_(ws.b_.data(), n),
+        wval_(ws.wval_.data(), n),
+        wdir_(ws.wdir_.data(), n) {
+    max_pivots_ = params.max_pivots > 0 ? params.max_pivots : static_cast<int>(20 * n + 100);
+  }
+
+  /// Starts from the all-slack basis, or from the complementary basis
+  /// `z_basic` when given. Returns false when that basis is too large for the
+  /// rank or singular (the caller then starts cold).
+  bool Start(const std::uint8_t* z_basic) {
+    k_ = 0;
+    for (Index i = 0; i < n_; ++i) ws_.w_basic_[i] = 1, ws_.row_pos_[i] = -1;
+    if (z_basic != nullptr) {
+      for (Index i = 0; i < n_; ++i) {
+        if (!z_basic[i]) continue;
+        if (k_ == r_) return false;  // more basic z's than the rank allows: singular
+        ws_.w_basic_[i] = 0;
+        ws_.rows_[k_] = static_cast<int>(i);
+        ws_.row_pos_[i] = static_cast<int>(k_);
+        ws_.cols_[k_] = ZVar(i);
+        ++k_;
+      }
+    }
+    d_.setOnes();  // not used by the structural columns until z₀ is basic
+    return Factor();
+  }
+
+  /// Runs Lemke from the basis set by Start(). Returns kSolved with a
+  /// complementary basis (z₀ nonbasic), or the failure.
+  LcpStatus Run() {
+    if (!Values()) return LcpStatus::kNumericalFailure;
+    double lowest = INFINITY;
+    for (Index s = 0; s < Slots(); ++s) {
+      if (IsSlot(s)) lowest = std::min(lowest, Value(s));
+    }
+    if (lowest >= 0.0) return LcpStatus::kSolved;  // the starting basis is complementary
+
+    // Covering vector d = B₀·1, so that B₀⁻¹ d = 1 (d = 1 for the all-slack
+    // basis): d = 1_W − U Σ_{z_j ∈ S} V_j.
+    Eigen::Map<VectorX> vsum(ws_.small_.data(), r_);
+    vsum.setZero();
+    for (Index c = 0; c < k_; ++c) vsum += V_.row(ws_.cols_[c] - n_).transpose();
+    d_.noalias() = -U_ * vsum;
+    for (Index i = 0; i < n_; ++i) {
+      if (ws_.w_basic_[i]) d_[i] += 1.0;
+    }
+    // z₀ enters with direction B₀⁻¹(−d) = −1: the lexicographically most
+    // negative row leaves.
+    Index count = 0;
+    for (Index s = 0; s < Slots(); ++s) {
+      if (IsSlot(s) && Value(s) <= lowest + params_.tie_tolerance * (1.0 + std::abs(lowest))) {
+        ws_.ties_[count++] = static_cast<int>(s);
+      }
+    }
+    const Index first = LexicographicMinimum(count, /*divide_by_direction=*/false);
+    int leaving = VarAt(first);
+    if (!PivotOn(first, Z0())) return LcpStatus::kNumericalFailure;
+    int entering = Complement(leaving);
+
+    while (true) {
+      if (pivots_ >= max_pivots_) return LcpStatus::kPivotCap;
+      Direction(entering);
+      const Index slot = RatioTest();
+      if (slot < 0) return LcpStatus::kRayTermination;
+      leaving = VarAt(slot);
+      if (!PivotOn(slot, entering)) return LcpStatus::kNumericalFailure;
+      if (leaving == Z0()) return LcpStatus::kSolved;
+      entering = Complement(leaving);
+    }
+  }
+
+  /// z (scaled) of the current basis, negatives clamped; returns how far
+  /// below zero the raw values went.
+  double Solution(Eigen::Ref<VectorX> z) const {
+    z.setZero();
+    double negativity = 0.0;
+    for (Index c = 0; c < k_; ++c) {
+      const int v = ws_.cols_[c];
+      if (v == Z0()) continue;
+      negativity = std::max(negativity, -ws_.cval_[c]);
+      z[v - n_] = std::max(ws_.cval_[c], 0.0);
+    }
+    return negativity;
+  }
+
+  /// Flags of the basic z's of the current (complementary) basis.
+  void BasisFlags(std::vector<std::uint8_t>& z_basic) const {
+    z_basic.assign(n_, 0);
+    for (Index c = 0; c < k_; ++c) {
+      if (ws_.cols_[c] != Z0()) z_basic[ws_.cols_[c] - n_] = 1;
+    }
+  }
+
+  int pivots() const { return pivots_; }
+  int refactorizations() const { return refactorizations_; }
+
+ private:
+  int ZVar(Index i) const { return static_cast<int>(n_ + i); }
+  int Z0() const { return static_cast<int>(2 * n_); }
+  int Complement(int v) const { return v < n_ ? v + static_cast<int>(n_) : v - static_cast<int>(n_); }
+  Index Slots() const { return n_ + k_; }
+  bool IsSlot(Index s) const { return s >= n_ || ws_.w_basic_[s]; }
+  double Value(Index s) const { return s < n_ ? wval_[s] : ws_.cval_[s - n_]; }
+  double Dir(Index s) const { return s < n_ ? wdir_[s] : ws_.cdir_[s - n_]; }
+  int VarAt(Index s) const { return s < n_ ? static_cast<int>(s) : ws_.cols_[s - n_]; }
+
+  /// Entry (i, ·) of the structural column of variable v (z_j or z₀) in
+  /// [I, −M, −d].
+  double Structural(Index i, int v) const {
+    return v == Z0() ? -d_[i] : -U_.row(i).dot(V_.row(v - n_));
+  }
+
+  /// Builds and factors the k × k block of B on the rows whose slack is
+  /// nonbasic. False when it is (numerically) singular.
+  bool Factor() {
+    ++refactorizations_;
+    Eigen::Map<MatrixX> block(ws_.block_.data(), k_, k_);
+    for (Index c = 0; c < k_; ++c)
+      for (Index a = 0; a < k_; ++a) block(a, c) = Structural(ws_.rows_[a], ws_.cols_[c]);
+    return k_ == 0 || internal::LuFactor(block, ws_.perm_.data()) >= 1e-13;
+  }
+
+  /// Solves B x = b_ into (xc, xw): xc on the structural columns, xw on the
+  /// slacks (meaningful where w is basic). O(k² + n r).
+  bool SolveBasis(double* xc_data, VectorMap xw) {
+    Eigen::Map<VectorX> xc(xc_data, k_);
+    for (Index a = 0; a < k_; ++a) xc[a] = b_[ws_.rows_[a]];
+    const Eigen::Map<const MatrixX> block(ws_.block_.data(), k_, k_);
+    if (k_ > 0) internal::LuSolveInPlace(block, ws_.perm_.data(), xc, ws_.small_.data());
+    // Slack rows: x_W = b_W − Σ_c column_c,W x_c = b_W + U t + d x₀.
+    Eigen::Map<VectorX> t(ws_.small_.data() + kmax_, r_);
+    t.setZero();
+    double x0 = 0.0;
+    for (Index c = 0; c < k_; ++c) {
+      const int v = ws_.cols_[c];
+      if (v == Z0()) {
+        x0 = xc[c];
+      } else {
+        t += xc[c] * V_.row(v - n_).transpose();
+      }
+    }
+    xw = b_;
+    xw.noalias() += U_ * t;
+    if (x0 != 0.0) xw += x0 * d_;
+    return xc.allFinite() && std::isfinite(x0);
+  }
+
+  /// Basic values x_B = B⁻¹ q, recomputed from scratch (no drift).
+  bool Values() {
+    b_ = q_;
+    return SolveBasis(ws_.cval_.data(), wval_);
+  }
+
+  /// Direction B⁻¹ a_v of the entering variable v.
+  void Direction(int v) {
+    if (v < n_) {
+      b_.setZero();
+      b_[v] = 1.0;
+    } else if (v < 2 * n_) {
+      b_.noalias() = -U_ * V_.row(v - n_).transpose();
+    } else {
+      b_ = -d_;
+    }
+    SolveBasis(ws_.cdir_.data(), wdir_);
+  }
+
+  /// Lexicographic minimum-ratio test over the basic variables with a
+  /// positive direction entry. Returns the leaving slot, or -1 for ray
+  /// termination.
+  Index RatioTest() {
+    double dmax = 0.0;
+    for (Index s = 0; s < Slots(); ++s) {
+      if (IsSlot(s)) dmax = std::max(dmax, std::abs(Dir(s)));
+    }
+    const double tol = params_.pivot_tolerance * std::max(1.0, dmax);
+    double theta = INFINITY;
+    for (Index s = 0; s < Slots(); ++s) {
+      if (IsSlot(s) && Dir(s) > tol) theta = std::min(theta, std::max(Value(s), 0.0) / Dir(s));
+    }
+    if (!std::isfinite(theta)) return -1;
+    const double band = params_.tie_tolerance * (1.0 + theta);
+    Index count = 0;
+    for (Index s = 0; s < Slots(); ++s) {
+      if (IsSlot(s) && Dir(s) > tol && std::max(Value(s), 0.0) / Dir(s) <= theta + band) {
+        if (VarAt(s) == Z0()) return s;  // z₀ leaving ends the solve: take it
+        ws_.ties_[count++] = static_cast<int>(s);
+      }
+    }
+    return LexicographicMinimum(count, /*divide_by_direction=*/true);
+  }
+
+  /// Among the `count` slots in ties_, the one whose row of B⁻¹ (divided by
+  /// its direction entry when asked) is lexicographically smallest, column
+  /// by column: the classical perturbation q + (ε, ε², …). Numerically
+  /// indistinguishable rows go to the largest direction entry.
+  Index LexicographicMinimum(Index count, bool divide_by_direction) {
+    if (count == 1) return ws_.ties_[0];
+    // Row of B⁻¹ on the columns of the nonbasic-slack rows (the others are
+    // 0, except 1 at a slack's own row): for a slack row i, −column(i)·C_R⁻¹;
+    // for a structural slot c, e_cᵀ C_R⁻¹.
+    const Eigen::Map<const MatrixX> block(ws_.block_.data(), k_, k_);
+    Eigen::Map<MatrixX> rows(ws_.lex_.data(), std::max<Index>(k_, 1), count);
+    for (Index t = 0; t < count; ++t) {
+      const Index s = ws_.ties_[t];
+      auto y = rows.col(t).head(k_);
+      if (s < n_) {
+        for (Index c = 0; c < k_; ++c) y[c] = -Structural(s, ws_.cols_[c]);
+      } else {
+        y.setZero();
+        y[s - n_] = 1.0;
+      }
+      if (k_ > 0) LuSolveTransposedInPlace(block, ws_.perm_.data(), y, ws_.small_.data());
+    }
+    auto entry = [&](Index t, Index j) {
+      const Index s = ws_.ties_[t];
+      const int a = ws_.row_pos_[j];
+      const double e = a >= 0 ? rows(a, t) : (s == j ? 1.0 : 0.0);
+      return divide_by_direction ? e / Dir(s) : e;
+    };
+    // The rows of B⁻¹ are distinct, so some column separates them. `map`
+    // compacts the surviving candidates (indices into ties_ and `rows`).
+    int* map = ws_.tie_map_.data();
+    Index live = count;
+    for (Index t = 0; t < count; ++t) map[t] = static_cast<int>(t);
+    for (Index j = 0; j < n_ && live > 1; ++j) {
+      double best = INFINITY;
+      for (Index t = 0; t < live; ++t) best = std::min(best, entry(map[t], j));
+      const double jband = params_.tie_tolerance * (1.0 + std::abs(best));
+      Index kept = 0;
+      for (Index t = 0; t < live; ++t) {
+        if (entry(map[t], j) <= best + jband) map[kept++] = map[t];
+      }
+      live = kept;
+    }
+    Index row = ws_.ties_[map[0]];
+    for (Index t = 1; t < live; ++t) {
+      const Index s = ws_.ties_[map[t]];
+      if (std::abs(Dir(s)) > std::abs(Dir(row))) row = s;
+    }
+    return row;
+  }
+
+  /// Replaces the variable in `slot` by `entering`, refactors, recomputes
+  /// the values. False on a singular basis or a full block.
+  bool PivotOn(Index slot, int entering) {
+    ++pivots_;
+    int* rows = ws_.rows_.data();
+    int* cols = ws_.cols_.data();
+    int* pos = ws_.row_pos_.data();
+    const bool enters_slack = entering < n_;
+    if (slot < n_) {  // w_i leaves: row i joins the block rows
+      const Index i = slot;
+      ws_.w_basic_[i] = 0;
+      if (enters_slack) {
+        const Index j = entering;
+        ws_.w_basic_[j] = 1;
+        rows[pos[j]] = static_cast<int>(i);
+        pos[i] = pos[j];
+        pos[j] = -1;
+      } else {
+        if (k_ == kmax_) return false;
+        rows[k_] = static_cast<int>(i);
+        pos[i] = static_cast<int>(k_);
+        cols[k_] = entering;
+        ++k_;
+      }
+    } else {  // a structural variable leaves
+      const Index c = slot - n_;
+      if (enters_slack) {
+        const Index j = entering;
+        ws_.w_basic_[j] = 1;
+        const Index a = pos[j];
+        pos[j] = -1;
+        const Index last = k_ - 1;
+        if (a != last) {
+          rows[a] = rows[last];
+          pos[rows[a]] = static_cast<int>(a);
+        }
+        cols[c] = cols[last];
+        --k_;
+      } else {
+        cols[c] = entering;
+      }
+    }
+    return Factor() && Values();
+  }
+
+  Index n_, r_, kmax_;
+  const ConstMatrixRef& V_;
+  const LemkeParameters& params_;
+  LowRankLcpWorkspace& ws_;
+  MatrixMap U_;
+  VectorMap q_, d_, b_, wval_, wdir_;
+  Index k_ = 0;
+  int max_pivots_ = 0;
+  int pivots_ = 0;
+  int refactorizations_ = 0;
+};
+
+LcpResult LowRankLemkeSolver::Solve(const ConstMatrixRef& U, const ConstMatrixRef& V,
+                                    const ConstVectorRef& q, const LemkeParameters& params,
+                                    LowRankLcpWorkspace& ws, Eigen::Ref<VectorX> z,
+                                    LcpBasis* basis) {
+  const Stopwatch clock;
+  LcpResult result;
+  result.residual = INFINITY;
+  const Index n = q.size(), r = U.cols();
+  if (U.rows() != n || V.rows() != n || V.cols() != r || z.size() != n || n > ws.capacity_ ||
+      r > ws.max_rank_ || !U.allFinite() || !V.allFinite() || !q.allFinite()) {
+    if (z.size() == n) z.setZero();
+    if (basis) basis->Clear();
+    result.status = LcpStatus::kBadInput;
+    result.seconds = clock.Seconds();
+    return result;
+  }
+  z.setZero();
+  auto finish = [&](LcpStatus status) {
+    result.status = status;
+    result.seconds = clock.Seconds();
+    if (!IsSolved(status)) {
+      z.setZero();
+      result.verified = false;
+      if (basis) basis->Clear();
+    }
+    return result;
+  };
+  if (n == 0 || q.minCoeff() >= 0.0) {
+    result.verified = true;
+    result.residual = 0.0;
+    if (basis) {
+      basis->z_basic.assign(n, 0);
+      basis->size = n;
+    }
+    return finish(LcpStatus::kTrivial);
+  }
+
+  // Scale: M/m_scale = (U/m_scale) Vᵀ with m_scale = max_i ‖U_i‖ · max_j ‖V_j‖
+  // ≥ max |M_ij| (the dense solver's max-norm would cost O(n² r) here), and
+  // q/q_scale. z = ẑ · q_scale / m_scale, w = ŵ · q_scale.
+  const double m_scale = std::max(U.rowwise().norm().maxCoeff() * V.rowwise().norm().maxCoeff(),
+                                  std::numeric_limits<double>::min());
+  const double q_scale = q.cwiseAbs().maxCoeff();
+  MatrixMap u_scaled(ws.u_.data(), n, r);
+  VectorMap q_scaled(ws.q_.data(), n);
+  u_scaled = U / m_scale;
+  q_scaled = q / q_scale;
+
+  VectorMap w(ws.b_.data(), n);   // b_ is free once pivoting is over
+  Eigen::Map<VectorX> vz(ws.small_.data(), r);
+  auto verifies = [&](double negativity) {
+    vz.noalias() = V.transpose() * z;
+    w.noalias() = U * vz;
+    w += q;
+    double scaled_residual = negativity, z_norm = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      const double zi = z[i] * (m_scale / q_scale), wi = w[i] / q_scale;
+      scaled_residual = std::max(scaled_residual, std::abs(std::min(zi, wi)));
+      z_norm = std::max(z_norm, zi);
+    }
+    if (scaled_residual > params.verify_tolerance * (1.0 + z_norm)) return false;
+    result.verified = true;
+    result.residual = 0.0;
+    for (Index i = 0; i < n; ++i) result.residual = std::max(result.residual, std::abs(std::min(z[i], w[i])));
+    return true;
+  };
+
+  const bool have_warm = basis != nullptr && basis->size == n &&
+                         basis->z_basic.size() >= static_cast<std::size_t>(n);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const bool warm = have_warm && attempt == 0;
+    LowRankPivoting lemke(n, r, V, params, ws);
+    if (warm) {
+      result.warm_start = lemke.Start(basis->z_basic.data()) ? WarmStart::kAccepted : WarmStart::kRejected;
+      if (result.warm_start == WarmStart::kRejected) continue;
+    } else {
+      result.warm_start = have_warm ? WarmStart::kRejected : WarmStart::kNone;
+      lemke.Start(nullptr);
+    }
+    const LcpStatus status = lemke.Run();
+    result.pivots += lemke.pivots();
+    result.refactorizations += lemke.refactorizations();
+    if (status == LcpStatus::kSolved) {
+      const double negativity = lemke.Solution(z);
+      z *= q_scale / m_scale;
+      if (verifies(negativity)) {
+        if (basis) {
+          lemke.BasisFlags(basis->z_basic);
+          basis->size = n;
+        }
+        return finish(LcpStatus::kSolved);
+      }
+      if (!warm) return finish(LcpStatus::kNumericalFailure);
+    } else if (!warm) {
+      return finish(status);
+    }
+    z.setZero();  // the warm path failed: retry cold once
+  }
+  return finish(LcpStatus::kNumericalFailure);
+}
+
+}  // namespace stance::lcp
