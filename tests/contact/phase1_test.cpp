@@ -13,6 +13,7 @@
 #include "stance/core/allocation_counter.hpp"
 #include "contact_fixtures.hpp"
 #include "stance/contact/qp_form.hpp"
+#include "stance/synthetic/generators.hpp"
 
 namespace stance::contact {
 namespace {
@@ -178,6 +179,60 @@ TEST(Phase1, SatisfiesKktConditionsOnRandomFeasibleProblems) {
     ++checked;
   }
   EXPECT_EQ(checked, 120);
+}
+
+TEST(Phase1, FactoredAndDenseFormsReachTheSameOptimum) {
+  // The two LCP forms (phase1.hpp) solve the same QP: equal objectives and
+  // base velocities (v⁺ is unique), both KKT points of the design note's QP,
+  // with and without the κ row; the factored form's z has its opposite
+  // friction components netted.
+  std::mt19937 rng(29);
+  for (int trial = 0; trial < 120; ++trial) {
+    const Index n = 1 + trial % 16, nq = 3 * (1 + trial % 4);
+    const ContactProblem p = testing::RandomContactProblem(rng, n, nq);
+    Phase1Parameters factored, dense;
+    dense.lcp_form = Phase1LcpForm::kDense;
+    factored.limit_normal_impulse = dense.limit_normal_impulse = trial % 3 != 0;
+    const Phase1Result a = SolvePhase1(p, nullptr, factored);
+    const Phase1Result b = SolvePhase1(p, nullptr, dense);
+    ASSERT_EQ(a.status, PhaseStatus::kSolved) << "trial " << trial << ": " << lcp::ToString(a.lcp.status);
+    ASSERT_EQ(b.status, PhaseStatus::kSolved) << "trial " << trial << ": " << lcp::ToString(b.lcp.status);
+    EXPECT_NEAR(a.kappa, b.kappa, 1e-9 * (1 + b.kappa)) << "trial " << trial;
+    EXPECT_NEAR(a.objective, b.objective, 1e-9 * (1 + std::abs(b.objective))) << "trial " << trial;
+    EXPECT_LT((a.v_b_plus - b.v_b_plus).cwiseAbs().maxCoeff(), 1e-8) << "trial " << trial;
+    const DenseQp qp = BuildPhase1Qp(p, factored.limit_normal_impulse ? a.kappa : -1.0);
+    EXPECT_LT(testing::KktResidual(qp, a.z, 1e-9), 1e-7) << "trial " << trial;
+    for (Index i = 0; i < n; ++i) {
+      EXPECT_TRUE(a.z[n + i] == 0.0 || a.z[2 * n + i] == 0.0) << "trial " << trial;
+      EXPECT_TRUE(a.z[3 * n + i] == 0.0 || a.z[4 * n + i] == 0.0) << "trial " << trial;
+    }
+  }
+}
+
+TEST(Phase1, SolvesEveryTickOfTheBenchSwaySequenceWarmAndCold) {
+  // stance-bench's quadruped_sway sequence, whole. Tick 1049 once ended on a
+  // false ray in the factored form: z₀ missed a ratio-test tie by rounding,
+  // stayed basic at 6e-15 and its column turned to noise
+  // (LowRankPivoting::ArtificialIsNegligible).
+  synthetic::SwayParameters sway;
+  sway.ticks = 10000;
+  const synthetic::StandingSequence sequence(sway);
+  Phase1Workspace warm_ws(18, 4), cold_ws(18, 4);
+  Phase1Parameters cold;
+  cold.warm_start = false;
+  Phase1Result warm_result, cold_result;
+  int zero_pivot_ticks = 0;
+  for (Index k = 0; k < sway.ticks; ++k) {
+    const ContactProblem p = sequence.Problem(k);
+    Phase1Solver::Solve(p, {}, warm_ws, warm_result);
+    Phase1Solver::Solve(p, cold, cold_ws, cold_result);
+    ASSERT_EQ(warm_result.status, PhaseStatus::kSolved) << "tick " << k << ": " << lcp::ToString(warm_result.lcp.status);
+    ASSERT_EQ(cold_result.status, PhaseStatus::kSolved) << "tick " << k << ": " << lcp::ToString(cold_result.lcp.status);
+    ASSERT_NEAR(warm_result.objective, cold_result.objective, 1e-9 * (1 + std::abs(cold_result.objective)))
+        << "tick " << k;
+    zero_pivot_ticks += warm_result.lcp.pivots == 0;
+  }
+  EXPECT_GT(zero_pivot_ticks, sway.ticks * 9 / 10) << "the previous basis mostly still solves the next tick";
 }
 
 TEST(Phase1, WarmStartAgreesWithColdStartOnNearbyTicks) {

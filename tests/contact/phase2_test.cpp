@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <Eigen/SVD>
 #include <random>
 
@@ -135,16 +137,21 @@ TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
   // The point-foot quadruped stands still while its body circles over its
   // feet (the feet move on a 2 cm circle under the COM over a 2 s cycle): the
   // problem changes a little every tick. Phase II's torques follow it
-  // smoothly; Phase I's (warm-started, as in the controller) jump whenever
-  // its basis stops being optimal and Lemke lands on another of the equally
-  // optimal distributions.
+  // smoothly. Phase I on the design note's LCP (dense form, warm-started as
+  // in the controller) jumps whenever its basis stops being optimal and
+  // Lemke lands on another of the equally optimal distributions. Phase I on
+  // the factored form happens to keep one basis along this path, so its
+  // torques are smooth here too; that is not a property of Phase I (any
+  // vertex of the optimal set is an answer), only Phase II promises it.
   const testing::PointFootRobot base = testing::PointFootRobot::Quadruped();
-  Phase1Workspace ws1(18, 4);
+  Phase1Workspace ws1(18, 4), ws_dense(18, 4);
   Phase2Workspace ws2(18, 4);
-  Phase1Result r1;
+  Phase1Result r1, r_dense;
   Phase2Result r2;
-  VectorX previous1, previous2;
-  double max_jump1 = 0.0, max_jump2 = 0.0;
+  Phase1Parameters dense;
+  dense.lcp_form = Phase1LcpForm::kDense;
+  VectorX previous1, previous_dense, previous2;
+  double max_jump1 = 0.0, max_jump_dense = 0.0, max_jump2 = 0.0;
   for (int tick = 0; tick < 1000; ++tick) {
     testing::PointFootRobot robot = base;
     const double phase = 2 * M_PI * 0.001 * tick / 2.0;
@@ -154,19 +161,26 @@ TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
     }
     const ContactProblem p = robot.Problem();
     Phase1Solver::Solve(p, {}, ws1, r1);
+    Phase1Solver::Solve(p, dense, ws_dense, r_dense);
     Phase2Solver::Solve(p, r1, {}, ws2, r2);
+    ASSERT_EQ(r_dense.status, PhaseStatus::kSolved) << "tick " << tick;
     ASSERT_EQ(r2.status, PhaseStatus::kSolved) << "tick " << tick;
     if (tick > 0) {
       max_jump1 = std::max(max_jump1, (r1.x - previous1).cwiseAbs().maxCoeff());
+      max_jump_dense = std::max(max_jump_dense, (r_dense.x - previous_dense).cwiseAbs().maxCoeff());
       max_jump2 = std::max(max_jump2, (r2.x - previous2).cwiseAbs().maxCoeff());
     }
     previous1 = r1.x;
+    previous_dense = r_dense.x;
     previous2 = r2.x;
   }
   // Statics: a 0.06 mm shift per tick moves ~0.1 % of the weight (~0.02 N).
   EXPECT_LT(max_jump2, 0.2);
-  EXPECT_GT(max_jump1, 10 * max_jump2);
+  EXPECT_GT(max_jump_dense, 10 * max_jump2);
+  std::printf("largest torque step [N·m]: Phase II %.4f, Phase I factored %.4f, Phase I dense %.4f\n",
+              max_jump2, max_jump1, max_jump_dense);
   RecordProperty("phase1_max_torque_step", std::to_string(max_jump1));
+  RecordProperty("phase1_dense_max_torque_step", std::to_string(max_jump_dense));
   RecordProperty("phase2_max_torque_step", std::to_string(max_jump2));
 }
 

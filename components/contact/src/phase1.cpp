@@ -20,13 +20,29 @@ const char* ToString(PhaseStatus status) {
   return "unknown";
 }
 
+const char* ToString(Phase1LcpForm form) {
+  switch (form) {
+    case Phase1LcpForm::kFactored: return "factored";
+    case Phase1LcpForm::kDense: return "dense";
+  }
+  return "unknown";
+}
+
 namespace {
 
-/// Doubles of scratch for nv generalized velocities and n contacts.
+/// Rank of the factored KKT matrix: base wrench (6) and no-penetration rows
+/// (6) through the base block, plus the κ row and its column (2).
+constexpr Index kFactoredRank = 14;
+
+/// Doubles of scratch for nv generalized velocities and n contacts (the
+/// larger of the two LCP forms, plus what both share).
 std::size_t Phase1Doubles(Index nv, Index n) {
   const Index m = 5 * n, size = 7 * n + 1;
-  return static_cast<std::size_t>(nv * m + 6 * m + size * size + 3 * size + 2 * nv + 2 * n +
-                                  4 * n * n + 4 * n);
+  const Index dense = size * size + 3 * size + 4 * n * n + 4 * n + 6 * m + m;
+  const Index factored_size = 5 * n + 1;
+  const Index factored = 2 * factored_size * kFactoredRank + 2 * factored_size + 12 * 4 * n +
+                         6 * n + 2 * (2 * n) * 12 + 3 * 2 * n;
+  return static_cast<std::size_t>(nv * m + 2 * nv + 2 * n + n + std::max(dense, factored));
 }
 
 }  // namespace
@@ -37,7 +53,42 @@ Phase1Workspace::Phase1Workspace(Index max_nv, Index max_contacts)
       lcp_(7 * max_contacts + 1),
       basis_(7 * max_contacts + 1),
       frictionless_basis_(2 * max_contacts),
+      factored_lcp_(5 * max_contacts + 1, kFactoredRank),
+      factored_basis_(5 * max_contacts + 1),
+      factored_frictionless_basis_(2 * max_contacts),
       arena_(Phase1Doubles(max_nv, max_contacts)) {}
+
+namespace {
+
+/// Fills the factors U, V (rows × cols as below) of the KKT matrix of
+///     minimize ½ βᵀ Γᵀ A⁻¹ Γ β + uᵀ Γ β   s.t.  β ≥ 0,
+///              N_bᵀ A⁻¹ Γ β + r ≥ 0      (no penetration, n rows),
+///              κ − 1ᵀ β ≥ 0              (when with_kappa),
+/// over [β (g); λ (n); λ_κ], where Γ (6 × g) holds the base wrench of each
+/// variable, YΓ = A⁻¹Γ and YN = A⁻¹N_b:
+///     M = [ΓᵀYΓ  −ΓᵀYN_b  1;  N_bᵀYΓ  0  0;  −1ᵀ  0  0] = U Vᵀ,
+///     U = [ΓᵀY 0 1 0; 0 N_bᵀY 0 0; 0 0 0 −1],  V = [Γᵀ Γᵀ 0 1; −N_bᵀ 0 0 0; 0 0 1 0].
+/// The two last columns exist only with κ (rank 12 or 14).
+template <typename G, typename YG, typename NB, typename YNB>
+void FactorKkt(const G& Gamma, const YG& YGamma, const NB& N_b, const YNB& YN, bool with_kappa,
+               MatrixMap U, MatrixMap V) {
+  const Index g = Gamma.cols(), n = N_b.cols();
+  U.setZero();
+  V.setZero();
+  U.block(0, 0, g, 6) = YGamma.transpose();
+  U.block(g, 6, n, 6) = YN.transpose();
+  V.block(0, 0, g, 6) = Gamma.transpose();
+  V.block(0, 6, g, 6) = Gamma.transpose();
+  V.block(g, 0, n, 6) = -N_b.transpose();
+  if (with_kappa) {
+    U.block(0, 12, g, 1).setOnes();
+    U(g + n, 13) = -1.0;
+    V.block(0, 13, g, 1).setOnes();
+    V(g + n, 12) = 1.0;
+  }
+}
+
+}  // namespace
 
 void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& params,
                          Phase1Workspace& ws, Phase1Result& result) {
@@ -94,63 +145,134 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   Bv.noalias() = B * vq_plus;
   const Vector6 u = p + llt.solve(Bv);
 
-  MatrixMap Z = arena.Matrix(6, m);
-  Z = R_b;
-  llt.solveInPlace(Z);  // Z = A⁻¹ R_b
-
-  // LCP of the KKT conditions: [G −Kᵀ; K 0] [z; λ] + [c; −d] = [s; t].
-  MatrixMap mlcp = arena.Matrix(size, size);
-  VectorMap qlcp = arena.Vector(size);
-  auto G = mlcp.topLeftCorner(m, m);
-  G.noalias() = R_b.transpose() * Z;
-  auto K = mlcp.block(m, 0, 2 * n, m);  // friction rows, then no-penetration rows
-  K.topRows(n).setZero();
-  for (Index i = 0; i < n; ++i) {
-    K(i, i) = problem.mu[i];
-    for (Index k = 1; k <= 4; ++k) K(i, k * n + i) = -1.0;
-  }
   const auto N_b = problem.N.topRows(6);
   const auto N_q = problem.N.bottomRows(nq);
-  K.bottomRows(n).noalias() = N_b.transpose() * Z;
-  mlcp.block(0, m, m, 2 * n) = -K.transpose();
-  mlcp.block(m, m, 2 * n, 2 * n).setZero();
-  qlcp.head(m).noalias() = R_b.transpose() * u;
-  qlcp.segment(m, n).setZero();
-  auto nonpen_offset = qlcp.segment(m + n, n);  // normal velocities at z = 0
+  VectorMap nonpen_offset = arena.Vector(n);  // normal velocities at z = 0
   nonpen_offset.noalias() = N_b.transpose() * p;
   nonpen_offset.noalias() += N_q.transpose() * vq_plus;
+  // Base wrench ξ = R_b z of the solution; v_b⁺ = p + A⁻¹ ξ.
+  Vector6 xi = Vector6::Zero();
 
-  if (size > 7 * n) {
-    // κ from the frictionless problem: the c_N block of the same LCP.
-    MatrixMap normal_lcp = arena.Matrix(2 * n, 2 * n);
-    VectorMap normal_q = arena.Vector(2 * n);
-    VectorMap normal_solution = arena.Vector(2 * n);
-    normal_lcp.topLeftCorner(n, n) = G.topLeftCorner(n, n);
-    normal_lcp.bottomLeftCorner(n, n) = K.bottomLeftCorner(n, n);
-    normal_lcp.topRightCorner(n, n) = -K.bottomLeftCorner(n, n).transpose();
-    normal_lcp.bottomRightCorner(n, n).setZero();
-    normal_q.head(n) = qlcp.head(n);
-    normal_q.tail(n) = nonpen_offset;
-    if (!params.warm_start) ws.frictionless_basis_.Clear();
-    result.frictionless = lcp::LemkeSolver::Solve(normal_lcp, normal_q, params.lemke, ws.lcp_,
-                                                  normal_solution, &ws.frictionless_basis_);
-    if (!lcp::IsSolved(result.frictionless.status)) return fail(PhaseStatus::kSolverFailure);
-    result.kappa = normal_solution.head(n).sum();
-    // Row κ − 1ᵀc_N ≥ 0 and its multiplier's column.
-    mlcp.row(size - 1).setZero();
-    mlcp.col(size - 1).setZero();
-    mlcp.row(size - 1).head(n).setConstant(-1.0);
-    mlcp.col(size - 1).head(n).setConstant(1.0);
-    qlcp[size - 1] = result.kappa;
+  if (params.lcp_form == Phase1LcpForm::kFactored) {
+    // β ordering: edge k (n̂+μŝ, n̂−μŝ, n̂+μt̂, n̂−μt̂) of contact i at k n + i.
+    const Index g = 4 * n;
+    MatrixMap Gamma = arena.Matrix(6, g);
+    const auto S_b = problem.S.topRows(6);
+    const auto T_b = problem.T.topRows(6);
+    for (Index i = 0; i < n; ++i) {
+      const double mu = problem.mu[i];
+      Gamma.col(i) = N_b.col(i) + mu * S_b.col(i);
+      Gamma.col(n + i) = N_b.col(i) - mu * S_b.col(i);
+      Gamma.col(2 * n + i) = N_b.col(i) + mu * T_b.col(i);
+      Gamma.col(3 * n + i) = N_b.col(i) - mu * T_b.col(i);
+    }
+    MatrixMap YGamma = arena.Matrix(6, g);
+    YGamma = Gamma;
+    llt.solveInPlace(YGamma);
+    MatrixMap YN = arena.Matrix(6, n);
+    YN = N_b;
+    llt.solveInPlace(YN);
+
+    if (size > 7 * n) {
+      // κ from the frictionless problem over [c_N; λ]: Γ = N_b.
+      MatrixMap U0 = arena.Matrix(2 * n, 12), V0 = arena.Matrix(2 * n, 12);
+      FactorKkt(N_b, YN, N_b, YN, false, U0, V0);
+      VectorMap q0 = arena.Vector(2 * n);
+      q0.head(n).noalias() = N_b.transpose() * u;
+      q0.tail(n) = nonpen_offset;
+      VectorMap normal_solution = arena.Vector(2 * n);
+      if (!params.warm_start) ws.factored_frictionless_basis_.Clear();
+      result.frictionless = lcp::LowRankLemkeSolver::Solve(U0, V0, q0, params.lemke, ws.factored_lcp_,
+                                                           normal_solution,
+                                                           &ws.factored_frictionless_basis_);
+      if (!lcp::IsSolved(result.frictionless.status)) return fail(PhaseStatus::kSolverFailure);
+      result.kappa = normal_solution.head(n).sum();
+    }
+    const bool with_kappa = size > 7 * n;
+    const Index fsize = g + n + (with_kappa ? 1 : 0);
+    const Index rank = with_kappa ? 14 : 12;
+    MatrixMap U = arena.Matrix(fsize, rank), V = arena.Matrix(fsize, rank);
+    FactorKkt(Gamma, YGamma, N_b, YN, with_kappa, U, V);
+    VectorMap qf = arena.Vector(fsize);
+    qf.head(g).noalias() = Gamma.transpose() * u;
+    qf.segment(g, n) = nonpen_offset;
+    if (with_kappa) qf[fsize - 1] = result.kappa;
+    VectorMap solution = arena.Vector(fsize);
+    if (!params.warm_start) ws.factored_basis_.Clear();
+    result.lcp = lcp::LowRankLemkeSolver::Solve(U, V, qf, params.lemke, ws.factored_lcp_, solution,
+                                                &ws.factored_basis_);
+    if (!lcp::IsSolved(result.lcp.status)) return fail(PhaseStatus::kSolverFailure);
+    // z from β, opposite tangential components netted: R z = Γ β exactly.
+    const auto beta = solution.head(g);
+    result.z.resize(m);
+    for (Index i = 0; i < n; ++i) {
+      const double mu = problem.mu[i];
+      const double b0 = beta[i], b1 = beta[n + i], b2 = beta[2 * n + i], b3 = beta[3 * n + i];
+      const double c_s = mu * (b0 - b1), c_t = mu * (b2 - b3);
+      result.z[i] = b0 + b1 + b2 + b3;
+      result.z[n + i] = std::max(c_s, 0.0);
+      result.z[2 * n + i] = std::max(-c_s, 0.0);
+      result.z[3 * n + i] = std::max(c_t, 0.0);
+      result.z[4 * n + i] = std::max(-c_t, 0.0);
+    }
+    xi.noalias() = Gamma * beta;
+  } else {
+    MatrixMap Z = arena.Matrix(6, m);
+    Z = R_b;
+    llt.solveInPlace(Z);  // Z = A⁻¹ R_b
+  
+    // The design note's LCP of the KKT conditions:
+    // [G −Kᵀ; K 0] [z; λ] + [c; −d] = [s; t].
+    MatrixMap mlcp = arena.Matrix(size, size);
+    VectorMap qlcp = arena.Vector(size);
+    auto G = mlcp.topLeftCorner(m, m);
+    G.noalias() = R_b.transpose() * Z;
+    auto K = mlcp.block(m, 0, 2 * n, m);  // friction rows, then no-penetration rows
+    K.topRows(n).setZero();
+    for (Index i = 0; i < n; ++i) {
+      K(i, i) = problem.mu[i];
+      for (Index k = 1; k <= 4; ++k) K(i, k * n + i) = -1.0;
+    }
+    K.bottomRows(n).noalias() = N_b.transpose() * Z;
+    mlcp.block(0, m, m, 2 * n) = -K.transpose();
+    mlcp.block(m, m, 2 * n, 2 * n).setZero();
+    qlcp.head(m).noalias() = R_b.transpose() * u;
+    qlcp.segment(m, n).setZero();
+    qlcp.segment(m + n, n) = nonpen_offset;
+  
+    if (size > 7 * n) {
+      // κ from the frictionless problem: the c_N block of the same LCP.
+      MatrixMap normal_lcp = arena.Matrix(2 * n, 2 * n);
+      VectorMap normal_q = arena.Vector(2 * n);
+      VectorMap normal_solution = arena.Vector(2 * n);
+      normal_lcp.topLeftCorner(n, n) = G.topLeftCorner(n, n);
+      normal_lcp.bottomLeftCorner(n, n) = K.bottomLeftCorner(n, n);
+      normal_lcp.topRightCorner(n, n) = -K.bottomLeftCorner(n, n).transpose();
+      normal_lcp.bottomRightCorner(n, n).setZero();
+      normal_q.head(n) = qlcp.head(n);
+      normal_q.tail(n) = nonpen_offset;
+      if (!params.warm_start) ws.frictionless_basis_.Clear();
+      result.frictionless = lcp::LemkeSolver::Solve(normal_lcp, normal_q, params.lemke, ws.lcp_,
+                                                    normal_solution, &ws.frictionless_basis_);
+      if (!lcp::IsSolved(result.frictionless.status)) return fail(PhaseStatus::kSolverFailure);
+      result.kappa = normal_solution.head(n).sum();
+      // Row κ − 1ᵀc_N ≥ 0 and its multiplier's column.
+      mlcp.row(size - 1).setZero();
+      mlcp.col(size - 1).setZero();
+      mlcp.row(size - 1).head(n).setConstant(-1.0);
+      mlcp.col(size - 1).head(n).setConstant(1.0);
+      qlcp[size - 1] = result.kappa;
+    }
+    VectorMap solution = arena.Vector(size);
+    if (!params.warm_start) ws.basis_.Clear();
+    result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
+    if (!lcp::IsSolved(result.lcp.status)) return fail(PhaseStatus::kSolverFailure);
+  
+    result.z = solution.head(m);
+    xi.noalias() = R_b * result.z;
   }
-  VectorMap solution = arena.Vector(size);
-  if (!params.warm_start) ws.basis_.Clear();
-  result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
-  if (!lcp::IsSolved(result.lcp.status)) return fail(PhaseStatus::kSolverFailure);
-
-  result.z = solution.head(m);
-  result.v_b_plus.noalias() = Z * result.z;
-  result.v_b_plus += p;
+  const Vector6 dv_contact = llt.solve(xi);
+  result.v_b_plus = p + dv_contact;
   const Vector6 dv_b = result.v_b_plus - v_b;
   result.x.resize(nq);
   result.x.noalias() = B.transpose() * dv_b;
@@ -159,9 +281,8 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   result.x /= h;
   result.x -= f_q;
 
-  VectorMap Gz = arena.Vector(m);
-  Gz.noalias() = G * result.z;
-  result.objective = 0.5 * result.z.dot(Gz) + qlcp.head(m).dot(result.z);
+  // ½ zᵀGz + cᵀz = ½ ξᵀA⁻¹ξ + uᵀξ.
+  result.objective = 0.5 * xi.dot(dv_contact) + u.dot(xi);
 
   // Check the contact solution itself, not only the LCP residual.
   VectorMap normal_velocity = arena.Vector(n);

@@ -97,11 +97,16 @@ class LowRankPivoting {
   /// complementary basis (z₀ nonbasic), or the failure.
   LcpStatus Run() {
     if (!Values()) return LcpStatus::kNumericalFailure;
-    double lowest = INFINITY;
+    double lowest = INFINITY, highest = 0.0;
     for (Index s = 0; s < Slots(); ++s) {
-      if (IsSlot(s)) lowest = std::min(lowest, Value(s));
+      if (IsSlot(s)) lowest = std::min(lowest, Value(s)), highest = std::max(highest, Value(s));
     }
-    if (lowest >= 0.0) return LcpStatus::kSolved;  // the starting basis is complementary
+    // The starting basis is complementary: it solves the problem when its
+    // values are non-negative up to rounding (a warm basis on a degenerate
+    // problem has many zero values that come out as ±1e-17). The caller's
+    // verification on the original problem has the last word. Entering z₀
+    // on such noise would pivot on noise.
+    if (lowest >= -params_.verify_tolerance * (1.0 + highest)) return LcpStatus::kSolved;
 
     // Covering vector d = B₀·1, so that B₀⁻¹ d = 1 (d = 1 for the all-slack
     // basis): d = 1_W − U Σ_{z_j ∈ S} V_j.
@@ -132,7 +137,7 @@ class LowRankPivoting {
       if (slot < 0) return LcpStatus::kRayTermination;
       leaving = VarAt(slot);
       if (!PivotOn(slot, entering)) return LcpStatus::kNumericalFailure;
-      if (leaving == Z0()) return LcpStatus::kSolved;
+      if (leaving == Z0() || ArtificialIsNegligible()) return LcpStatus::kSolved;
       entering = Complement(leaving);
     }
   }
@@ -171,6 +176,21 @@ class LowRankPivoting {
   double Value(Index s) const { return s < n_ ? wval_[s] : ws_.cval_[s - n_]; }
   double Dir(Index s) const { return s < n_ ? wdir_[s] : ws_.cdir_[s - n_]; }
   int VarAt(Index s) const { return s < n_ ? static_cast<int>(s) : ws_.cols_[s - n_]; }
+
+  /// True when z₀ is basic at a value that is zero up to rounding. The basic
+  /// point is then a solution already (every pair but the missing one is
+  /// complementary, and that one has both members nonbasic). Degenerate
+  /// contact LCPs get there: z₀ misses the ratio-test tie by a rounding
+  /// error, stays basic at 1e-15, and its column turns to noise; pivoting on
+  /// would end on a false ray. The caller verifies the point.
+  bool ArtificialIsNegligible() const {
+    double highest = 0.0, artificial = INFINITY;
+    for (Index c = 0; c < k_; ++c) {
+      if (ws_.cols_[c] == Z0()) artificial = ws_.cval_[c];
+      highest = std::max(highest, std::abs(ws_.cval_[c]));
+    }
+    return artificial <= params_.verify_tolerance * 1e-3 * (1.0 + highest);
+  }
 
   /// Entry (i, ·) of the structural column of variable v (z_j or z₀) in
   /// [I, −M, −d].

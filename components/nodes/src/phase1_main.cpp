@@ -12,6 +12,7 @@
 // reports Ipopt's iterations as "pivots".
 #include <chrono>
 #include <cstdio>
+#include <map>
 
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
@@ -126,8 +127,9 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
         report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
       });
 
-  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, solver %s",
-           opt.bus.domain, opt.bus.transport.c_str(), opt.strength, solver.c_str());
+  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, solver %s (%s LCP)",
+           opt.bus.domain, opt.bus.transport.c_str(), opt.strength, solver.c_str(),
+           contact::ToString(params.lcp_form));
   return bus::ServeStage(signals, dds, report, [&] { return out.matched(); }, again);
 }
 
@@ -151,6 +153,13 @@ int main(int argc, char** argv) {
                  "without the normal-impulse row, milliseconds per solve)")
       ->check(CLI::IsMember({"lemke", "ipopt"}))
       ->capture_default_str();
+  const std::map<std::string, contact::Phase1LcpForm> forms{
+      {"factored", contact::Phase1LcpForm::kFactored}, {"dense", contact::Phase1LcpForm::kDense}};
+  app.add_option("--lcp-form", params.lcp_form,
+                 "Lemke's LCP: factored (pyramid generators, rank ≤ 14, O(n) per pivot) or dense "
+                 "(the design note's 7n + 1 rows); the same optimum either way")
+      ->transform(CLI::CheckedTransformer(forms, CLI::ignore_case))
+      ->default_str("factored");
   app.add_option("--max-pivots", params.lemke.max_pivots,
                  "Lemke pivot cap (0: 20 n + 100)")
       ->check(CLI::NonNegativeNumber);

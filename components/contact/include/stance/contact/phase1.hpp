@@ -22,6 +22,19 @@
 //     x(z) = (Bᵀ (v_b⁺ − v_b) + h C q̈_des − R_q z) / h − f_q        (nq) [N·m]
 //
 // x is the whole joint actuation (inverse-dynamics torque included).
+//
+// Two LCP forms of the same QP (Phase1Parameters::lcp_form):
+//  - kFactored (default): the impulses as non-negative weights β (4n) of the
+//    friction pyramid's edges n̂ ± μŝ, n̂ ± μt̂, so the cone is β ≥ 0 and the
+//    friction rows disappear. The whole KKT matrix is then U Vᵀ of rank ≤ 14
+//    (the base wrench and the no-penetration rows go through the 6-D base
+//    block, plus the κ row), solved by lcp::LowRankLemkeSolver in O(n) per
+//    pivot. z is recovered with opposite components netted (at most one of
+//    c_S⁺, c_S⁻ nonzero, likewise T). LCP size 5n + 1.
+//  - kDense: the design note's LCP as written (7n + 1 rows), dense Lemke.
+// Both reach the same optimum (the objective depends on z only through the
+// base wrench R_b z, which is unique); the impulse distribution may differ,
+// which is Phase II's business.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +42,7 @@
 #include "stance/contact/contact_problem.hpp"
 #include "stance/core/arena.hpp"
 #include "stance/lcp/lemke.hpp"
+#include "stance/lcp/low_rank_lemke.hpp"
 
 namespace stance::contact {
 
@@ -43,8 +57,16 @@ enum class PhaseStatus : std::uint32_t {
 };
 const char* ToString(PhaseStatus status);
 
+/// Which LCP form of Phase I is solved (see the top of this file).
+enum class Phase1LcpForm : std::uint32_t {
+  kFactored = 0,  ///< Pyramid generators, M = U Vᵀ (rank ≤ 14), low-rank Lemke.
+  kDense = 1,     ///< The design note's 7n + 1 rows, dense Lemke.
+};
+const char* ToString(Phase1LcpForm form);
+
 struct Phase1Parameters {
   lcp::LemkeParameters lemke;
+  Phase1LcpForm lcp_form = Phase1LcpForm::kFactored;
   /// Reuse the previous tick's LCP basis (kept in the workspace).
   bool warm_start = true;
   /// Add the row 1ᵀc_N ≤ κ (κ from the frictionless problem), see above.
@@ -81,6 +103,8 @@ class Phase1Workspace {
   void ResetWarmStart() {
     basis_.Clear();
     frictionless_basis_.Clear();
+    factored_basis_.Clear();
+    factored_frictionless_basis_.Clear();
   }
 
  private:
@@ -89,6 +113,9 @@ class Phase1Workspace {
   lcp::LcpWorkspace lcp_;
   lcp::LcpBasis basis_;
   lcp::LcpBasis frictionless_basis_;
+  lcp::LowRankLcpWorkspace factored_lcp_;
+  lcp::LcpBasis factored_basis_;
+  lcp::LcpBasis factored_frictionless_basis_;
   Arena arena_;
 };
 
