@@ -36,7 +36,7 @@ nlohmann::json ToJson(const Record& r) {
   j["max_us"] = r.time_us.max;
   j["mean_us"] = r.time_us.mean;
   j["failures"] = r.failures;
-  const char* work = r.solver == "lemke" ? "pivots" : "iterations";
+  const char* work = r.solver.rfind("lemke", 0) == 0 ? "pivots" : "iterations";
   if (r.work.count > 0) {
     j[std::string(work) + "_min"] = r.work.min;
     j[std::string(work) + "_median"] = r.work.median;

@@ -35,6 +35,7 @@ struct StoredSample {
 
 struct LemkeRun {
   std::vector<double> t1, t2, tt, p1, p2, pt;  // µs and pivots per tick
+  std::vector<double> objective1;              // Phase I objective per tick (NaN when failed)
   long fail1 = 0, fail2 = 0, fail_total = 0, fallbacks = 0, warm1 = 0, warm2 = 0;
   std::size_t alloc1 = 0, alloc2 = 0, new_calls = 0, alloc_max = 0, alloc_ticks = 0;
   bool truncated = false;
@@ -87,7 +88,7 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
       std::max<Index>(1, spec.ticks / std::max<Index>(1, std::max(o.ipopt_samples, o.ode_samples)));
 
   LemkeRun run;
-  for (auto* v : {&run.t1, &run.t2, &run.tt, &run.p1, &run.p2, &run.pt}) {
+  for (auto* v : {&run.t1, &run.t2, &run.tt, &run.p1, &run.p2, &run.pt, &run.objective1}) {
     v->reserve(static_cast<std::size_t>(spec.ticks));
   }
   std::size_t notes = 0;
@@ -112,6 +113,7 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
     run.t2.push_back(1e6 * s2);
     run.tt.push_back(1e6 * (s1 + s2));
     run.p1.push_back(r1.lcp.pivots);
+    run.objective1.push_back(r1.status == contact::PhaseStatus::kSolved ? r1.objective : NAN);
     run.p2.push_back(r2.lcp.pivots);
     run.pt.push_back(r1.lcp.pivots + r2.lcp.pivots);
     run.alloc1 += a1;
@@ -190,6 +192,54 @@ void AddLemkeRecords(const CaseSpec& spec, Index n, const LemkeRun& run, const B
     }
     records.push_back(std::move(r));
   }
+}
+
+/// Phase I on the design note's dense LCP (Phase1LcpForm::kDense), warm-started
+/// over the same ticks right after the factored run: the peer that shows
+/// what the factored form buys, with its objective checked against it.
+void RunDensePhase1(const CaseSpec& spec, const synthetic::StandingSequence& seq,
+                    const LemkeRun& lemke, const BenchOptions& o, std::vector<Record>& records,
+                    CaseLog& log) {
+  const Index n = seq.contacts(), nv = seq.robot().nv();
+  const Index k0 = FirstTick(seq, o);
+  contact::Phase1Workspace ws(nv, n);
+  contact::Phase1Parameters params = Phase1Params(o);
+  params.lcp_form = contact::Phase1LcpForm::kDense;
+  contact::Phase1Result r;
+  ContactProblem problem;
+  std::vector<double> t, piv, rel;
+  long failures = 0;
+  std::size_t notes = 0;
+  const Stopwatch budget;
+  for (std::size_t k = 0; k < lemke.t1.size(); ++k) {
+    seq.Fill(k0 + static_cast<Index>(k), problem);
+    const Stopwatch w;
+    contact::Phase1Solver::Solve(problem, params, ws, r);
+    t.push_back(1e6 * w.Seconds());
+    piv.push_back(r.lcp.pivots);
+    const std::string e = CheckPhase1(problem, r, o.check_tolerance);
+    failures += !e.empty();
+    if (!e.empty() && notes++ < kMaxNotes) {
+      Note(log, "lemke_dense " + spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(k) + ": " + e);
+    }
+    if (e.empty() && std::isfinite(lemke.objective1[k])) {
+      rel.push_back(std::abs(r.objective - lemke.objective1[k]) / (std::abs(r.objective) + 1e-300));
+    }
+    if (budget.Seconds() > o.lemke_budget) break;
+  }
+  Record rec;
+  rec.case_name = spec.name;
+  rec.contacts = static_cast<long>(n);
+  rec.solver = "lemke_dense";
+  rec.phase = "phase1";
+  rec.time_us = Summarize(t);
+  rec.work = Summarize(piv);
+  rec.failures = failures;
+  const Summary factored = Summarize(lemke.t1);
+  if (factored.median > 0 && rec.time_us.count > 0) rec.extra["ratio_vs_lemke"] = rec.time_us.median / factored.median;
+  if (!rel.empty()) rec.extra["objective_rel_diff_max"] = *std::max_element(rel.begin(), rel.end());
+  rec.extra["warm_start"] = o.warm_start;
+  records.push_back(std::move(rec));
 }
 
 bool Succeeded(const reference::ReferenceResult& r) {
@@ -390,6 +440,7 @@ void RunCase(const CaseSpec& spec, const BenchOptions& o, std::vector<Record>& r
   const synthetic::StandingSequence seq = MakeSequence(spec);
   const LemkeRun lemke = RunLemke(spec, seq, o, log);
   AddLemkeRecords(spec, seq.contacts(), lemke, o, records);
+  RunDensePhase1(spec, seq, lemke, o, records, log);
   if (!o.references) return;
   reference::IpoptQpSolver ipopt;
   RunReference("ipopt", ipopt, o.ipopt_samples, spec, seq, lemke, o, records, log);
