@@ -41,7 +41,7 @@ std::size_t Phase1Doubles(Index nv, Index n) {
   const Index dense = size * size + 3 * size + 4 * n * n + 4 * n + 6 * m + m;
   const Index factored_size = 5 * n + 1;
   const Index factored = 2 * factored_size * kFactoredRank + 2 * factored_size + 12 * 4 * n +
-                         6 * n + 2 * (2 * n) * 12 + 3 * 2 * n;
+                         6 * n + 2 * (2 * n) * (kFactoredRank - 2) + 3 * 2 * n;
   return static_cast<std::size_t>(nv * m + 2 * nv + 2 * n + n + std::max(dense, factored));
 }
 
@@ -173,9 +173,10 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     YN = N_b;
     llt.solveInPlace(YN);
 
-    if (size > 7 * n) {
+    const bool with_kappa = size > 7 * n;
+    if (with_kappa) {
       // κ from the frictionless problem over [c_N; λ]: Γ = N_b.
-      MatrixMap U0 = arena.Matrix(2 * n, 12), V0 = arena.Matrix(2 * n, 12);
+      MatrixMap U0 = arena.Matrix(2 * n, kFactoredRank - 2), V0 = arena.Matrix(2 * n, kFactoredRank - 2);
       FactorKkt(N_b, YN, N_b, YN, false, U0, V0);
       VectorMap q0 = arena.Vector(2 * n);
       q0.head(n).noalias() = N_b.transpose() * u;
@@ -188,9 +189,8 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
       if (!lcp::IsSolved(result.frictionless.status)) return fail(PhaseStatus::kSolverFailure);
       result.kappa = normal_solution.head(n).sum();
     }
-    const bool with_kappa = size > 7 * n;
     const Index fsize = g + n + (with_kappa ? 1 : 0);
-    const Index rank = with_kappa ? 14 : 12;
+    const Index rank = with_kappa ? kFactoredRank : kFactoredRank - 2;
     MatrixMap U = arena.Matrix(fsize, rank), V = arena.Matrix(fsize, rank);
     FactorKkt(Gamma, YGamma, N_b, YN, with_kappa, U, V);
     VectorMap qf = arena.Vector(fsize);
@@ -220,7 +220,7 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     MatrixMap Z = arena.Matrix(6, m);
     Z = R_b;
     llt.solveInPlace(Z);  // Z = A⁻¹ R_b
-  
+
     // The design note's LCP of the KKT conditions:
     // [G −Kᵀ; K 0] [z; λ] + [c; −d] = [s; t].
     MatrixMap mlcp = arena.Matrix(size, size);
@@ -239,7 +239,7 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     qlcp.head(m).noalias() = R_b.transpose() * u;
     qlcp.segment(m, n).setZero();
     qlcp.segment(m + n, n) = nonpen_offset;
-  
+
     if (size > 7 * n) {
       // κ from the frictionless problem: the c_N block of the same LCP.
       MatrixMap normal_lcp = arena.Matrix(2 * n, 2 * n);
@@ -267,7 +267,7 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     if (!params.warm_start) ws.basis_.Clear();
     result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
     if (!lcp::IsSolved(result.lcp.status)) return fail(PhaseStatus::kSolverFailure);
-  
+
     result.z = solution.head(m);
     xi.noalias() = R_b * result.z;
   }
