@@ -104,7 +104,10 @@ StandConfig LowFrictionSway(bool phase2) {
 
 TEST(StandLoop, LowFrictionSwaySlipsOnThePredictedFrictionCone) {
   // Phase I's torques: the feet the simulator shows slipping are those the
-  // controller predicted on the boundary of the friction cone.
+  // controller predicted on the boundary of the friction cone. Measured:
+  // 99.7 % of 4721 slipping foot-ticks with the factored Phase I (its
+  // vertex solutions put a sliding foot's friction on a pyramid edge),
+  // 92.5 % of 5325 with the dense form.
   StandLoop loop(LowFrictionSway(false));
   const StandReport r = loop.Run();
   Print("mu = 0.2, sway 4 cm at 2 Hz, Phase I torques", r);
@@ -113,7 +116,7 @@ TEST(StandLoop, LowFrictionSwaySlipsOnThePredictedFrictionCone) {
   ASSERT_GT(r.slip_samples, 100);
   const double on_cone = static_cast<double>(r.slip_on_cone) / r.slip_samples;
   std::printf("    slipping feet predicted on the cone: %.1f%%\n", 100 * on_cone);
-  EXPECT_GE(on_cone, 0.85);
+  EXPECT_GE(on_cone, 0.95);
 }
 
 TEST(StandLoop, LowFrictionSwayWithPhaseTwoIsReported) {
