@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "dense_lu.hpp"
-#include "stance/core/clock.hpp"
+#include "solve_bookkeeping.hpp"
 
 namespace stance::lcp {
 
@@ -388,38 +388,15 @@ bool PointOfBasis(const ConstMatrixRef& M, const ConstVectorRef& q,
 LcpResult LemkeSolver::Solve(const ConstMatrixRef& M, const ConstVectorRef& q,
                              const LemkeParameters& params, LcpWorkspace& ws,
                              Eigen::Ref<VectorX> z, LcpBasis* basis) {
-  const Stopwatch clock;
-  LcpResult result;
-  result.residual = INFINITY;
+  internal::SolveBookkeeping book(z, basis);
+  LcpResult& result = book.result();
   const Index n = q.size();
   if (M.rows() != n || M.cols() != n || z.size() != n || n > ws.capacity_ || !AllFinite(M, q)) {
-    if (z.size() == n) z.setZero();
-    if (basis) basis->Clear();
-    result.status = LcpStatus::kBadInput;
-    result.seconds = clock.Seconds();
-    return result;
+    return book.BadInput(n);
   }
   z.setZero();
-  auto finish = [&](LcpStatus status) {
-    result.status = status;
-    result.seconds = clock.Seconds();
-    if (!IsSolved(status)) {
-      z.setZero();
-      result.verified = false;
-      if (basis) basis->Clear();
-    }
-    return result;
-  };
-
-  if (n == 0 || q.minCoeff() >= 0.0) {
-    result.verified = true;
-    result.residual = 0.0;
-    if (basis) {
-      basis->z_basic.assign(n, 0);
-      basis->size = n;
-    }
-    return finish(LcpStatus::kTrivial);
-  }
+  auto finish = [&](LcpStatus status) { return book.Finish(status); };
+  if (n == 0 || q.minCoeff() >= 0.0) return book.Trivial(n);
 
   // Scale to unit max-norm: z = ẑ · q_scale / m_scale, w = ŵ · q_scale.
   const double m_scale = std::max(M.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
@@ -427,24 +404,12 @@ LcpResult LemkeSolver::Solve(const ConstMatrixRef& M, const ConstVectorRef& q,
   MatrixMap mw(ws.mw_.data(), n, n);
   VectorMap qw(ws.qw_.data(), n);
   VectorMap w(ws.col_.data(), n);  // col_ is free once pivoting is over
-
-  // z (filled by the caller) is accepted when ‖min(ẑ, ŵ)‖∞ of the scaled
-  // problem is within the tolerance; `negativity` is how far below zero the
-  // raw z went before it was clamped.
+  // z (filled by the caller) checked on the original problem; `negativity`
+  // is how far below zero the raw z went before it was clamped.
   auto verifies = [&](double negativity) {
     w.noalias() = M * z;
     w += q;
-    double scaled_residual = negativity, z_norm = 0.0;
-    for (Index i = 0; i < n; ++i) {
-      const double zi = z[i] * (m_scale / q_scale), wi = w[i] / q_scale;
-      scaled_residual = std::max(scaled_residual, std::abs(std::min(zi, wi)));
-      z_norm = std::max(z_norm, zi);
-    }
-    if (scaled_residual > params.verify_tolerance * (1.0 + z_norm)) return false;
-    result.verified = true;
-    result.residual = 0.0;
-    for (Index i = 0; i < n; ++i) result.residual = std::max(result.residual, std::abs(std::min(z[i], w[i])));
-    return true;
+    return book.Verify(w, m_scale, q_scale, negativity, params.verify_tolerance);
   };
 
   const bool have_warm = basis != nullptr && basis->size == n &&

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "dense_lu.hpp"
-#include "stance/core/clock.hpp"
+#include "solve_bookkeeping.hpp"
 
 namespace stance::lcp {
 
@@ -389,38 +389,16 @@ LcpResult LowRankLemkeSolver::Solve(const ConstMatrixRef& U, const ConstMatrixRe
                                     const ConstVectorRef& q, const LemkeParameters& params,
                                     LowRankLcpWorkspace& ws, Eigen::Ref<VectorX> z,
                                     LcpBasis* basis) {
-  const Stopwatch clock;
-  LcpResult result;
-  result.residual = INFINITY;
+  internal::SolveBookkeeping book(z, basis);
+  LcpResult& result = book.result();
   const Index n = q.size(), r = U.cols();
   if (U.rows() != n || V.rows() != n || V.cols() != r || z.size() != n || n > ws.capacity_ ||
       r > ws.max_rank_ || !U.allFinite() || !V.allFinite() || !q.allFinite()) {
-    if (z.size() == n) z.setZero();
-    if (basis) basis->Clear();
-    result.status = LcpStatus::kBadInput;
-    result.seconds = clock.Seconds();
-    return result;
+    return book.BadInput(n);
   }
   z.setZero();
-  auto finish = [&](LcpStatus status) {
-    result.status = status;
-    result.seconds = clock.Seconds();
-    if (!IsSolved(status)) {
-      z.setZero();
-      result.verified = false;
-      if (basis) basis->Clear();
-    }
-    return result;
-  };
-  if (n == 0 || q.minCoeff() >= 0.0) {
-    result.verified = true;
-    result.residual = 0.0;
-    if (basis) {
-      basis->z_basic.assign(n, 0);
-      basis->size = n;
-    }
-    return finish(LcpStatus::kTrivial);
-  }
+  auto finish = [&](LcpStatus status) { return book.Finish(status); };
+  if (n == 0 || q.minCoeff() >= 0.0) return book.Trivial(n);
 
   // Scale: M/m_scale = (U/m_scale) Vᵀ with m_scale = max_i ‖U_i‖ · max_j ‖V_j‖
   // ≥ max |M_ij| (the dense solver's max-norm would cost O(n² r) here), and
@@ -439,17 +417,7 @@ LcpResult LowRankLemkeSolver::Solve(const ConstMatrixRef& U, const ConstMatrixRe
     vz.noalias() = V.transpose() * z;
     w.noalias() = U * vz;
     w += q;
-    double scaled_residual = negativity, z_norm = 0.0;
-    for (Index i = 0; i < n; ++i) {
-      const double zi = z[i] * (m_scale / q_scale), wi = w[i] / q_scale;
-      scaled_residual = std::max(scaled_residual, std::abs(std::min(zi, wi)));
-      z_norm = std::max(z_norm, zi);
-    }
-    if (scaled_residual > params.verify_tolerance * (1.0 + z_norm)) return false;
-    result.verified = true;
-    result.residual = 0.0;
-    for (Index i = 0; i < n; ++i) result.residual = std::max(result.residual, std::abs(std::min(z[i], w[i])));
-    return true;
+    return book.Verify(w, m_scale, q_scale, negativity, params.verify_tolerance);
   };
 
   const bool have_warm = basis != nullptr && basis->size == n &&
