@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -58,7 +59,7 @@ int SolveLcpFile(const std::string& path, int repeat, int max_pivots) {
   return lcp::IsSolved(result.status) ? kSolved : kNoSolution;
 }
 
-int SolveContactFile(const std::string& path, int repeat) {
+int SolveContactFile(const std::string& path, int repeat, contact::Phase1LcpForm form) {
   const contact::ContactProblem problem = contact::ReadContactProblemFile(path);
   contact::Phase1Workspace ws1(problem.nv(), problem.contacts());
   contact::Phase2Workspace ws2(problem.nv(), problem.contacts());
@@ -66,6 +67,7 @@ int SolveContactFile(const std::string& path, int repeat) {
   contact::Phase2Result r2;
   contact::Phase1Parameters p1;
   p1.warm_start = false;
+  p1.lcp_form = form;
   contact::Phase2Parameters p2;
   p2.warm_start = false;
   std::vector<double> t1, t2;
@@ -78,6 +80,7 @@ int SolveContactFile(const std::string& path, int repeat) {
   json out = {{"source", path},
               {"nv", problem.nv()},
               {"contacts", problem.contacts()},
+              {"phase1_lcp_form", contact::ToString(form)},
               {"phase1", contact::ToJson(r1)}};
   const bool phase1_ok = r1.status == contact::PhaseStatus::kSolved;
   if (phase1_ok) out["phase2"] = contact::ToJson(r2);
@@ -102,6 +105,14 @@ int main(int argc, char** argv) {
   auto* contact_cmd = app.add_subcommand("contact", "solve Phase I and Phase II for a contact problem in JSON");
   contact_cmd->add_option("FILE", path, "contact problem file (docs/contact-json.md)")->required();
   contact_cmd->add_option("--repeat", repeat, "solve N times and report min/median/max seconds")->check(CLI::PositiveNumber);
+  contact::Phase1LcpForm form = contact::Phase1LcpForm::kFactored;
+  const std::map<std::string, contact::Phase1LcpForm> forms{
+      {"factored", contact::Phase1LcpForm::kFactored}, {"dense", contact::Phase1LcpForm::kDense}};
+  contact_cmd->add_option("--lcp-form", form,
+                          "Phase I's LCP: factored (pyramid generators, rank <= 14) or dense (the "
+                          "design note's 7n + 1 rows); the same optimum either way")
+      ->transform(CLI::CheckedTransformer(forms, CLI::ignore_case))
+      ->default_str("factored");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -109,7 +120,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kBadInput;
   }
   try {
-    return lcp_cmd->parsed() ? SolveLcpFile(path, repeat, max_pivots) : SolveContactFile(path, repeat);
+    return lcp_cmd->parsed() ? SolveLcpFile(path, repeat, max_pivots) : SolveContactFile(path, repeat, form);
   } catch (const lcp::LcpParseError& e) {
     std::cerr << "stance-solve: " << e.what() << std::endl;
   } catch (const contact::ContactJsonError& e) {

@@ -22,6 +22,10 @@ stance_cli_test(stance_solve.lcp_missing_q 2 "" "missing_q\\.lcp:4: end of input
 stance_cli_test(stance_solve.lcp_missing_file 2 "" "no_such\\.lcp:0: cannot open file" ${SOLVE} lcp ${DATA}/lcp/no_such.lcp)
 stance_cli_test(stance_solve.contact_quadruped 0 "\"phase1\":.*\"status\":\"solved\".*\"phase2\":.*\"status\":\"solved\"" ""
                 ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json)
+stance_cli_test(stance_solve.contact_quadruped_dense_form 0 "\"phase1_lcp_form\":\"dense\".*\"status\":\"solved\"" ""
+                ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json --lcp-form dense)
+stance_cli_test(stance_solve.contact_bad_lcp_form 2 "" "--lcp-form: Check sparse value"
+                ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json --lcp-form sparse)
 stance_cli_test(stance_solve.contact_bad_field 2 "" "bad_contact\\.json: field 'contacts\\[1\\]\\.n': expected 18 numbers, got 17"
                 ${SOLVE} contact ${DATA}/contact/bad_contact.json)
 stance_cli_test(stance_solve.contact_bad_syntax 2 "" "bad_syntax\\.json: .*parse error.*line 3" ${SOLVE} contact ${DATA}/contact/bad_syntax.json)
