@@ -7,7 +7,10 @@
 //                   (--contacts, default 4,8,16,32,40,64), --contact-ticks each.
 // Every tick: Phase I (warm-started from the previous tick) then Phase II by
 // Lemke, timed around each call, heap allocations counted inside the calls,
-// every answer checked independently (bench_check.hpp). Then, in the same
+// every answer checked independently (bench_check.hpp). Then, over the same
+// ticks, Phase I on the design note's dense LCP (solver "lemke_dense"; the
+// default is the factored form, phase1.hpp), with its time ratio and
+// objective agreement. Then, in the same
 // run, Ipopt and ODE's Dantzig solve the same Phase I and Phase II QPs
 // (qp_form.hpp) at evenly spaced sample ticks; their objectives are compared
 // with Lemke's on the same QP.
@@ -17,7 +20,7 @@
 // (Lemke) or iterations (references), ratio_vs_lemke, objective agreement and
 // allocation counts. Notes (first failures) go to stderr.
 //
-// Exit code: 0 when every Lemke answer passed its checks and no reference
+// Exit code: 0 when every Lemke answer (both Phase I forms) passed its checks and no reference
 // found a lower objective (by > 1e-5 of its scale), 1 otherwise,
 // 2 for bad options, 3 when a problem could not be generated or formed.
 #include <CLI/CLI.hpp>
@@ -63,7 +66,8 @@ int main(int argc, char** argv) {
 
   CLI::App app{
       "stance-bench: Phase I + Phase II (Lemke) timing and checks on synthetic contact "
-      "problems, side by side with Ipopt and ODE's Dantzig LCP solver."};
+      "problems, side by side with Phase I's dense LCP form, Ipopt and ODE's Dantzig LCP "
+      "solver."};
   app.footer(kNotes);
   app.add_flag("--json", json, "Print a JSON list of records instead of a table");
   std::string json_file;
@@ -155,6 +159,7 @@ int main(int argc, char** argv) {
   long failures = 0, suboptimal = 0;
   for (const auto& r : records) {
     if (r.solver == "lemke" && r.phase == "total") failures += r.failures;
+    if (r.solver == "lemke_dense") failures += r.failures;  // Phase I only
     if (r.solver != "lemke" && r.phase == "total")
       suboptimal += r.extra.value("lemke_suboptimal", 0L);
   }
@@ -169,7 +174,7 @@ int main(int argc, char** argv) {
     std::cout << list.dump(1) << "\n";
   } else {
     std::cout << stance::bench::ToTable(records) << growth;
-    std::cout << "Lemke failures (ticks with a failed or unverified answer): " << failures << "\n";
+    std::cout << "Lemke failures (failed or unverified answers, factored and dense Phase I included): " << failures << "\n";
     std::cout << "Lemke suboptimal (sampled solves where a feasible reference found an objective "
                  "lower by > 1e-5 of its scale): "
               << suboptimal << "\n";
