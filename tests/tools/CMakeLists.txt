@@ -1,4 +1,4 @@
-# Command-line behaviour of stance-solve: outputs, exit codes, error messages.
+# Command-line behaviour of stance-solve and stance-bench: outputs, exit codes, error messages.
 set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
 set(DATA ${CMAKE_SOURCE_DIR}/tests/data)
 function(stance_cli_test name code out_re err_re)
@@ -30,3 +30,12 @@ stance_cli_test(stance_solve.contact_bad_field 2 "" "bad_contact\\.json: field '
                 ${SOLVE} contact ${DATA}/contact/bad_contact.json)
 stance_cli_test(stance_solve.contact_bad_syntax 2 "" "bad_syntax\\.json: .*parse error.*line 3" ${SOLVE} contact ${DATA}/contact/bad_syntax.json)
 stance_cli_test(stance_solve.bad_flag 2 "" "" ${SOLVE} lcp ${DATA}/lcp/textbook_2x2.lcp --repeat 0)
+
+# stance-bench's JSON records (issue 2's contract) on a short run: both Phase I
+# forms side by side, every answer checked (exit 0 only when all passed).
+if(TARGET stance-bench)
+  set(BENCH $<TARGET_FILE:stance-bench>)
+  stance_cli_test(stance_bench.json_records 0
+                  "\"solver\": \"lemke_dense\""
+                  "" ${BENCH} --json --no-reference --ticks 200 --contact-ticks 50 --contacts 4,8)
+endif()
