@@ -77,18 +77,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--telemetry", telemetry, "Write per-tick telemetry to this CSV file");
   app.add_option("--summary", summary_path, "Also write the JSON summary to this file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return stance::bus::kExitBadInput;
-  }
-
-  const std::string name = stance::bus::InstanceName(node, "simulator");
-  stance::bus::SetLogIdentity(name, node.verbose ? LogLevel::kDebug : LogLevel::kInfo);
-  return stance::bus::RunGuarded([&]() -> int {
+  return stance::bus::RunNode(app, argc, argv, node, "simulator", [&]() -> int {
+    const std::string name = stance::bus::InstanceName(node, "simulator");
     options.node = node;
     options.timing =
         timing == "realtime" ? stance::sim::Timing::kRealtime : stance::sim::Timing::kLockstep;

@@ -228,6 +228,17 @@ std::string StageReporter::Json() {
   return j.dump();
 }
 
+int RunNode(CLI::App& app, int argc, char** argv, const NodeOptions& options, const char* stage,
+            const std::function<int()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+  }
+  SetLogIdentity(InstanceName(options, stage), options.verbose ? LogLevel::kDebug : LogLevel::kInfo);
+  return RunGuarded(body);
+}
+
 int RunGuarded(const std::function<int()>& body) {
   try {
     return body();

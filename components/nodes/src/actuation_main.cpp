@@ -306,12 +306,5 @@ int main(int argc, char** argv) {
   app.add_option("--safe-kd", ao.safe_kd, "Safe-mode damping [N*m*s/rad]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? bus::kExitOk : bus::kExitBadInput;
-  }
-  bus::SetLogIdentity(bus::InstanceName(opt, "actuation"),
-                      opt.verbose ? bus::LogLevel::kDebug : bus::LogLevel::kInfo);
-  return bus::RunGuarded([&] { return Run(opt, ao, signals); });
+  return bus::RunNode(app, argc, argv, opt, "actuation", [&] { return Run(opt, ao, signals); });
 }

@@ -119,12 +119,5 @@ int main(int argc, char** argv) {
   app.add_option("--robot", eo.robot, "Robot config (docs/stand-config.md)")->capture_default_str();
   app.add_option("--motion", eo.motion, "Desired motion, overriding the config's")
       ->check(CLI::IsMember({"stand", "sway"}));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? bus::kExitOk : bus::kExitBadInput;
-  }
-  bus::SetLogIdentity(bus::InstanceName(opt, "estimator"),
-                      opt.verbose ? bus::LogLevel::kDebug : bus::LogLevel::kInfo);
-  return bus::RunGuarded([&] { return Run(opt, eo, signals); });
+  return bus::RunNode(app, argc, argv, opt, "estimator", [&] { return Run(opt, eo, signals); });
 }

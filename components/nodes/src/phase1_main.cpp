@@ -163,12 +163,5 @@ int main(int argc, char** argv) {
   app.add_option("--max-pivots", params.lemke.max_pivots,
                  "Lemke pivot cap (0: 20 n + 100)")
       ->check(CLI::NonNegativeNumber);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? bus::kExitOk : bus::kExitBadInput;
-  }
-  bus::SetLogIdentity(bus::InstanceName(opt, "phase1"),
-                      opt.verbose ? bus::LogLevel::kDebug : bus::LogLevel::kInfo);
-  return bus::RunGuarded([&] { return Run(opt, params, solver, signals); });
+  return bus::RunNode(app, argc, argv, opt, "phase1", [&] { return Run(opt, params, solver, signals); });
 }

@@ -178,12 +178,5 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("!--no-warm-start", params.warm_start, "Solve every tick from scratch");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? bus::kExitOk : bus::kExitBadInput;
-  }
-  bus::SetLogIdentity(bus::InstanceName(opt, "phase2"),
-                      opt.verbose ? bus::LogLevel::kDebug : bus::LogLevel::kInfo);
-  return bus::RunGuarded([&] { return Run(opt, params, signals); });
+  return bus::RunNode(app, argc, argv, opt, "phase2", [&] { return Run(opt, params, signals); });
 }

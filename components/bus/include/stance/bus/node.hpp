@@ -189,4 +189,10 @@ int RunGuarded(const std::function<int()>& body);
 /// The node's instance name: options.name or "<stage>#<strength>".
 std::string InstanceName(const NodeOptions& options, const char* stage);
 
+/// The end of every stage's main(): parses the command line (--help exits 0,
+/// a bad option 2), names the log lines after the instance, then runs `body`
+/// under RunGuarded.
+int RunNode(CLI::App& app, int argc, char** argv, const NodeOptions& options, const char* stage,
+            const std::function<int()>& body);
+
 }  // namespace stance::bus
