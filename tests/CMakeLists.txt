@@ -2,17 +2,22 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # stance_add_test(NAME SOURCES... LIBS ...): one GoogleTest binary, discovered by ctest.
-# stance_add_test(NAME SOURCES ... LIBS ... [SERIAL]): SERIAL for tests that
-# measure timing on the bus, which other tests running beside them disturb.
+# stance_add_test(NAME SOURCES ... LIBS ... [SERIAL] [RETRY]): SERIAL for tests
+# that measure timing on the bus, which other tests running beside them
+# disturb; RETRY (label "retry") for the timing-sensitive failover ones that
+# deploy/run-tests.sh gives a second attempt (docs/benchmarks.md, "Flaky tests").
 function(stance_add_test name)
-  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL;RETRY" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  set(properties TIMEOUT 300)
   if(ARG_SERIAL)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
-  else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    list(APPEND properties RUN_SERIAL TRUE)
   endif()
+  if(ARG_RETRY)
+    list(APPEND properties LABELS retry)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 add_subdirectory(support)
