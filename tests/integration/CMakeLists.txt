@@ -28,25 +28,19 @@ stance_launch_test(kill_estimator 3 400 ${IT}/kill_stage.sh estimator)
 stance_launch_test(kill_actuation 4 400 ${IT}/kill_stage.sh actuation)
 stance_launch_test(netns_udp 5 300 ${IT}/netns_udp.sh)
 
-# Failover (issue 5): kill -9 of each primary stage with a hot standby running.
-# Label "retry" (here and on the hot swaps): timing-sensitive on a 2-core
-# machine; deploy/run-tests.sh gives them a second attempt, printing the
-# first one's failure (docs/benchmarks.md, "Flaky tests").
-stance_launch_test(failover_estimator 6 300 ${IT}/failover.sh estimator)
-stance_launch_test(failover_phase1 7 300 ${IT}/failover.sh phase1)
-stance_launch_test(failover_phase2 8 300 ${IT}/failover.sh phase2)
-stance_launch_test(failover_actuation 9 300 ${IT}/failover.sh actuation)
-foreach(stage estimator phase1 phase2 actuation)
-  set_property(TEST integration.failover_${stage} APPEND PROPERTY LABELS retry)
-endforeach()
-
-# Hot swap (issue 5): each stage replaced by a new instance while the robot stands.
-stance_launch_test(hot_swap_estimator 10 300 ${IT}/hot_swap.sh estimator)
-stance_launch_test(hot_swap_phase1 11 300 ${IT}/hot_swap.sh phase1)
-stance_launch_test(hot_swap_phase2 12 300 ${IT}/hot_swap.sh phase2)
-stance_launch_test(hot_swap_actuation 13 300 ${IT}/hot_swap.sh actuation)
-foreach(stage estimator phase1 phase2 actuation)
-  set_property(TEST integration.hot_swap_${stage} APPEND PROPERTY LABELS retry)
+# Failover (issue 5): kill -9 of each primary stage with a hot standby
+# running (failover.sh, domain offsets 6-9). Hot swap (issue 5): each stage
+# replaced by a new instance while the robot stands (hot_swap.sh, 10-13).
+# Label "retry": timing-sensitive on a 2-core machine; deploy/run-tests.sh
+# gives them a second attempt, printing the first one's failure
+# (docs/benchmarks.md, "Flaky tests").
+set(offset 6)
+foreach(scenario failover hot_swap)
+  foreach(stage estimator phase1 phase2 actuation)
+    stance_launch_test(${scenario}_${stage} ${offset} 300 ${IT}/${scenario}.sh ${stage})
+    set_property(TEST integration.${scenario}_${stage} APPEND PROPERTY LABELS retry)
+    math(EXPR offset "${offset} + 1")
+  endforeach()
 endforeach()
 
 # stance-spy against a running set; record, replay, compare (issue 5).

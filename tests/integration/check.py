@@ -8,6 +8,8 @@ Names available to EXPR:
   log(name)        the text of LOGS/<name>.log
   get(d, "a.b", default)   nested lookup
   counters(name)   the stage's exit counters (the last JSON object in its log)
+  switches(name)   summary.json's instance switches of a stage, in order
+  ticks_near(tick, width=50)   telemetry.csv rows within width ticks of tick
   os, re, json
 """
 import csv
@@ -66,6 +68,15 @@ def counters(name):
         if isinstance(obj, dict):
             last = obj
     return last
+
+
+def switches(name):
+    return [x for x in S.get("instance_switches", []) if x["stage"] == name]
+
+
+def ticks_near(tick, width=50):
+    with open(os.path.join(logs, "telemetry.csv")) as f:
+        return [r for r in csv.DictReader(f) if abs(int(r["tick"]) - tick) <= width]
 
 
 try:

@@ -28,14 +28,14 @@ if last:
           % (sys.argv[2], x["stage"], x["from"], x["to"], x["tick"], x["gap_ms"]))
 PYEOF
 
-sw='[x for x in S.get("instance_switches", []) if x["stage"] == "'$victim'"]'
+sw='switches("'$victim'")'
 check "launcher exit 5: the primary crashed, the run finished" 'rc == 5'
 check "launch.json: only the primary $victim crashed, by SIGKILL" \
   'L["crashed"] == ["'$victim'"] and stage("'$victim'")["signal"] == 9'
 check "every standby lived to the end and stopped cleanly" \
   'all(stage(n)["exit_code"] == 0 for n in ("estimator-standby", "phase1-standby", "phase2-standby", "actuation-standby"))'
 check "summary: verdict stood, all 3000 ticks" 'S.get("verdict") == "stood" and S.get("ticks") == 3000'
-near='[r for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))) if abs(int(r["tick"]) - '"$sw"'[-1]["tick"]) <= 50]'
+near='ticks_near('"$sw"'[-1]["tick"])'
 check "around the takeover (±50 ticks) every tick had its command in time, in normal mode" \
   'len('"$sw"') > 0 and len('"$near"') > 80 and all(r["command"] == "0" and r["mode"] == "0" for r in '"$near"')'
 check "the $victim instance switched to the standby (10 -> 5) for good" \

@@ -26,7 +26,7 @@ for x in s.get("instance_switches", []):
               x["gap_ms"], x["dtau_dt_Nm_per_s"], s["max_dtau_dt_without_switch_Nm_per_s"]))
 PYEOF
 
-sw='[x for x in S.get("instance_switches", []) if x["stage"] == "'$victim'"]'
+sw='switches("'$victim'")'
 check "launcher exit 0: nothing crashed" 'rc == 0 and L["crashed"] == []'
 check "launch.json: one swap, done" \
   'len(L["swaps"]) == 1 and L["swaps"][0]["status"].startswith("done") and L["swaps"][0]["new"] == "'$victim'-swap1"'
@@ -35,7 +35,7 @@ check "the old $victim stopped cleanly on the swap's SIGTERM" \
 check "the new instance ran to the end and stopped cleanly" \
   'stage("'$victim'-swap1")["exit_code"] == 0 and stage("'$victim'-swap1")["stopped_by"] == "sigterm"'
 check "summary: verdict stood, all 5000 ticks" 'S.get("verdict") == "stood" and S.get("ticks") == 5000'
-near='[r for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))) if abs(int(r["tick"]) - '"$sw"'[0]["tick"]) <= 50]'
+near='ticks_near('"$sw"'[0]["tick"])'
 check "around the switch (±50 ticks) every tick had its command in time, in normal mode" \
   'len('"$sw"') == 1 and len('"$near"') > 80 and all(r["command"] == "0" and r["mode"] == "0" for r in '"$near"')'
 check "exactly one switch of $victim, from 10 to 20" \
