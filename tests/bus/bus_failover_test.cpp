@@ -13,20 +13,13 @@
 namespace stance::bus {
 namespace {
 
-constexpr int kDomain = 32;
 const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
 const std::string kFailoverQos = STANCE_SOURCE_DIR "/deploy/qos/stance_failover.xml";
 
 }  // namespace
 
 namespace testing {
-BusOptions Options(const char* name, const std::string& qos_file) {
-  BusOptions o;
-  o.domain = kDomain;
-  o.name = name;
-  o.qos_file = qos_file;
-  return o;
-}
+const int kTestDomain = 32;
 }  // namespace testing
 
 namespace {

@@ -19,20 +19,12 @@
 namespace stance::bus {
 namespace {
 
-constexpr int kDomain = 31;
-
 const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
 
 }  // namespace
 
 namespace testing {
-BusOptions Options(const char* name, const std::string& qos_file) {
-  BusOptions o;
-  o.domain = kDomain;
-  o.name = name;
-  o.qos_file = qos_file;
-  return o;
-}
+const int kTestDomain = 31;
 }  // namespace testing
 
 namespace {

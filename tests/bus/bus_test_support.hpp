@@ -22,8 +22,18 @@ bool WaitFor(Predicate done, double seconds) {
   return done();
 }
 
-/// On domain kDomain (each test binary defines its own).
-BusOptions Options(const char* name, const std::string& qos_file = "");
+/// The DDS domain of this test binary (each binary defines its own, so that
+/// binaries run side by side do not see each other).
+extern const int kTestDomain;
+
+/// A test participant on kTestDomain.
+inline BusOptions Options(const char* name, const std::string& qos_file = "") {
+  BusOptions o;
+  o.domain = kTestDomain;
+  o.name = name;
+  o.qos_file = qos_file;
+  return o;
+}
 
 /// Two writers of JointCommand with strengths 10 (weak) and 20 (strong), and
 /// a reader counting whose samples it gets (instance stamp of actuation).
