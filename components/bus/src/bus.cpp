@@ -135,28 +135,28 @@ class DiscoveryListener : public dds::DomainParticipantListener {
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
     if (info.status == Info::CHANGED_QOS_WRITER) return;
-    DiscoveryEvent e;
-    e.kind = DiscoveryEvent::Kind::kWriter;
-    e.alive = info.status == Info::DISCOVERED_WRITER;
-    e.participant = GuidPrefix(info.info.guid().guidPrefix);
-    e.topic = info.info.topicName().to_string();
-    e.type = info.info.typeName().to_string();
-    callback_(e);
+    Endpoint(DiscoveryEvent::Kind::kWriter, info.status == Info::DISCOVERED_WRITER, info.info);
   }
   void on_subscriber_discovery(dds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
     if (info.status == Info::CHANGED_QOS_READER) return;
-    DiscoveryEvent e;
-    e.kind = DiscoveryEvent::Kind::kReader;
-    e.alive = info.status == Info::DISCOVERED_READER;
-    e.participant = GuidPrefix(info.info.guid().guidPrefix);
-    e.topic = info.info.topicName().to_string();
-    e.type = info.info.typeName().to_string();
-    callback_(e);
+    Endpoint(DiscoveryEvent::Kind::kReader, info.status == Info::DISCOVERED_READER, info.info);
   }
 
  private:
+  /// A writer's or reader's discovery data (WriterProxyData / ReaderProxyData).
+  template <class ProxyData>
+  void Endpoint(DiscoveryEvent::Kind kind, bool alive, const ProxyData& data) {
+    DiscoveryEvent e;
+    e.kind = kind;
+    e.alive = alive;
+    e.participant = GuidPrefix(data.guid().guidPrefix);
+    e.topic = data.topicName().to_string();
+    e.type = data.typeName().to_string();
+    callback_(e);
+  }
+
   std::function<void(const DiscoveryEvent&)> callback_;
 };
 
