@@ -38,7 +38,7 @@ constexpr Index kFactoredRank = 14;
 /// larger of the two LCP forms, plus what both share).
 std::size_t Phase1Doubles(Index nv, Index n) {
   const Index m = 5 * n, size = 7 * n + 1;
-  const Index dense = size * size + 3 * size + 4 * n * n + 4 * n + 6 * m + m;
+  const Index dense = size * size + 3 * size + 4 * n * n + 4 * n + 6 * m;
   const Index factored_size = 5 * n + 1;
   const Index factored = 2 * factored_size * kFactoredRank + 2 * factored_size + 12 * 4 * n +
                          6 * n + 2 * (2 * n) * (kFactoredRank - 2) + 3 * 2 * n;
