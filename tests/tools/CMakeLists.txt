@@ -38,4 +38,6 @@ if(TARGET stance-bench)
   stance_cli_test(stance_bench.json_records 0
                   "\"solver\": \"lemke_dense\""
                   "" ${BENCH} --json --no-reference --ticks 200 --contact-ticks 50 --contacts 4,8)
+  stance_cli_test(stance_bench.bad_option 2 "" "--bogus" ${BENCH} --bogus)
+  stance_cli_test(stance_bench.help 0 "Usage:" "" ${BENCH} --help)
 endif()

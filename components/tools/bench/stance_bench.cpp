@@ -106,7 +106,11 @@ int main(int argc, char** argv) {
   app.add_flag(
       "--no-normal-limit", no_limit,
       "Solve Phase I without the optional row 1ᵀc_N ≤ κ (Phase1Parameters::limit_normal_impulse)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; a bad option: 2, as documented above
+  }
 
   o.warm_start = !cold;
   o.references = !no_reference;
