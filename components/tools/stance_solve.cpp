@@ -59,7 +59,8 @@ int SolveLcpFile(const std::string& path, int repeat, int max_pivots) {
   return lcp::IsSolved(result.status) ? kSolved : kNoSolution;
 }
 
-int SolveContactFile(const std::string& path, int repeat, contact::Phase1LcpForm form) {
+int SolveContactFile(const std::string& path, int repeat, contact::Phase1LcpForm form,
+                     contact::Phase2Method method) {
   const contact::ContactProblem problem = contact::ReadContactProblemFile(path);
   contact::Phase1Workspace ws1(problem.nv(), problem.contacts());
   contact::Phase2Workspace ws2(problem.nv(), problem.contacts());
@@ -70,6 +71,7 @@ int SolveContactFile(const std::string& path, int repeat, contact::Phase1LcpForm
   p1.lcp_form = form;
   contact::Phase2Parameters p2;
   p2.warm_start = false;
+  p2.method = method;
   std::vector<double> t1, t2;
   for (int k = 0; k < repeat; ++k) {
     contact::Phase1Solver::Solve(problem, p1, ws1, r1);
@@ -113,6 +115,14 @@ int main(int argc, char** argv) {
                           "design note's 7n + 1 rows); the same optimum either way")
       ->transform(CLI::CheckedTransformer(forms, CLI::ignore_case))
       ->default_str("factored");
+  contact::Phase2Method method = contact::Phase2Method::kNewton;
+  const std::map<std::string, contact::Phase2Method> methods{
+      {"newton", contact::Phase2Method::kNewton}, {"lemke", contact::Phase2Method::kLemke}};
+  contact_cmd->add_option("--phase2-method", method,
+                          "Phase II's solver: newton (dual of the generator form) or lemke (the "
+                          "design note's LCP); the same least torques up to the tie-break")
+      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
+      ->default_str("newton");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -120,7 +130,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kBadInput;
   }
   try {
-    return lcp_cmd->parsed() ? SolveLcpFile(path, repeat, max_pivots) : SolveContactFile(path, repeat, form);
+    return lcp_cmd->parsed() ? SolveLcpFile(path, repeat, max_pivots) : SolveContactFile(path, repeat, form, method);
   } catch (const lcp::LcpParseError& e) {
     std::cerr << "stance-solve: " << e.what() << std::endl;
   } catch (const contact::ContactJsonError& e) {

@@ -1,11 +1,13 @@
 // Tests of Phase II (phase2.hpp): the nullspace identities of
 // docs/contact-qp.md, KKT optimality, symmetry, determinism, continuity and
-// the failure policy.
+// the failure policy, for both methods (Newton on the generator form's dual,
+// Lemke on the design note's LCP), and their agreement.
 #include "stance/contact/phase2.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <string>
 
 #include <Eigen/SVD>
 #include <random>
@@ -23,6 +25,12 @@ struct Both {
   Phase1Result phase1;
   Phase2Result phase2;
 };
+
+Phase2Parameters With(Phase2Method method) {
+  Phase2Parameters params;
+  params.method = method;
+  return params;
+}
 
 Both SolveBoth(const ContactProblem& p, Phase2Parameters params2 = {}) {
   Phase1Workspace ws1(p.nv(), p.contacts());
@@ -64,36 +72,111 @@ TEST(ContactQpIdentities, TorquesAreAffineAlongTheNullspace) {
   EXPECT_LT((torque(b.phase1.z) - b.phase1.x).cwiseAbs().maxCoeff(), 1e-8);
 }
 
-TEST(Phase2, SatisfiesKktConditionsOnRandomFeasibleProblems) {
+class Phase2Methods : public ::testing::TestWithParam<Phase2Method> {
+ protected:
+  Phase2Parameters params() const { return With(GetParam()); }
+};
+
+TEST_P(Phase2Methods, SatisfiesKktConditionsOnRandomFeasibleProblems) {
   std::mt19937 rng(23);
+  int newton_iterations = 0;
   for (int trial = 0; trial < 100; ++trial) {
     const Index n = 3 + trial % 8, nq = 3 * (1 + trial % 4);
     const ContactProblem p = testing::RandomContactProblem(rng, n, nq);
-    const Both b = SolveBoth(p);
+    const Both b = SolveBoth(p, params());
     ASSERT_EQ(b.phase1.status, PhaseStatus::kSolved) << "trial " << trial;
     ASSERT_EQ(b.phase2.status, PhaseStatus::kSolved)
         << "trial " << trial << ": failure " << ToString(b.phase2.failure) << " / "
         << lcp::ToString(b.phase2.lcp.status);
-    MatrixX P;
-    const DenseQp qp = BuildPhase2Qp(p, b.phase1.z, b.phase1.x, {}, &P);
-    const VectorX w = P.transpose() * (b.phase2.z - b.phase1.z);
-    EXPECT_LT((b.phase1.z + P * w - b.phase2.z).cwiseAbs().maxCoeff(), 1e-9) << "z stays in z* + range(P)";
-    EXPECT_LT(testing::KktResidual(qp, w, 1e-9), 1e-6) << "trial " << trial;
+    if (GetParam() == Phase2Method::kLemke) {
+      MatrixX P;
+      const DenseQp qp = BuildPhase2Qp(p, b.phase1.z, b.phase1.x, params(), &P);
+      const VectorX w = P.transpose() * (b.phase2.z - b.phase1.z);
+      EXPECT_LT((b.phase1.z + P * w - b.phase2.z).cwiseAbs().maxCoeff(), 1e-9)
+          << "z stays in z* + range(P)";
+      EXPECT_LT(testing::KktResidual(qp, w, 1e-9), 1e-6) << "trial " << trial;
+    } else {
+      const DenseQp qp = BuildPhase2EdgeQp(p, b.phase1.z, b.phase1.x, params());
+      ASSERT_EQ(b.phase2.beta.size(), 4 * n);
+      EXPECT_LT(testing::KktResidual(qp, b.phase2.beta, 1e-9), 1e-6) << "trial " << trial;
+      newton_iterations += b.phase2.lcp.pivots;
+    }
     EXPECT_LE(b.phase2.torque_norm, b.phase1.x.norm() * (1 + 1e-9) + 1e-9) << "trial " << trial;
     // Same base motion as Phase I: the optimum of Phase I is kept.
     const DenseQp qp1 = BuildPhase1Qp(p, b.phase1.kappa);
     EXPECT_NEAR(qp1.Objective(b.phase2.z), b.phase1.objective, 1e-9 * (1 + std::abs(b.phase1.objective)));
     EXPECT_LT(qp1.MaxViolation(b.phase2.z), 1e-9);
   }
+  if (GetParam() == Phase2Method::kNewton) {
+    std::printf("Newton iterations from cold, mean over 100 problems: %.1f\n",
+                newton_iterations / 100.0);
+  }
 }
 
-TEST(Phase2, SymmetricStanceGetsSymmetricForcesAndAnalyticTorques) {
+TEST(Phase2, NewtonAndLemkeReachTheSameTorques) {
+  // The methods differ only in the tie-break (ε‖β‖² or ε‖z‖², weight 1e-5
+  // relative), so the least torques agree to about that.
+  // Lemke's Phase II falls back on a few of these (its ε‖z‖² LCP is
+  // degenerate); those are counted and must stay rare, the rest compared.
+  std::mt19937 rng(41);
+  double worst = 0.0;
+  int lemke_fallbacks = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Index n = 2 + trial % 9, nq = 3 * (1 + trial % 4);
+    const ContactProblem p = testing::RandomContactProblem(rng, n, nq);
+    const Both newton = SolveBoth(p, With(Phase2Method::kNewton));
+    const Both lemke = SolveBoth(p, With(Phase2Method::kLemke));
+    ASSERT_EQ(newton.phase2.status, PhaseStatus::kSolved) << "trial " << trial;
+    if (lemke.phase2.status != PhaseStatus::kSolved) {
+      ++lemke_fallbacks;
+      continue;
+    }
+    const double scale = 1.0 + newton.phase1.x.norm();
+    const double gap = std::abs(newton.phase2.torque_norm - lemke.phase2.torque_norm) / scale;
+    worst = std::max(worst, gap);
+    EXPECT_LT(gap, 1e-3) << "trial " << trial;
+    EXPECT_LT((newton.phase2.x - lemke.phase2.x).norm() / scale, 3e-2) << "trial " << trial;
+  }
+  EXPECT_LE(lemke_fallbacks, 5);
+  std::printf("largest |‖x_newton‖ − ‖x_lemke‖| / (1 + ‖x*‖): %.2e; Lemke fallbacks %d of 100\n",
+              worst, lemke_fallbacks);
+}
+
+TEST(Phase2, NewtonWarmStartNeedsFewIterations) {
+  // Nearby problems, as in a control loop: from the previous tick's dual
+  // point Newton finishes in a step or two; the first (cold) solve needs more.
+  const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  Phase1Workspace ws1(18, 4);
+  Phase2Workspace ws2(18, 4);
+  Phase1Result r1;
+  Phase2Result r2;
+  int cold = -1, warm_max = 0;
+  for (int tick = 0; tick < 200; ++tick) {
+    Vector6 v = Vector6::Zero();
+    v[4] = 0.002 * std::sin(0.05 * tick);
+    const ContactProblem p = robot.Problem(v);
+    Phase1Solver::Solve(p, {}, ws1, r1);
+    Phase2Solver::Solve(p, r1, {}, ws2, r2);
+    ASSERT_EQ(r2.status, PhaseStatus::kSolved) << "tick " << tick;
+    if (tick == 0) {
+      EXPECT_EQ(r2.lcp.warm_start, lcp::WarmStart::kNone);
+      cold = r2.lcp.pivots;
+    } else {
+      EXPECT_EQ(r2.lcp.warm_start, lcp::WarmStart::kAccepted);
+      warm_max = std::max(warm_max, r2.lcp.pivots);
+    }
+  }
+  EXPECT_LE(warm_max, 3);
+  std::printf("Newton iterations: cold %d, warm at most %d\n", cold, warm_max);
+}
+
+TEST_P(Phase2Methods, SymmetricStanceGetsSymmetricForcesAndAnalyticTorques) {
   // Point-foot quadruped at rest, feet at (±a, ±b): the least-torque
   // distribution carries a quarter of the weight on each foot, without
   // friction, and each leg's vertical joint holds m_leg g − W/4.
   const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
   const ContactProblem p = robot.Problem();
-  const Both b = SolveBoth(p);
+  const Both b = SolveBoth(p, params());
   ASSERT_EQ(b.phase2.status, PhaseStatus::kSolved);
   const double weight = robot.TotalMass() * kGravity;
   for (int i = 0; i < 4; ++i) {
@@ -105,15 +188,15 @@ TEST(Phase2, SymmetricStanceGetsSymmetricForcesAndAnalyticTorques) {
   }
 }
 
-TEST(Phase2, IsDeterministicAndIndependentOfPhaseOneDistribution) {
+TEST_P(Phase2Methods, IsDeterministicAndIndependentOfPhaseOneDistribution) {
   // Phase I's optimum is not unique; Phase II's is. Two different Phase I
   // distributions of the same problem (cold start, and warm start from a
   // different history) must give the same Phase II answer.
   std::mt19937 rng(31);
   const ContactProblem p = testing::RandomContactProblem(rng, 6, 12);
-  const Both cold = SolveBoth(p);
+  const Both cold = SolveBoth(p, params());
   ASSERT_EQ(cold.phase2.status, PhaseStatus::kSolved);
-  const Both again = SolveBoth(p);
+  const Both again = SolveBoth(p, params());
   EXPECT_EQ(cold.phase2.x, again.phase2.x) << "bitwise repeatable";
 
   Phase1Workspace ws1(p.nv(), 6);
@@ -124,16 +207,18 @@ TEST(Phase2, IsDeterministicAndIndependentOfPhaseOneDistribution) {
     ContactProblem other = p;
     other.v *= 1.0 + 0.5 * k;
     Phase1Solver::Solve(other, {}, ws1, r1);
-    Phase2Solver::Solve(other, r1, {}, ws2, r2);
+    Phase2Solver::Solve(other, r1, params(), ws2, r2);
   }
   Phase1Solver::Solve(p, {}, ws1, r1);
-  Phase2Solver::Solve(p, r1, {}, ws2, r2);
+  Phase2Solver::Solve(p, r1, params(), ws2, r2);
   ASSERT_EQ(r2.status, PhaseStatus::kSolved);
   EXPECT_LT((r2.x - cold.phase2.x).cwiseAbs().maxCoeff(), 1e-6 * (1 + cold.phase2.x.norm()));
-  EXPECT_LT((r2.z - cold.phase2.z).cwiseAbs().maxCoeff(), 1e-9);
+  // Both are the unique optimum, each to its solver's accuracy (Newton's
+  // dual gives up about log10(1/ρ) digits; see phase2.hpp).
+  EXPECT_LT((r2.z - cold.phase2.z).cwiseAbs().maxCoeff(), 1e-8 * (1 + cold.phase2.z.cwiseAbs().maxCoeff()));
 }
 
-TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
+TEST_P(Phase2Methods, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
   // The point-foot quadruped stands still while its body circles over its
   // feet (the feet move on a 2 cm circle under the COM over a 2 s cycle): the
   // problem changes a little every tick. Phase II's torques follow it
@@ -162,7 +247,7 @@ TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
     const ContactProblem p = robot.Problem();
     Phase1Solver::Solve(p, {}, ws1, r1);
     Phase1Solver::Solve(p, dense, ws_dense, r_dense);
-    Phase2Solver::Solve(p, r1, {}, ws2, r2);
+    Phase2Solver::Solve(p, r1, params(), ws2, r2);
     ASSERT_EQ(r_dense.status, PhaseStatus::kSolved) << "tick " << tick;
     ASSERT_EQ(r2.status, PhaseStatus::kSolved) << "tick " << tick;
     if (tick > 0) {
@@ -177,17 +262,19 @@ TEST(Phase2, TorquesChangeSmoothlyWhereThoseOfPhaseOneJump) {
   // Statics: a 0.06 mm shift per tick moves ~0.1 % of the weight (~0.02 N).
   EXPECT_LT(max_jump2, 0.2);
   EXPECT_GT(max_jump_dense, 10 * max_jump2);
-  std::printf("largest torque step [N·m]: Phase II %.4f, Phase I factored %.4f, Phase I dense %.4f\n",
-              max_jump2, max_jump1, max_jump_dense);
+  std::printf("largest torque step [N·m]: Phase II (%s) %.4f, Phase I factored %.4f, Phase I dense %.4f\n",
+              ToString(GetParam()), max_jump2, max_jump1, max_jump_dense);
   RecordProperty("phase1_max_torque_step", std::to_string(max_jump1));
   RecordProperty("phase1_dense_max_torque_step", std::to_string(max_jump_dense));
-  RecordProperty("phase2_max_torque_step", std::to_string(max_jump2));
+  RecordProperty(std::string("phase2_max_torque_step_") + ToString(GetParam()),
+                 std::to_string(max_jump2));
 }
 
-TEST(Phase2, FailureFallsBackToPhaseOneSolution) {
+TEST_P(Phase2Methods, FailureFallsBackToPhaseOneSolution) {
   const ContactProblem p = testing::PointFootRobot::Quadruped().Problem();
-  Phase2Parameters starved;
+  Phase2Parameters starved = params();
   starved.lemke.max_pivots = 1;
+  starved.max_newton_iterations = 0;
   starved.warm_start = false;
   const Both b = SolveBoth(p, starved);
   ASSERT_EQ(b.phase1.status, PhaseStatus::kSolved);
@@ -199,7 +286,7 @@ TEST(Phase2, FailureFallsBackToPhaseOneSolution) {
   EXPECT_TRUE(b.phase2.x.allFinite());
 }
 
-TEST(Phase2, RefusesAFailedPhaseOneResult) {
+TEST_P(Phase2Methods, RefusesAFailedPhaseOneResult) {
   const ContactProblem p = testing::PointFootRobot::Quadruped().Problem();
   Phase1Result failed;
   failed.status = PhaseStatus::kSolverFailure;
@@ -207,22 +294,22 @@ TEST(Phase2, RefusesAFailedPhaseOneResult) {
   failed.x = VectorX::Zero(12);
   Phase2Workspace ws(18, 4);
   Phase2Result r;
-  Phase2Solver::Solve(p, failed, {}, ws, r);
+  Phase2Solver::Solve(p, failed, params(), ws, r);
   EXPECT_EQ(r.status, PhaseStatus::kBadInput);
 }
 
-TEST(Phase2, SingleContactHasOnlyTheOppositeFrictionPairsInItsNullspace) {
+TEST_P(Phase2Methods, SingleContactHasOnlyTheOppositeFrictionPairsInItsNullspace) {
   testing::PointFootRobot robot;
   robot.feet = {Vector3(0, 0, -0.4)};
   const ContactProblem p = robot.Problem();
-  const Both b = SolveBoth(p);
+  const Both b = SolveBoth(p, params());
   ASSERT_EQ(b.phase2.status, PhaseStatus::kSolved);
   EXPECT_EQ(b.phase2.nullspace_dim, 2) << "5 impulse entries, rank-3 base map";
   EXPECT_NEAR(b.phase2.z[0], robot.TotalMass() * kGravity * p.h, 1e-9);
   EXPECT_NEAR(b.phase2.z.tail(4).sum(), 0.0, 1e-9) << "the ε term removes cancelling friction";
 }
 
-TEST(Phase2, SolveDoesNotAllocateAtConstantContactCount) {
+TEST_P(Phase2Methods, SolveDoesNotAllocateAtConstantContactCount) {
   const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
   Phase1Workspace ws1(18, 4);
   Phase2Workspace ws2(18, 4);
@@ -235,19 +322,25 @@ TEST(Phase2, SolveDoesNotAllocateAtConstantContactCount) {
     ticks.push_back(robot.Problem(v));
   }
   Phase1Solver::Solve(ticks[0], {}, ws1, r1);
-  Phase2Solver::Solve(ticks[0], r1, {}, ws2, r2);
+  Phase2Solver::Solve(ticks[0], r1, params(), ws2, r2);
   std::size_t allocations = 0;
   {
     CountAllocations count;
     for (const auto& p : ticks) {
       Phase1Solver::Solve(p, {}, ws1, r1);
-      Phase2Solver::Solve(p, r1, {}, ws2, r2);
+      Phase2Solver::Solve(p, r1, params(), ws2, r2);
     }
     allocations = count.count();
   }
   EXPECT_EQ(r2.status, PhaseStatus::kSolved);
   EXPECT_EQ(allocations, 0u);
 }
+
+INSTANTIATE_TEST_SUITE_P(Phase2, Phase2Methods,
+                         ::testing::Values(Phase2Method::kNewton, Phase2Method::kLemke),
+                         [](const ::testing::TestParamInfo<Phase2Method>& info) {
+                           return std::string(ToString(info.param));
+                         });
 
 }  // namespace
 }  // namespace stance::contact

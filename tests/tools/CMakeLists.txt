@@ -24,6 +24,8 @@ stance_cli_test(stance_solve.contact_quadruped 0 "\"phase1\":.*\"status\":\"solv
                 ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json)
 stance_cli_test(stance_solve.contact_quadruped_dense_form 0 "\"phase1_lcp_form\":\"dense\".*\"status\":\"solved\"" ""
                 ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json --lcp-form dense)
+stance_cli_test(stance_solve.contact_phase2_by_lemke 0 "\"method\":\"lemke\".*\"status\":\"solved\"" ""
+                ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json --phase2-method lemke)
 stance_cli_test(stance_solve.contact_bad_lcp_form 2 "" "--lcp-form: Check sparse value"
                 ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json --lcp-form sparse)
 stance_cli_test(stance_solve.contact_bad_field 2 "" "bad_contact\\.json: field 'contacts\\[1\\]\\.n': expected 18 numbers, got 17"

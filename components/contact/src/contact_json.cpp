@@ -111,7 +111,9 @@ json ToJson(const Phase1Result& r) {
 }
 
 json ToJson(const Phase2Result& r) {
+  // "lcp": the solver's report (Newton: pivots = iterations, see phase2.hpp).
   return {{"status", ToString(r.status)},    {"failure", ToString(r.failure)},
+          {"method", ToString(r.method)},
           {"lcp", ToJson(r.lcp)},            {"nullspace_dim", r.nullspace_dim},
           {"objective", r.objective},        {"torque_norm", r.torque_norm},
           {"torque_norm_phase1", r.torque_norm_phase1}, {"max_violation", r.max_violation},

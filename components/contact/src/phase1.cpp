@@ -157,15 +157,7 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     // β ordering: edge k (n̂+μŝ, n̂−μŝ, n̂+μt̂, n̂−μt̂) of contact i at k n + i.
     const Index g = 4 * n;
     MatrixMap Gamma = arena.Matrix(6, g);
-    const auto S_b = problem.S.topRows(6);
-    const auto T_b = problem.T.topRows(6);
-    for (Index i = 0; i < n; ++i) {
-      const double mu = problem.mu[i];
-      Gamma.col(i) = N_b.col(i) + mu * S_b.col(i);
-      Gamma.col(n + i) = N_b.col(i) - mu * S_b.col(i);
-      Gamma.col(2 * n + i) = N_b.col(i) + mu * T_b.col(i);
-      Gamma.col(3 * n + i) = N_b.col(i) - mu * T_b.col(i);
-    }
+    internal::EdgeImpulses(problem, 0, 6, 1.0, Gamma);
     MatrixMap YGamma = arena.Matrix(6, g);
     YGamma = Gamma;
     llt.solveInPlace(YGamma);
@@ -205,16 +197,7 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     // z from β, opposite tangential components netted: R z = Γ β exactly.
     const auto beta = solution.head(g);
     result.z.resize(m);
-    for (Index i = 0; i < n; ++i) {
-      const double mu = problem.mu[i];
-      const double b0 = beta[i], b1 = beta[n + i], b2 = beta[2 * n + i], b3 = beta[3 * n + i];
-      const double c_s = mu * (b0 - b1), c_t = mu * (b2 - b3);
-      result.z[i] = b0 + b1 + b2 + b3;
-      result.z[n + i] = std::max(c_s, 0.0);
-      result.z[2 * n + i] = std::max(-c_s, 0.0);
-      result.z[3 * n + i] = std::max(c_t, 0.0);
-      result.z[4 * n + i] = std::max(-c_t, 0.0);
-    }
+    internal::ImpulsesFromEdgeWeights(problem, beta, result.z);
     xi.noalias() = Gamma * beta;
   } else {
     MatrixMap Z = arena.Matrix(6, m);

@@ -1,9 +1,11 @@
 #include "stance/contact/phase2.hpp"
 
 #include <Eigen/Cholesky>
-#include <algorithm>
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "contact_terms.hpp"
 #include "nullspace.hpp"
@@ -11,21 +13,36 @@
 
 namespace stance::contact {
 
+const char* ToString(Phase2Method method) {
+  switch (method) {
+    case Phase2Method::kNewton: return "newton";
+    case Phase2Method::kLemke: return "lemke";
+  }
+  return "unknown";
+}
+
 namespace {
 
 /// LCP size for n contacts: the 5n − r independent impulses, and the
 /// multipliers of the r dependent impulses' signs and of the n friction rows.
 Index Phase2LcpSize(Index n) { return 6 * n; }
 
+/// Scratch of kNewton: Γ, Y, K and the active rows of K, H, and vectors.
+std::size_t NewtonDoubles(Index nv, Index n) {
+  const Index g = 4 * n, d = nv;  // nv = nq + 6: the dual's size
+  return static_cast<std::size_t>(6 * g + nv * g + 2 * g * d + d * d + 4 * g + 6 * d + 2 * nv);
+}
+
 std::size_t Phase2Doubles(Index nv, Index n) {
   const Index m = 5 * n, size = Phase2LcpSize(n);
-  return static_cast<std::size_t>(nv * m         // R
+  const std::size_t lemke = static_cast<std::size_t>(nv * m         // R
                                   + 2 * m * 6    // Householder vectors, row-space basis
                                   + 2 * 6 * m    // E reduced, F
                                   + nv * 6 + nv * m  // W_B, W_y
                                   + n * m + n * 6    // K_f, K_B
                                   + size * size  // LCP matrix
                                   + 3 * size + 4 * m + 3 * nv + 12);
+  return std::max(lemke, NewtonDoubles(nv, n));
 }
 
 }  // namespace
@@ -37,6 +54,7 @@ Phase2Workspace::Phase2Workspace(Index max_nv, Index max_contacts)
       basis_(Phase2LcpSize(max_contacts)),
       columns_(5 * max_contacts),
       taken_(5 * max_contacts),
+      edge_mask_(static_cast<std::size_t>(4 * max_contacts)),
       arena_(Phase2Doubles(max_nv, max_contacts)) {}
 
 void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phase1,
@@ -44,11 +62,12 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
   const Stopwatch clock;
   const Index nv = problem.nv(), nq = problem.nq(), n = problem.contacts();
   const Index m = 5 * n;
-  const double h = problem.h;
+  result.method = params.method;
   result.lcp = lcp::LcpResult{};
   result.failure = PhaseStatus::kSolved;
   result.nullspace_dim = 0;
   result.max_violation = 0.0;
+  if (result.beta.size() != 0 && params.method != Phase2Method::kNewton) result.beta.resize(0);
 
   // Phase I's answer is the fallback for every failure below.
   auto fallback = [&](PhaseStatus why) {
@@ -81,8 +100,267 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
     return;
   }
 
+  ws.arena_.Reset();
+  double objective_star = 0.0;
+  const PhaseStatus solved =
+      params.method == Phase2Method::kNewton
+          ? SolveByNewton(problem, phase1, params, ws, result, &objective_star)
+          : SolveByLemke(problem, phase1, params, ws, result, &objective_star);
+  if (solved != PhaseStatus::kSolved) return fallback(solved);
+
+  // Verify: feasible (the method put its distance from the optimal set's
+  // affine hull, in impulse units, in max_violation), and no worse than
+  // Phase I's own point.
+  const double impulse_scale = 1.0 + phase1.z.cwiseAbs().maxCoeff();
+  const double negativity = std::max(0.0, -result.z.minCoeff());
+  result.z = result.z.cwiseMax(0.0);
+  const double friction = internal::FrictionViolation(problem, result.z);
+  result.max_violation = std::max({negativity, friction, result.max_violation});
+  result.torque_norm = result.x.norm();
+  const bool feasible = result.max_violation <= params.verify_tolerance * impulse_scale;
+  const bool no_worse = result.objective <= objective_star * (1.0 + 1e-9) + 1e-12;
+  if (!feasible || !no_worse || !result.x.allFinite()) return fallback(PhaseStatus::kVerifyFailure);
+  result.lcp.verified = true;
+  result.status = PhaseStatus::kSolved;
+  result.seconds = clock.Seconds();
+}
+
+PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Phase1Result& phase1,
+                                        const Phase2Parameters& params, Phase2Workspace& ws,
+                                        Phase2Result& result, double* objective_star) {
+  const Stopwatch clock;
+  const Index nq = problem.nq(), n = problem.contacts();
+  const Index m = 5 * n, g = 4 * n, d = nq + 6;
+  const double h = problem.h;
+  const VectorX& z_star = phase1.z;
   Arena& arena = ws.arena_;
-  arena.Reset();
+
+  // Edges' base wrenches Γ (6 × g) and joint torques Y (nq × g); b = R_b z*,
+  // a = x* + R_q z* / h, so that x(β) = a − Y β on Γ β = b.
+  MatrixMap Gamma = arena.Matrix(6, g);
+  MatrixMap Y = arena.Matrix(nq, g);
+  internal::EdgeImpulses(problem, 0, 6, 1.0, Gamma);
+  internal::EdgeImpulses(problem, 6, nq, 1.0 / h, Y);
+  Vector6 b = Vector6::Zero();
+  VectorMap a = arena.Vector(nq);
+  a = phase1.x;
+  Matrix6 gram = Matrix6::Zero();  // R_b R_bᵀ, for the rank of R_b
+  for (Index i = 0; i < n; ++i) {
+    const double c_n = z_star[i], c_s = z_star[n + i] - z_star[2 * n + i];
+    const double c_t = z_star[3 * n + i] - z_star[4 * n + i];
+    const auto N = problem.N.col(i), S = problem.S.col(i), T = problem.T.col(i);
+    b.noalias() += c_n * N.head<6>() + c_s * S.head<6>() + c_t * T.head<6>();
+    a.noalias() += (c_n * N.tail(nq) + c_s * S.tail(nq) + c_t * T.tail(nq)) / h;
+    gram.noalias() += N.head<6>() * N.head<6>().transpose();
+    gram.noalias() += 2.0 * (S.head<6>() * S.head<6>().transpose() + T.head<6>() * T.head<6>().transpose());
+  }
+  {
+    const Eigen::SelfAdjointEigenSolver<Matrix6> eig(gram, Eigen::EigenvaluesOnly);
+    const double top = std::max(eig.eigenvalues().maxCoeff(), 0.0);
+    // σ > 1e-6 σ_max: the Gram matrix squares the singular values, so finer
+    // thresholds would count rounding as rank.
+    Index rank = 0;
+    for (Index k = 0; k < 6; ++k) rank += eig.eigenvalues()[k] > 1e-12 * top ? 1 : 0;
+    result.nullspace_dim = m - rank;
+  }
+
+  // Scaled so both dual blocks are of order one: the objective by s = ‖Y‖_F²
+  // (so ε / s = regularization), the equality rows by ‖Γ‖_F.
+  const double s = std::max(Y.squaredNorm(), 1e-300);
+  const double eps = params.regularization * s;
+  const double rho = params.regularization;
+  const double ry = 1.0 / std::sqrt(s), rg = 1.0 / std::max(Gamma.norm(), 1e-300);
+  // K (g × d): row j = edge j's (−Yᵀ/√s, Γᵀ/‖Γ‖) so that Kθ = Γᵀν − Yᵀy.
+  MatrixMap K = arena.Matrix(g, d);
+  K.leftCols(nq) = -ry * Y.transpose();
+  K.rightCols(6) = rg * Gamma.transpose();
+  VectorMap as = arena.Vector(nq);
+  as = ry * a;
+  const Vector6 bs = rg * b;
+
+  VectorMap theta = arena.Vector(d), grad = arena.Vector(d), step = arena.Vector(d);
+  VectorMap kb = arena.Vector(d);
+  VectorMap k = arena.Vector(g), dk = arena.Vector(g), beta = arena.Vector(g);
+  MatrixMap active = arena.Matrix(g, d), H = arena.Matrix(d, d);
+  // Start: θ = 0, where the dual's gradient is (−a, b) whatever the pieces,
+  // and a first full step to the maximum of one piece — the previous tick's
+  // active edges (warm), or all edges (cold: the problem without β ≥ 0).
+  // β(θ) is too sensitive to θ (β = (Γᵀν − Yᵀy)/ε, a small difference of large
+  // terms) for last tick's θ itself to be a useful start; its pieces are.
+  std::uint8_t* mask = ws.taken_.data();         // per edge: active (4n ≤ 5n entries)
+  std::uint8_t* kept = ws.edge_mask_.data();     // for the next tick
+  const bool warm = params.warm_start && ws.dual_size_ == d && ws.dual_edges_ == g;
+  for (Index j = 0; j < g; ++j) mask[j] = warm ? kept[j] : 1;
+  theta.setZero();
+  result.lcp.warm_start = warm ? lcp::WarmStart::kAccepted : lcp::WarmStart::kNone;
+  ws.dual_size_ = -1;
+
+  const double tolerance =
+      params.newton_tolerance * (1.0 + as.cwiseAbs().maxCoeff() + bs.cwiseAbs().maxCoeff());
+  lcp::LcpStatus status = lcp::LcpStatus::kPivotCap;
+  double residual = std::numeric_limits<double>::infinity();
+  int iterations = 0;
+  bool full_step = false;
+  constexpr double kRoundingAllowance = 1e2;
+  for (;; ++iterations) {
+    k.noalias() = K * theta;
+    beta = k.cwiseMax(0.0) / rho;
+    kb.noalias() = K.transpose() * beta;  // (−Yβ/√s, Γβ/‖Γ‖)
+    grad.head(nq) = -theta.head(nq) - as - kb.head(nq);
+    grad.tail(6) = bs - kb.tail(6);
+    if (!grad.allFinite()) {
+      status = lcp::LcpStatus::kNumericalFailure;
+      break;
+    }
+    residual = grad.cwiseAbs().maxCoeff();
+    // The active edges (the pieces of the dual) and whether they changed.
+    bool same_pieces = iterations > 0;
+    // The next tick starts from the union of the edges active now and those
+    // of the last step: an edge at β ≈ 0 flips between ticks, and a piece
+    // without it may not span the base wrench.
+    for (Index j = 0; iterations > 0 && j < g; ++j) {
+      const std::uint8_t on = k[j] >= 0.0 ? 1 : 0;
+      same_pieces = same_pieces && on == mask[j];
+      kept[j] = on | mask[j];
+      mask[j] = on;
+    }
+    // Converged: the residual is at the tolerance, or a full Newton step kept
+    // the same pieces — the dual is one quadratic there and the step landed on
+    // its maximum, so what remains of the residual is rounding (amplified by
+    // 1/ρ), accepted up to a looser bound.
+    if (residual <= tolerance ||
+        (same_pieces && full_step && residual <= kRoundingAllowance * tolerance)) {
+      status = lcp::LcpStatus::kSolved;
+      break;
+    }
+    if (iterations >= params.max_newton_iterations) break;
+
+    // Generalized Hessian of −g: diag(I, 0) + K_Aᵀ K_A / ρ over the active
+    // edges, plus a tiny ridge for a base wrench the active edges do not span.
+    Index na = 0;
+    for (Index j = 0; j < g; ++j) {
+      if (mask[j]) active.row(na++) = K.row(j);
+    }
+    H.setZero();
+    H.diagonal().head(nq).setOnes();
+    if (na > 0) {
+      H.selfadjointView<Eigen::Lower>().rankUpdate(active.topRows(na).transpose(), 1.0 / rho);
+    }
+    H.diagonal().array() += 1e-13 * (1.0 + H.diagonal().maxCoeff());
+    Eigen::LLT<Eigen::Ref<MatrixX>> llt(H);
+    if (llt.info() != Eigen::Success) {
+      status = lcp::LcpStatus::kNumericalFailure;
+      break;
+    }
+    step = grad;
+    llt.solveInPlace(step);
+    // One step of iterative refinement against the Hessian without the ridge
+    // (from the active rows; H now holds its factor), so the ridge does not
+    // cost a Newton iteration where the active edges do span the wrench.
+    if (na > 0) {
+      auto dka = dk.head(na);
+      dka.noalias() = active.topRows(na) * step;
+      kb.noalias() = active.topRows(na).transpose() * dka;
+      kb /= rho;
+    } else {
+      kb.setZero();
+    }
+    kb.head(nq) += step.head(nq);
+    kb = grad - kb;
+    llt.solveInPlace(kb);
+    step += kb;
+
+    // Exact line search: the directional derivative φ'(t) of the dual along
+    // the step is continuous, piecewise linear and nonincreasing; t = 1 unless
+    // φ' turns negative before (then its root, by safeguarded regula falsi).
+    dk.noalias() = K * step;
+    const double c0 = (-theta.head(nq) - as).dot(step.head(nq)) + bs.dot(step.tail(6));
+    const double dy2 = step.head(nq).squaredNorm();
+    auto slope = [&](double t) {
+      double sum = c0 - t * dy2;
+      for (Index j = 0; j < g; ++j) {
+        const double v = k[j] + t * dk[j];
+        if (v > 0.0) sum -= v * dk[j] / rho;
+      }
+      return sum;
+    };
+    double t = 1.0;
+    double hi_slope = iterations == 0 ? 0.0 : slope(1.0);
+    if (hi_slope < 0.0) {
+      double lo = 0.0, hi = 1.0, lo_slope = grad.dot(step);
+      if (!(lo_slope > 0.0)) {  // not an ascent direction: rounding has won
+        status = lcp::LcpStatus::kNumericalFailure;
+        break;
+      }
+      int side = 0;
+      for (int it = 0; it < 100; ++it) {
+        t = lo + (hi - lo) * lo_slope / (lo_slope - hi_slope);
+        if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+        const double st = slope(t);
+        if (std::abs(st) <= 1e-15 * lo_slope || hi - lo <= 1e-15) break;
+        if (st > 0.0) {
+          lo = t, lo_slope = st;
+          if (side == +1) hi_slope *= 0.5;  // Illinois: keep both ends moving
+          side = +1;
+        } else {
+          hi = t, hi_slope = st;
+          if (side == -1) lo_slope *= 0.5;
+          side = -1;
+        }
+      }
+    }
+    full_step = t == 1.0;
+    theta.noalias() += t * step;
+  }
+  result.lcp.status = status;
+  result.lcp.pivots = iterations;
+  result.lcp.residual = residual;
+  result.lcp.seconds = clock.Seconds();
+  if (status != lcp::LcpStatus::kSolved) return PhaseStatus::kSolverFailure;
+  ws.dual_size_ = d;  // the mask now holds the optimum's active edges
+  ws.dual_edges_ = g;
+
+  // Polish: the dual loses about log10(1/ρ) digits to cancellation in
+  // Γᵀν − Yᵀy, so restore Γβ = b on the support to full precision by the
+  // least-norm correction Γ_Aᵀ (Γ_A Γ_Aᵀ)⁻¹ (b − Γβ) (the objective moves at
+  // second order in it).
+  {
+    Vector6 drift = b;
+    drift.noalias() -= Gamma * beta;
+    Matrix6 gram_a = Matrix6::Zero();
+    for (Index j = 0; j < g; ++j) {
+      if (beta[j] > 0.0) gram_a.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
+    }
+    gram_a.diagonal().array() += 1e-14 * (1e-300 + gram_a.diagonal().maxCoeff());
+    const Vector6 lambda = gram_a.ldlt().solve(drift);
+    for (Index j = 0; j < g; ++j) {
+      if (beta[j] > 0.0) beta[j] = std::max(0.0, beta[j] + Gamma.col(j).dot(lambda));
+    }
+  }
+  result.beta = beta;
+  result.z.resize(m);
+  internal::ImpulsesFromEdgeWeights(problem, beta, result.z);
+  result.x = a;
+  result.x.noalias() -= Y * beta;
+  // Distance from the optimal set's hull: Γβ − b in impulse units.
+  double column = 0.0;
+  for (Index j = 0; j < g; ++j) column = std::max(column, Gamma.col(j).norm());
+  Vector6 drift = -b;
+  drift.noalias() += Gamma * beta;
+  result.max_violation = drift.cwiseAbs().maxCoeff() / std::max(column, 1e-300);
+  result.objective = 0.5 * result.x.squaredNorm() + 0.5 * eps * beta.squaredNorm();
+  internal::EdgeWeights(problem, z_star, k);  // Phase I's point in β form
+  *objective_star = 0.5 * phase1.x.squaredNorm() + 0.5 * eps * k.squaredNorm();
+  return PhaseStatus::kSolved;
+}
+
+PhaseStatus Phase2Solver::SolveByLemke(const ContactProblem& problem, const Phase1Result& phase1,
+                                       const Phase2Parameters& params, Phase2Workspace& ws,
+                                       Phase2Result& result, double* objective_star) {
+  const Index nv = problem.nv(), nq = problem.nq(), n = problem.contacts();
+  const Index m = 5 * n;
+  const double h = problem.h;
+  Arena& arena = ws.arena_;
   MatrixMap R = arena.Matrix(nv, m);
   internal::AssembleR(problem, R);
   const auto R_q = R.bottomRows(nq);
@@ -200,7 +478,7 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
   VectorMap solution = arena.Vector(size);
   if (!params.warm_start) ws.basis_.Clear();
   result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
-  if (!lcp::IsSolved(result.lcp.status)) return fallback(PhaseStatus::kSolverFailure);
+  if (!lcp::IsSolved(result.lcp.status)) return PhaseStatus::kSolverFailure;
 
   const auto y = solution.head(free_count);
   result.z.resize(m);
@@ -215,22 +493,11 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
   result.x.noalias() -= (1.0 / h) * (R_q * dz);
   VectorMap drift = arena.Vector(r);  // E (z − z*): must vanish
   drift.noalias() = Et.transpose() * dz;
-
-  // Verify: feasible, and no worse than Phase I's own point (w = 0).
-  const double impulse_scale = 1.0 + z_star.cwiseAbs().maxCoeff();
-  const double negativity = std::max(0.0, -result.z.minCoeff());
-  result.z = result.z.cwiseMax(0.0);
-  const double friction = internal::FrictionViolation(problem, result.z);
-  const double off_nullspace = r > 0 ? drift.cwiseAbs().maxCoeff() : 0.0;
-  result.max_violation = std::max({negativity, friction, off_nullspace});
-  result.torque_norm = result.x.norm();
-  result.objective = 0.5 * result.x.squaredNorm() + 0.5 * eps * result.z.squaredNorm();
-  const double objective_star = 0.5 * x_star.squaredNorm() + 0.5 * eps * z_star.squaredNorm();
-  const bool feasible = result.max_violation <= params.verify_tolerance * impulse_scale;
-  const bool no_worse = result.objective <= objective_star * (1.0 + 1e-9) + 1e-12;
-  if (!feasible || !no_worse || !result.x.allFinite()) return fallback(PhaseStatus::kVerifyFailure);
-  result.status = PhaseStatus::kSolved;
-  result.seconds = clock.Seconds();
+  result.max_violation = r > 0 ? drift.cwiseAbs().maxCoeff() : 0.0;
+  const VectorX& z_out = result.z;
+  result.objective = 0.5 * result.x.squaredNorm() + 0.5 * eps * z_out.cwiseMax(0.0).squaredNorm();
+  *objective_star = 0.5 * x_star.squaredNorm() + 0.5 * eps * z_star.squaredNorm();
+  return PhaseStatus::kSolved;
 }
 
 }  // namespace stance::contact

@@ -125,4 +125,30 @@ DenseQp BuildPhase2Qp(const ContactProblem& problem, const VectorX& z_star, cons
   return qp;
 }
 
+DenseQp BuildPhase2EdgeQp(const ContactProblem& problem, const VectorX& z_star,
+                          const VectorX& x_star, const Phase2Parameters& params) {
+  RequireValid(problem);
+  const Index nq = problem.nq(), n = problem.contacts(), g = 4 * n;
+  if (z_star.size() != 5 * n) throw std::invalid_argument("z_star: expected 5n entries");
+  if (x_star.size() != nq) throw std::invalid_argument("x_star: expected nq entries");
+  const MatrixX R = RMatrix(problem);
+  MatrixX Gamma(6, g), Y(nq, g);
+  internal::EdgeImpulses(problem, 0, 6, 1.0, Gamma);
+  internal::EdgeImpulses(problem, 6, nq, 1.0 / problem.h, Y);
+  const VectorX a = x_star + R.bottomRows(nq) * z_star / problem.h;
+  const VectorX b = R.topRows(6) * z_star;
+  const double eps = params.regularization * std::max(Y.squaredNorm(), 1e-300);
+  DenseQp qp;
+  qp.H = Y.transpose() * Y + eps * MatrixX::Identity(g, g);
+  qp.c = -Y.transpose() * a;
+  qp.A.resize(12, g);
+  qp.A.topRows(6) = Gamma;
+  qp.A.bottomRows(6) = -Gamma;
+  qp.b.resize(12);
+  qp.b.head(6) = b;
+  qp.b.tail(6) = -b;
+  qp.nonnegative = true;
+  return qp;
+}
+
 }  // namespace stance::contact

@@ -7,6 +7,7 @@
 // older tick than the one held is stale and dropped; a held input overtaken
 // by a newer tick on the other topic could not be paired (mismatched).
 // Both are counted and reported, never mixed.
+#include <map>
 #include <mutex>
 
 #include "stance/bus/convert.hpp"
@@ -155,8 +156,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase2Parameters& params,
   auto solutions = dds.MakeReader<msg::ContactSolution>(
       [&](const msg::ContactSolution& m, std::int64_t t) { stage.OnPhase1(m, t); },
       bus::kPhase1Topic);
-  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d", opt.bus.domain,
-           opt.bus.transport.c_str(), opt.strength);
+  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, method %s", opt.bus.domain,
+           opt.bus.transport.c_str(), opt.strength, contact::ToString(params.method));
   return bus::ServeStage(signals, dds, stage.report(), [&] { return stage.matched(); },
                          stage.again());
 }
@@ -173,8 +174,16 @@ int main(int argc, char** argv) {
   bus::AddNodeOptions(app, opt);
   bus::AddRepublishOption(app, opt);
   contact::Phase2Parameters params;
+  const std::map<std::string, contact::Phase2Method> methods{
+      {"newton", contact::Phase2Method::kNewton}, {"lemke", contact::Phase2Method::kLemke}};
+  app.add_option("--method", params.method,
+                 "newton (semismooth Newton on the generator form's dual, O(n) per iteration) or "
+                 "lemke (Lemke on the design note's 6n-row LCP); the same least torques up to the "
+                 "tie-break")
+      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
+      ->default_str("newton");
   app.add_option("--regularization", params.regularization,
-                 "Tie-break weight relative to ||R_q/h||_F^2")
+                 "Tie-break weight relative to ||Y||_F^2 (newton) or ||R_q/h||_F^2 (lemke)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_flag("!--no-warm-start", params.warm_start, "Solve every tick from scratch");

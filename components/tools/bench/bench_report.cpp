@@ -36,7 +36,10 @@ nlohmann::json ToJson(const Record& r) {
   j["max_us"] = r.time_us.max;
   j["mean_us"] = r.time_us.mean;
   j["failures"] = r.failures;
-  const char* work = r.solver.rfind("lemke", 0) == 0 ? "pivots" : "iterations";
+  // Lemke counts pivots; stance's Phase II (Newton) and the references count
+  // iterations; stance's total is Phase I pivots + Phase II iterations.
+  const bool pivots = r.solver.rfind("lemke", 0) == 0 || (r.solver == "stance" && r.phase == "phase1");
+  const char* work = pivots ? "pivots" : (r.solver == "stance" && r.phase == "total" ? "steps" : "iterations");
   if (r.work.count > 0) {
     j[std::string(work) + "_min"] = r.work.min;
     j[std::string(work) + "_median"] = r.work.median;
@@ -62,7 +65,7 @@ std::string ToTable(const std::vector<Record>& records) {
   std::snprintf(line, sizeof line,
                 "%-15s %4s %-11s %-6s %6s %9s %9s %9s %9s %11s %5s %8s %9s %6s\n", "case", "n",
                 "solver", "phase", "count", "min_us", "median_us", "p99_us", "max_us",
-                "piv/it med|max", "fail", "x_lemke", "obj_rel", "allocs");
+                "piv/it med|max", "fail", "x_stance", "obj_rel", "allocs");
   out += line;
   std::string previous;
   for (const Record& r : records) {
@@ -75,15 +78,15 @@ std::string ToTable(const std::vector<Record>& records) {
                   "%-15s %4ld %-11s %-6s %6zu %9.1f %9.1f %9.1f %9.1f %11s %5ld %8s %9s %6s\n",
                   r.case_name.c_str(), r.contacts, r.solver.c_str(), r.phase.c_str(),
                   r.time_us.count, r.time_us.min, r.time_us.median, r.time_us.p99, r.time_us.max,
-                  work, r.failures, Number(r.extra, "ratio_vs_lemke", "%.1f").c_str(),
+                  work, r.failures, Number(r.extra, "ratio_vs_stance", "%.1f").c_str(),
                   Number(r.extra, "objective_rel_diff_max", "%.1e").c_str(),
                   Number(r.extra, "allocations_total", "%.0f").c_str());
     out += line;
   }
   out +=
-      "\nx_lemke: median time / Lemke's median time for the same case and phase.\n"
-      "obj_rel: largest |f_ref - f_lemke| / scale over the sampled ticks (scale: see --help).\n"
-      "allocs: heap allocations inside the Lemke solver calls, summed over all ticks.\n";
+      "\nx_stance: median time / stance's median time for the same case and phase.\n"
+      "obj_rel: largest |f_ref - f_stance| / scale over the sampled ticks (scale: see --help).\n"
+      "allocs: heap allocations inside stance's solver calls, summed over all ticks.\n";
   return out;
 }
 

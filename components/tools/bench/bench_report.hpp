@@ -20,13 +20,13 @@ Summary Summarize(std::vector<double> values);
 struct Record {
   std::string case_name;  ///< e.g. "quadruped_sway"
   long contacts = 0;
-  std::string solver;  ///< "lemke", "ipopt", "ode_dantzig"
+  std::string solver;  ///< "stance", "lemke_dense", "lemke_phase2", "ipopt", "ode_dantzig"
   std::string phase;   ///< "phase1", "phase2", "total"
   Summary time_us;
   long failures = 0;
   /// Lemke: pivots; references: solver iterations (Ipopt) or dSolveLCP calls.
   Summary work;
-  /// Extra fields (ratio_vs_lemke, objective agreement, allocations, ...).
+  /// Extra fields (ratio_vs_stance, objective agreement, allocations, ...).
   nlohmann::json extra = nlohmann::json::object();
 };
 

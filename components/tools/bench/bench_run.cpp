@@ -29,8 +29,9 @@ struct StoredSample {
   Index tick = 0;
   VectorX z1, x1, z2;
   double kappa = -1.0;  // κ of Lemke's Phase I, -1 when the row was not used
+  VectorX beta2;  // Phase II's edge weights (Phase2Method::kNewton)
   bool phase2_ok = false;
-  double phase2_objective = 0.0;  // ½‖x‖² + ½ε‖z‖² of Lemke's Phase II
+  double phase2_objective = 0.0;  // Phase II's own objective (phase2.hpp)
 };
 
 struct LemkeRun {
@@ -83,6 +84,7 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
   r1.x.setZero(nq);
   r2.z.setZero(5 * n);
   r2.x.setZero(nq);
+  r2.beta.setZero(4 * n);
   ContactProblem problem;
   const Index stride =
       std::max<Index>(1, spec.ticks / std::max<Index>(1, std::max(o.ipopt_samples, o.ode_samples)));
@@ -141,6 +143,7 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
       s.z1 = r1.z;
       s.x1 = r1.x;
       s.z2 = r2.z;
+      s.beta2 = r2.beta;
       s.phase2_ok = e2.empty();
       s.phase2_objective = r2.objective;
       run.samples.push_back(std::move(s));
@@ -167,12 +170,14 @@ void AddLemkeRecords(const CaseSpec& spec, Index n, const LemkeRun& run, const B
     Record r;
     r.case_name = spec.name;
     r.contacts = static_cast<long>(n);
-    r.solver = "lemke";
+    r.solver = "stance";
     r.phase = row.phase;
     r.time_us = Summarize(row.t);
     r.work = Summarize(row.p);
     r.failures = row.failures;
     r.extra["warm_start"] = o.warm_start;
+    r.extra["phase1_method"] = "lemke_factored";
+    r.extra["phase2_method"] = contact::ToString(Phase2Params(o).method);
     r.extra["normal_impulse_limit"] = o.limit_normal_impulse;
     r.extra["check_tolerance"] = o.check_tolerance;
     if (run.truncated) r.extra["truncated_by_budget"] = true;
@@ -236,8 +241,67 @@ void RunDensePhase1(const CaseSpec& spec, const synthetic::StandingSequence& seq
   rec.work = Summarize(piv);
   rec.failures = failures;
   const Summary factored = Summarize(lemke.t1);
-  if (factored.median > 0 && rec.time_us.count > 0) rec.extra["ratio_vs_lemke"] = rec.time_us.median / factored.median;
+  if (factored.median > 0 && rec.time_us.count > 0) rec.extra["ratio_vs_stance"] = rec.time_us.median / factored.median;
   if (!rel.empty()) rec.extra["objective_rel_diff_max"] = *std::max_element(rel.begin(), rel.end());
+  rec.extra["warm_start"] = o.warm_start;
+  records.push_back(std::move(rec));
+}
+
+/// Phase II by Lemke on the design note's LCP (Phase2Method::kLemke), from
+/// the same Phase I answers (Phase I re-run, untimed, over the same ticks),
+/// warm-started tick to tick: the peer of the default Newton method, with
+/// the time ratio and the agreement of the torque norms.
+void RunLemkePhase2(const CaseSpec& spec, const synthetic::StandingSequence& seq,
+                    const LemkeRun& stance, const BenchOptions& o, std::vector<Record>& records,
+                    CaseLog& log) {
+  const Index n = seq.contacts(), nv = seq.robot().nv();
+  const Index k0 = FirstTick(seq, o);
+  contact::Phase1Workspace ws1(nv, n);
+  contact::Phase2Workspace ws2(nv, n), ws_newton(nv, n);
+  const contact::Phase1Parameters params1 = Phase1Params(o);
+  contact::Phase2Parameters params2 = Phase2Params(o);
+  params2.method = contact::Phase2Method::kLemke;
+  const contact::Phase2Parameters newton = Phase2Params(o);
+  contact::Phase1Result r1;
+  contact::Phase2Result r2, rn;
+  ContactProblem problem;
+  std::vector<double> t, piv, gap;
+  long failures = 0, fallbacks = 0;
+  std::size_t notes = 0;
+  const Stopwatch budget;
+  for (std::size_t k = 0; k < stance.t2.size(); ++k) {
+    seq.Fill(k0 + static_cast<Index>(k), problem);
+    contact::Phase1Solver::Solve(problem, params1, ws1, r1);
+    if (r1.status != contact::PhaseStatus::kSolved) continue;
+    const Stopwatch w;
+    contact::Phase2Solver::Solve(problem, r1, params2, ws2, r2);
+    t.push_back(1e6 * w.Seconds());
+    piv.push_back(r2.lcp.pivots);
+    fallbacks += r2.status == contact::PhaseStatus::kFallback;
+    const std::string e = CheckPhase2(problem, r1, r2, o.check_tolerance);
+    failures += !e.empty();
+    if (!e.empty() && notes++ < kMaxNotes) {
+      Note(log, "lemke_phase2 " + spec.name + " n=" + std::to_string(n) + " tick " +
+                    std::to_string(k) + ": " + e);
+    }
+    contact::Phase2Solver::Solve(problem, r1, newton, ws_newton, rn);
+    if (e.empty() && rn.status == contact::PhaseStatus::kSolved) {
+      gap.push_back(std::abs(rn.torque_norm - r2.torque_norm) / (1.0 + r1.x.norm()));
+    }
+    if (budget.Seconds() > o.lemke_budget) break;
+  }
+  Record rec;
+  rec.case_name = spec.name;
+  rec.contacts = static_cast<long>(n);
+  rec.solver = "lemke_phase2";
+  rec.phase = "phase2";
+  rec.time_us = Summarize(t);
+  rec.work = Summarize(piv);
+  rec.failures = failures;
+  const Summary ours = Summarize(stance.t2);
+  if (ours.median > 0 && rec.time_us.count > 0) rec.extra["ratio_vs_stance"] = rec.time_us.median / ours.median;
+  if (!gap.empty()) rec.extra["torque_norm_rel_diff_max"] = *std::max_element(gap.begin(), gap.end());
+  rec.extra["fallbacks"] = fallbacks;
   rec.extra["warm_start"] = o.warm_start;
   records.push_back(std::move(rec));
 }
@@ -313,14 +377,22 @@ void RunReference(const char* name, Solver& solver, Index cap, const CaseSpec& s
                     a.message + " violation " + std::to_string(a.max_violation));
     }
     if (!s.phase2_ok) continue;
+    // The same Phase II QP our method solved (generator form for Newton, the
+    // design note's w form for Lemke), and the check that z stays in
+    // z* + null(R_b) either way.
     MatrixX P;
-    const contact::DenseQp qp2 = contact::BuildPhase2Qp(problem, s.z1, s.x1, params2, &P);
-    const reference::ReferenceResult b = solver.Solve(qp2);
-    const bool ok2 = Accept(qp2, b);
+    const contact::DenseQp qp_w = contact::BuildPhase2Qp(problem, s.z1, s.x1, params2, &P);
     const VectorX w = P.transpose() * (s.z2 - s.z1);
     nullres.push_back((s.z1 + P * w - s.z2).lpNorm<Eigen::Infinity>() /
                       std::max(s.z2.lpNorm<Eigen::Infinity>(), 1e-12));
-    const double f2 = qp2.Objective(w);
+    const bool edge_form = params2.method == contact::Phase2Method::kNewton;
+    const contact::DenseQp qp2 =
+        edge_form ? contact::BuildPhase2EdgeQp(problem, s.z1, s.x1, params2) : qp_w;
+    const reference::ReferenceResult b = solver.Solve(qp2);
+    const bool ok2 = Accept(qp2, b);
+    // The QPs drop a constant: ½‖a‖² in the generator form, ½‖x*‖² + ½ε‖z*‖²
+    // in the w form; scale2 below is Phase II's full objective.
+    const double f2 = edge_form ? qp2.Objective(s.beta2) : qp2.Objective(w);
     const double scale2 = std::abs(s.phase2_objective) + 1e-300;  // ½‖x‖² + ½ε‖z‖²
     if (ok2) {
       rel2.push_back(std::abs(b.objective - f2) / scale2);
@@ -374,18 +446,18 @@ void RunReference(const char* name, Solver& solver, Index cap, const CaseSpec& s
     r.work = Summarize(row.it);
     r.failures = row.failures;
     if (row.lemke_median > 0 && r.time_us.count > 0)
-      r.extra["ratio_vs_lemke"] = r.time_us.median / row.lemke_median;
+      r.extra["ratio_vs_stance"] = r.time_us.median / row.lemke_median;
     if (row.rel && !row.rel->empty()) {
       r.extra["objective_rel_diff_max"] = Max(*row.rel);
       r.extra["objective_rel_diff_median"] = Summarize(*row.rel).median;
-      r.extra["lemke_excess_max"] = Max(*row.excess);
+      r.extra["stance_excess_max"] = Max(*row.excess);
     }
     if (row.call && !row.call->empty())
       r.extra["solver_call_median_us"] = Summarize(*row.call).median;
     if (std::string(row.phase) == "phase2" && !nullres.empty())
-      r.extra["lemke_nullspace_residual_max"] = Max(nullres);
+      r.extra["stance_nullspace_residual_max"] = Max(nullres);
     if (std::string(row.phase) == "total") r.extra["max_violation_max"] = Max(viol);
-    r.extra["lemke_suboptimal"] = row.worse;
+    r.extra["stance_suboptimal"] = row.worse;
     r.extra["samples_cap"] = cap;
     if (budget_hit) r.extra["stopped_by_budget"] = true;
     records.push_back(std::move(r));
@@ -399,7 +471,7 @@ std::string AddGrowthExponents(std::vector<Record>& records) {
   for (const char* phase : {"phase1", "phase2", "total"}) {
     std::vector<Record*> rows;
     for (Record& r : records) {
-      if (r.case_name == "sole_contacts" && r.solver == "lemke" && r.phase == phase)
+      if (r.case_name == "sole_contacts" && r.solver == "stance" && r.phase == phase)
         rows.push_back(&r);
     }
     if (rows.size() < 2) continue;
@@ -426,7 +498,7 @@ std::string AddGrowthExponents(std::vector<Record>& records) {
   }
   return summary.empty()
              ? summary
-             : "Lemke cost growth over sole_contacts (log-log slope): " + summary + "\n";
+             : "stance cost growth over sole_contacts (log-log slope): " + summary + "\n";
 }
 
 double StartTime(std::uint64_t seed) {
@@ -441,6 +513,7 @@ void RunCase(const CaseSpec& spec, const BenchOptions& o, std::vector<Record>& r
   const LemkeRun lemke = RunLemke(spec, seq, o, log);
   AddLemkeRecords(spec, seq.contacts(), lemke, o, records);
   RunDensePhase1(spec, seq, lemke, o, records, log);
+  RunLemkePhase2(spec, seq, lemke, o, records, log);
   if (!o.references) return;
   reference::IpoptQpSolver ipopt;
   RunReference("ipopt", ipopt, o.ipopt_samples, spec, seq, lemke, o, records, log);

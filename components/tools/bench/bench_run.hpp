@@ -41,7 +41,7 @@ struct CaseLog {
   std::vector<std::string> notes;
 };
 
-/// Runs one case and appends its records (lemke, ipopt, ode_dantzig × phase1,
+/// Runs one case and appends its records (stance, ipopt, ode_dantzig × phase1,
 /// phase2, total) to `records`.
 void RunCase(const CaseSpec& spec, const BenchOptions& options, std::vector<Record>& records,
              CaseLog& log);

@@ -5,22 +5,24 @@
 //                   base sways, --ticks consecutive 1 ms ticks (default 10000);
 //   sole_contacts   the same robot with disc soles, n = 4k contact points
 //                   (--contacts, default 4,8,16,32,40,64), --contact-ticks each.
-// Every tick: Phase I (warm-started from the previous tick) then Phase II by
-// Lemke, timed around each call, heap allocations counted inside the calls,
-// every answer checked independently (bench_check.hpp). Then, over the same
-// ticks, Phase I on the design note's dense LCP (solver "lemke_dense"; the
-// default is the factored form, phase1.hpp), with its time ratio and
-// objective agreement. Then, in the same
-// run, Ipopt and ODE's Dantzig solve the same Phase I and Phase II QPs
-// (qp_form.hpp) at evenly spaced sample ticks; their objectives are compared
-// with Lemke's on the same QP.
+// Every tick (solver "stance", the controller's defaults): Phase I by Lemke on
+// the factored LCP (warm-started from the previous tick), then Phase II by
+// Newton on its dual (phase2.hpp), timed around each call, heap allocations
+// counted inside the calls, every answer checked independently
+// (bench_check.hpp). Then, over the same ticks, two peers side by side:
+// Phase I on the design note's dense LCP (solver "lemke_dense") and Phase II
+// by Lemke on the design note's LCP (solver "lemke_phase2"), with their time
+// ratios and agreement. Then, in the same run, Ipopt and ODE's Dantzig solve
+// the same Phase I and Phase II QPs (qp_form.hpp) at evenly spaced sample
+// ticks; their objectives are compared with ours on the same QP.
 //
 // Output: a table, or with --json a JSON list of records with case, contacts,
 // solver, phase, count, min_us, median_us, p99_us, max_us, failures, pivots
-// (Lemke) or iterations (references), ratio_vs_lemke, objective agreement and
-// allocation counts. Notes (first failures) go to stderr.
+// (Lemke; Newton iterations for stance's phase2) or iterations (references),
+// ratio_vs_stance, objective agreement and allocation counts. Notes (first
+// failures) go to stderr.
 //
-// Exit code: 0 when every Lemke answer (both Phase I forms) passed its checks and no reference
+// Exit code: 0 when every answer of stance and of both Lemke peers passed its checks and no reference
 // found a lower objective (by > 1e-5 of its scale), 1 otherwise,
 // 2 for bad options, 3 when a problem could not be generated or formed.
 #include <CLI/CLI.hpp>
@@ -34,16 +36,17 @@
 namespace {
 
 constexpr const char* kNotes = R"(
-Objective agreement: obj_rel = |f_ref - f_lemke| / scale on the same QP, with
-scale = |½zᵀHz| + |cᵀz| at Lemke's z for Phase I, and Lemke's full Phase II
-objective ½‖x‖² + ½ε‖z‖² for Phase II. lemke_excess_max > 0 means the
-reference found a lower objective than Lemke (by that fraction of the scale).
-Times: Lemke phases are timed around Phase1Solver::Solve / Phase2Solver::Solve
-(assembly included). Reference times include each solver's own setup (Ipopt's
-TNLP, ODE's dual) but not BuildPhase1Qp/BuildPhase2Qp. A reference answer is
-a failure when its solver does not report success or it violates the QP's
-constraints by more than 1e-6 of the QP's scale.
-Exit code: 0 all Lemke answers verified and none beaten by a reference, 1 otherwise,\n2 bad options, 3 setup error.)";
+Objective agreement: obj_rel = |f_ref - f_stance| / scale on the same QP, with
+scale = |½zᵀHz| + |cᵀz| at our z for Phase I, and our full Phase II
+objective (½‖x‖² + ½ε‖β‖², generator form) for Phase II. stance_excess_max > 0
+means the reference found a lower objective than ours (by that fraction of
+the scale). Times: our phases are timed around Phase1Solver::Solve /
+Phase2Solver::Solve (assembly included). Reference times include each
+solver's own setup (Ipopt's TNLP, ODE's dual) but not BuildPhase1Qp /
+BuildPhase2EdgeQp. A reference answer is a failure when its solver does not
+report success or it violates the QP's constraints by more than 1e-6 of the
+QP's scale.
+Exit code: 0 all answers (stance and the Lemke peers) verified and none beaten by a reference, 1 otherwise,\n2 bad options, 3 setup error.)";
 
 std::vector<int> ParseList(const std::string& text) {
   std::vector<int> out;
@@ -162,10 +165,10 @@ int main(int argc, char** argv) {
 
   long failures = 0, suboptimal = 0;
   for (const auto& r : records) {
-    if (r.solver == "lemke" && r.phase == "total") failures += r.failures;
-    if (r.solver == "lemke_dense") failures += r.failures;  // Phase I only
-    if (r.solver != "lemke" && r.phase == "total")
-      suboptimal += r.extra.value("lemke_suboptimal", 0L);
+    if (r.solver == "stance" && r.phase == "total") failures += r.failures;
+    if (r.solver == "lemke_dense" || r.solver == "lemke_phase2") failures += r.failures;  // one phase each
+    if (r.solver != "stance" && r.phase == "total")
+      suboptimal += r.extra.value("stance_suboptimal", 0L);
   }
   nlohmann::json list = nlohmann::json::array();
   for (const auto& r : records) list.push_back(stance::bench::ToJson(r));
@@ -178,8 +181,8 @@ int main(int argc, char** argv) {
     std::cout << list.dump(1) << "\n";
   } else {
     std::cout << stance::bench::ToTable(records) << growth;
-    std::cout << "Lemke failures (failed or unverified answers, factored and dense Phase I included): " << failures << "\n";
-    std::cout << "Lemke suboptimal (sampled solves where a feasible reference found an objective "
+    std::cout << "Failures (failed or unverified answers: stance, dense Phase I and Lemke Phase II peers): " << failures << "\n";
+    std::cout << "Suboptimal (sampled solves where a feasible reference found an objective "
                  "lower by > 1e-5 of its scale): "
               << suboptimal << "\n";
   }

@@ -45,4 +45,12 @@ void TorquesFromImpulses(const ContactProblem& problem, const VectorX& z, Vector
 DenseQp BuildPhase2Qp(const ContactProblem& problem, const VectorX& z_star, const VectorX& x_star,
                       const Phase2Parameters& params, MatrixX* nullspace = nullptr);
 
+/// Phase II in the generator form of Phase2Method::kNewton: variables β ≥ 0
+/// (4n friction-pyramid edge weights, edge k of contact i at k n + i),
+/// objective ½‖a − Yβ‖² + ½ε‖β‖² − ½‖a‖² with a = x* + R_q z*/h, Y the edges'
+/// joint torques / h and ε = regularization · ‖Y‖_F²; rows Γβ ≥ b and
+/// −Γβ ≥ −b (the equality Γβ = b = R_b z*, 12 rows).
+DenseQp BuildPhase2EdgeQp(const ContactProblem& problem, const VectorX& z_star,
+                          const VectorX& x_star, const Phase2Parameters& params);
+
 }  // namespace stance::contact
