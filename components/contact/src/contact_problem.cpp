@@ -67,9 +67,9 @@ bool IsWellFormed(const ContactProblem& p) {
     return false;
   }
   if (p.mu.size() != n || (p.effort_limit.size() != 0 && p.effort_limit.size() != nv - 6)) return false;
-  if (!(p.M.allFinite() && p.f.allFinite() && p.v.allFinite() && p.qdd_des.allFinite() &&
-        p.N.allFinite() && p.S.allFinite() && p.T.allFinite() && p.mu.allFinite() &&
-        p.effort_limit.allFinite())) {
+  if (!(AllFinite(p.M) && AllFinite(p.f) && AllFinite(p.v) && AllFinite(p.qdd_des) &&
+        AllFinite(p.N) && AllFinite(p.S) && AllFinite(p.T) && AllFinite(p.mu) &&
+        AllFinite(p.effort_limit))) {
     return false;
   }
   return (n == 0 || p.mu.minCoeff() >= 0.0) &&

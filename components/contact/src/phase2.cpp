@@ -155,12 +155,13 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     gram.noalias() += 2.0 * (S.head<6>() * S.head<6>().transpose() + T.head<6>() * T.head<6>().transpose());
   }
   {
-    const Eigen::SelfAdjointEigenSolver<Matrix6> eig(gram, Eigen::EigenvaluesOnly);
-    const double top = std::max(eig.eigenvalues().maxCoeff(), 0.0);
-    // σ > 1e-6 σ_max: the Gram matrix squares the singular values, so finer
-    // thresholds would count rounding as rank.
+    // Pivoted LDLᵀ of the Gram matrix: its pivots above 1e-12 of the largest
+    // (σ > 1e-6 σ_max; the Gram matrix squares the singular values, so finer
+    // thresholds would count rounding as rank).
+    const Eigen::LDLT<Matrix6> ldlt(gram);
+    const double top = std::max(ldlt.vectorD().cwiseAbs().maxCoeff(), 1e-300);
     Index rank = 0;
-    for (Index k = 0; k < 6; ++k) rank += eig.eigenvalues()[k] > 1e-12 * top ? 1 : 0;
+    for (Index k = 0; k < 6; ++k) rank += std::abs(ldlt.vectorD()[k]) > 1e-12 * top ? 1 : 0;
     result.nullspace_dim = m - rank;
   }
 
@@ -243,8 +244,8 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     }
     H.setZero();
     H.diagonal().head(nq).setOnes();
-    if (na > 0) {
-      H.selfadjointView<Eigen::Lower>().rankUpdate(active.topRows(na).transpose(), 1.0 / rho);
+    if (na > 0) {  // small: a coefficient-wise product beats GEMM's packing
+      H.noalias() += (1.0 / rho) * active.topRows(na).transpose().lazyProduct(active.topRows(na));
     }
     H.diagonal().array() += 1e-13 * (1.0 + H.diagonal().maxCoeff());
     Eigen::LLT<Eigen::Ref<MatrixX>> llt(H);

@@ -393,7 +393,7 @@ LcpResult LowRankLemkeSolver::Solve(const ConstMatrixRef& U, const ConstMatrixRe
   LcpResult& result = book.result();
   const Index n = q.size(), r = U.cols();
   if (U.rows() != n || V.rows() != n || V.cols() != r || z.size() != n || n > ws.capacity_ ||
-      r > ws.max_rank_ || !U.allFinite() || !V.allFinite() || !q.allFinite()) {
+      r > ws.max_rank_ || !AllFinite(U) || !AllFinite(V) || !AllFinite(q)) {
     return book.BadInput(n);
   }
   z.setZero();

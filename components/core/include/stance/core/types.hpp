@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 
 namespace stance {
 
@@ -27,6 +28,13 @@ inline Matrix3 Skew(const Vector3& r) {
   Matrix3 S;
   S << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;
   return S;
+}
+
+/// No NaN or ±inf in x. Same answer as Eigen's allFinite(), which compares
+/// x − x with itself and does not vectorize; this does (per-tick input checks).
+template <typename Derived>
+bool AllFinite(const Eigen::DenseBase<Derived>& x) {
+  return (x.derived().array().abs() <= std::numeric_limits<typename Derived::Scalar>::max()).all();
 }
 
 }  // namespace stance
