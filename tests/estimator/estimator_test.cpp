@@ -1,6 +1,7 @@
 // Estimate(): M and f against Simbody's forward dynamics, contact Jacobians
 // against finite differences, static torques of a standing robot against a
-// hand calculation, the contact set's hysteresis, allocations.
+// hand calculation, our own tree operators against Simbody's, the contact
+// set's hysteresis, allocations.
 #include "stance/estimator/estimator.hpp"
 
 #include <gtest/gtest.h>
@@ -329,7 +330,71 @@ TEST(Estimator, ContactForcesUseTheContactFrames) {
   EXPECT_TRUE(forces[static_cast<std::size_t>(ws.active()[0])].isZero());
 }
 
-TEST(Estimator, TickAllocationsAreCounted) {
+TEST(Estimator, OwnTreeOperatorsEqualSimbodysCalcMResidualAndStationJacobian) {
+  // Estimate() computes M, f and the contact Jacobians itself from Simbody's
+  // cached kinematics (Simbody's operators allocate); they must equal
+  // calcM, −calcResidualForceIgnoringConstraints (gravity applied) and
+  // calcStationJacobian at random moving states, on both robots.
+  for (const std::string* path : {&kQuadruped, &kLarge}) {
+    const model::Model model = model::Model::FromUrdfFile(*path);
+    std::mt19937 rng(17);
+    const SimTK::SimbodyMatterSubsystem& matter = model.matter();
+    const int nv = static_cast<int>(model.nv());
+    for (int trial = 0; trial < 20; ++trial) {
+      const model::RobotState robot = RandomState(model, rng);
+      Workspace ws(model);
+      contact::ContactProblem problem;
+      const MotionSample desired = DesiredMotion::Posture(robot).MakeSample();
+      ASSERT_EQ(Estimate(model, AllFeetActive(), robot, desired, ws, problem), EstimateStatus::kOk);
+
+      SimTK::State s = model.default_state();
+      model::ToSimbody(robot, s);
+      model.system().realize(s, SimTK::Stage::Velocity);
+      SimTK::Matrix M;
+      matter.calcM(s, M);
+      SimTK::Vector_<SimTK::SpatialVec> gravity(matter.getNumBodies(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+      const SimTK::Vec3 g = model::ToSimTK(model.description().gravity);
+      for (Index b = 0; b < model.num_bodies(); ++b) {
+        const SimTK::MobilizedBody& mobod = model.mobilized_body(b);
+        const double mass = model.description().bodies[static_cast<std::size_t>(b)].mass;
+        const SimTK::Vec3 r = mobod.findStationLocationInGround(s, mobod.getBodyMassCenterStation(s)) -
+                              mobod.getBodyOriginLocation(s);
+        gravity[mobod.getMobilizedBodyIndex()] = SimTK::SpatialVec(r % (mass * g), mass * g);
+      }
+      SimTK::Vector residual;
+      matter.calcResidualForceIgnoringConstraints(s, SimTK::Vector(), gravity, SimTK::Vector(), residual);
+      double m_err = 0.0, f_err = 0.0, m_scale = 0.0, f_scale = 0.0;
+      for (int i = 0; i < nv; ++i) {
+        f_err = std::max(f_err, std::abs(problem.f[i] + residual[i]));
+        f_scale = std::max(f_scale, std::abs(residual[i]));
+        for (int j = 0; j < nv; ++j) {
+          m_err = std::max(m_err, std::abs(problem.M(i, j) - M(i, j)));
+          m_scale = std::max(m_scale, std::abs(M(i, j)));
+        }
+      }
+      EXPECT_LT(m_err, 1e-12 * m_scale) << *path << " trial " << trial;
+      EXPECT_LT(f_err, 1e-11 * (1.0 + f_scale)) << *path << " trial " << trial;
+      ASSERT_EQ(problem.contacts(), model.num_feet());
+      for (Index i = 0; i < problem.contacts(); ++i) {
+        const std::size_t k = static_cast<std::size_t>(ws.active()[static_cast<std::size_t>(i)]);
+        const model::FootDescription& foot = model.description().feet[k];
+        const SimTK::MobilizedBody& mobod = model.mobilized_body(foot.body);
+        const SimTK::Vec3 p_BP = mobod.findStationAtGroundPoint(s, model::ToSimTK(ws.feet()[k].p_WP));
+        SimTK::Matrix J;
+        matter.calcStationJacobian(s, mobod.getMobilizedBodyIndex(), p_BP, J);
+        const Matrix3& R = ws.feet()[k].R_WK;
+        for (int c = 0; c < nv; ++c) {
+          const Vector3 Jc(J(0, c), J(1, c), J(2, c));
+          EXPECT_NEAR(problem.S(c, i), Jc.dot(R.col(0)), 1e-12) << *path << " column " << c;
+          EXPECT_NEAR(problem.T(c, i), Jc.dot(R.col(1)), 1e-12) << *path << " column " << c;
+          EXPECT_NEAR(problem.N(c, i), Jc.dot(R.col(2)), 1e-12) << *path << " column " << c;
+        }
+      }
+    }
+  }
+}
+
+TEST(Estimator, TickDoesNotAllocate) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
   const model::RobotState robot = Standing(model, 0.75);
   Workspace ws(model);
@@ -345,10 +410,10 @@ TEST(Estimator, TickAllocationsAreCounted) {
     Estimate(model, EstimatorParameters(), moved, desired, ws, problem);
     count = allocations.count();
   }
-  std::printf("[ allocations ] %zu heap allocations in one Estimate() (all inside Simbody)\n",
-              count);
-  // Our own code allocates nothing; Simbody's realize()/calcM() may. Keep it bounded.
-  EXPECT_LE(count, 200u);
+  // M, f and the Jacobians are our own (Simbody's calcM, residual and
+  // station-Jacobian operators made 145 allocations here); realize() and
+  // the cached kinematics allocate nothing.
+  EXPECT_EQ(count, 0u);
 }
 
 }  // namespace

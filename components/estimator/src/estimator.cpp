@@ -13,13 +13,15 @@ namespace stance::estimator {
 
 struct Workspace::Simbody {
   SimTK::State state;
-  SimTK::Matrix M;                            // nv × nv
-  SimTK::Matrix J;                            // 3 × nv
-  SimTK::Vector residual;                     // nv
-  SimTK::Vector no_forces;                    // empty: "all zero"
-  SimTK::Vector_<SimTK::SpatialVec> gravity;  // one per mobilized body (Ground first)
   std::vector<SimTK::MobilizedBodyIndex> mobods;
   std::vector<double> masses;
+  // The tree, from Simbody, for our own allocation-free operators: bodies in
+  // topological order (parents first), each body's parent (our index, −1 for
+  // Ground) and its mobilities [first_u, first_u + num_u).
+  std::vector<Index> order, parent, first_u, num_u;
+  MatrixX body_jacobians;  // (6 nb × nv): rows 6b.. of body b, angular then linear, at Bo, in G
+  Matrix6 phi;             // one body's spatial inertia about Bo in G
+  MatrixX phi_j;           // (6 × nv) Φ_b J_b
   VectorX effort_limit;  // nq, or empty when no joint is limited
   // Base task scratch (3nf rows at most).
   MatrixX Jc;      // (3nf × nv) contact rows [ŝᵀ; t̂ᵀ; n̂ᵀ] J
@@ -31,6 +33,71 @@ struct Workspace::Simbody {
 namespace {
 
 bool AllFinite(const VectorX& v) { return v.allFinite(); }
+
+Vector3 ToEigen3(const SimTK::Vec3& v) { return Vector3(v[0], v[1], v[2]); }
+
+/// Our own M, f and body Jacobians from Simbody's cached kinematics (the state
+/// realized to Velocity), allocating nothing: Simbody's calcM, residual and
+/// station-Jacobian operators allocate (145 times per tick with four feet).
+///   J_b (6 × nv), at the body origin Bo, in G: the parent's shifted to Bo
+///       plus this mobilizer's hinge columns (getHCol, i.e. V_PB_G = H u);
+///   M = Σ_b J_bᵀ Φ_b J_b with Φ_b the spatial inertia about Bo in G;
+///   f = Σ_b J_bᵀ (F_gravity,b − F_centrifugal,b), the latter Simbody's cached
+///       Φ_b·(Coriolis acceleration) + gyroscopic force (about Bo, in G).
+/// tests/estimator/estimator_test.cpp checks all three against Simbody's own
+/// operators.
+/// (Scratch: Workspace::Simbody, deduced, being private to Workspace.)
+template <typename Scratch>
+void TreeDynamics(const model::Model& model, const SimTK::State& s, Scratch& sb,
+                  const SimTK::Vec3& g, MatrixX& M, VectorX& f) {
+  const SimTK::SimbodyMatterSubsystem& matter = model.matter();
+  MatrixX& J = sb.body_jacobians;
+  M.setZero();
+  f.setZero();
+  for (const Index b : sb.order) {
+    const SimTK::MobilizedBody& mobod = matter.getMobilizedBody(sb.mobods[static_cast<std::size_t>(b)]);
+    auto Jb = J.middleRows(6 * b, 6);
+    const Vector3 p_WBo = ToEigen3(mobod.getBodyOriginLocation(s));
+    const Index parent = sb.parent[static_cast<std::size_t>(b)];
+    if (parent >= 0) {
+      const SimTK::MobilizedBody& pm =
+          matter.getMobilizedBody(sb.mobods[static_cast<std::size_t>(parent)]);
+      const Vector3 r = p_WBo - ToEigen3(pm.getBodyOriginLocation(s));  // Po → Bo
+      const auto Jp = J.middleRows(6 * parent, 6);
+      Jb.topRows<3>() = Jp.topRows<3>();
+      for (Index c = 0; c < Jb.cols(); ++c) {
+        Jb.block<3, 1>(3, c) = Jp.block<3, 1>(3, c) + Jp.block<3, 1>(0, c).cross(r);
+      }
+    } else {
+      Jb.setZero();
+    }
+    const Index u0 = sb.first_u[static_cast<std::size_t>(b)];
+    for (Index k = 0; k < sb.num_u[static_cast<std::size_t>(b)]; ++k) {
+      const SimTK::SpatialVec H = mobod.getHCol(s, SimTK::MobilizerUIndex(static_cast<int>(k)));
+      Jb.block<3, 1>(0, u0 + k) = ToEigen3(H[0]);
+      Jb.block<3, 1>(3, u0 + k) = ToEigen3(H[1]);
+    }
+    const SimTK::SpatialMat Phi = mobod.getBodySpatialInertiaInGround(s).toSpatialMat();
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) sb.phi(3 * i + r, 3 * j + c) = Phi(i, j)(r, c);
+        }
+      }
+    }
+    sb.phi_j.noalias() = sb.phi * Jb;
+    M.noalias() += Jb.transpose() * sb.phi_j;
+    const SimTK::SpatialVec& centrifugal = matter.getTotalCentrifugalForces(s, mobod.getMobilizedBodyIndex());
+    const double mass = sb.masses[static_cast<std::size_t>(b)];
+    const Vector3 p_WCom =
+        ToEigen3(mobod.findStationLocationInGround(s, mobod.getBodyMassCenterStation(s)));
+    const Vector3 weight = mass * ToEigen3(g);
+    Vector6 wrench;  // about Bo, in G: gravity minus the centrifugal forces
+    wrench.head<3>() = (p_WCom - p_WBo).cross(weight) - ToEigen3(centrifugal[0]);
+    wrench.tail<3>() = weight - ToEigen3(centrifugal[1]);
+    f.noalias() += Jb.transpose() * wrench;
+  }
+}
 
 /// Contact frame columns (ŝ, t̂, n̂): ŝ = world x projected onto the plane
 /// (world y when the normal is along x), t̂ = n̂ × ŝ.
@@ -62,14 +129,26 @@ Workspace::Workspace(const model::Model& model)
   Simbody& s = *simbody_;
   s.state = model.default_state();
   const int nv = static_cast<int>(model.nv());
-  s.M.resize(nv, nv);
-  s.J.resize(3, nv);
-  s.residual.resize(nv);
-  s.gravity.resize(model.matter().getNumBodies());
-  s.gravity.setToZero();
-  for (Index b = 0; b < model.num_bodies(); ++b) {
-    s.mobods.push_back(model.mobilized_body(b).getMobilizedBodyIndex());
+  const Index nb = model.num_bodies();
+  s.body_jacobians.setZero(6 * nb, nv);
+  s.phi_j.setZero(6, nv);
+  std::vector<Index> ours(static_cast<std::size_t>(model.matter().getNumBodies()), -1);
+  for (Index b = 0; b < nb; ++b) {
+    const SimTK::MobilizedBody& mobod = model.mobilized_body(b);
+    s.mobods.push_back(mobod.getMobilizedBodyIndex());
     s.masses.push_back(model.description().bodies[static_cast<std::size_t>(b)].mass);
+    ours[static_cast<std::size_t>(static_cast<int>(mobod.getMobilizedBodyIndex()))] = b;
+    s.first_u.push_back(static_cast<Index>(static_cast<int>(mobod.getFirstUIndex(s.state))));
+    s.num_u.push_back(static_cast<Index>(mobod.getNumU(s.state)));
+  }
+  for (Index b = 0; b < nb; ++b) {
+    const SimTK::MobilizedBody& parent = model.mobilized_body(b).getParentMobilizedBody();
+    s.parent.push_back(parent.isGround()
+                           ? Index{-1}
+                           : ours[static_cast<std::size_t>(static_cast<int>(parent.getMobilizedBodyIndex()))]);
+  }
+  for (const Index b : ours) {  // MobilizedBodyIndex order: parents first
+    if (b >= 0) s.order.push_back(b);
   }
   const VectorX& limits = model.effort_limits();
   if (limits.size() > 0 && limits.array().isFinite().any()) s.effort_limit = limits;
@@ -111,27 +190,10 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
   model::ToSimbody(state, s);
   system.realize(s, SimTK::Stage::Velocity);
 
-  // Mass matrix.
-  matter.calcM(s, sb.M);
+  // M, and f = gravity − Coriolis/centrifugal terms.
   if (problem.M.rows() != nv || problem.M.cols() != nv) problem.M.resize(nv, nv);
-  for (int i = 0; i < nv; ++i) {
-    for (int j = 0; j < nv; ++j) problem.M(i, j) = sb.M(i, j);
-  }
-
-  // f = gravity − Coriolis/centrifugal = −residual(udot = 0, gravity applied).
-  const SimTK::Vec3 g = model::ToSimTK(model.description().gravity);
-  for (std::size_t b = 0; b < sb.mobods.size(); ++b) {
-    const SimTK::MobilizedBody& mobod = matter.getMobilizedBody(sb.mobods[b]);
-    const SimTK::Vec3 p_WBo = mobod.getBodyOriginLocation(s);
-    const SimTK::Vec3 p_WCom =
-        mobod.findStationLocationInGround(s, mobod.getBodyMassCenterStation(s));
-    const SimTK::Vec3 force = sb.masses[b] * g;
-    sb.gravity[sb.mobods[b]] = SimTK::SpatialVec((p_WCom - p_WBo) % force, force);
-  }
-  matter.calcResidualForceIgnoringConstraints(s, sb.no_forces, sb.gravity, sb.no_forces,
-                                              sb.residual);
   if (problem.f.size() != nv) problem.f.resize(nv);
-  for (int i = 0; i < nv; ++i) problem.f[i] = -sb.residual[i];
+  TreeDynamics(model, s, sb, model::ToSimTK(model.description().gravity), problem.M, problem.f);
 
   // Contact set with hysteresis.
   const Vector3 n = params.ground.normal.normalized();
@@ -175,13 +237,13 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
   for (Index i = 0; i < nc; ++i) {
     const std::size_t k = static_cast<std::size_t>(workspace.active_[static_cast<std::size_t>(i)]);
     const model::FootDescription& foot = d.feet[k];
-    const SimTK::MobilizedBodyIndex mi = sb.mobods[static_cast<std::size_t>(foot.body)];
-    const SimTK::MobilizedBody& mobod = matter.getMobilizedBody(mi);
-    const SimTK::Vec3 p_BP =
-        mobod.findStationAtGroundPoint(s, model::ToSimTK(workspace.feet_[k].p_WP));
-    matter.calcStationJacobian(s, mi, p_BP, sb.J);
+    const SimTK::MobilizedBody& mobod =
+        matter.getMobilizedBody(sb.mobods[static_cast<std::size_t>(foot.body)]);
+    // Station Jacobian of the contact point P: v_P = v_Bo + ω × (P − Bo).
+    const Vector3 r = workspace.feet_[k].p_WP - ToEigen3(mobod.getBodyOriginLocation(s));
+    const auto Jb = sb.body_jacobians.middleRows(6 * foot.body, 6);
     for (int c = 0; c < nv; ++c) {
-      const Vector3 Jc(sb.J(0, c), sb.J(1, c), sb.J(2, c));
+      const Vector3 Jc = Jb.block<3, 1>(3, c) + Jb.block<3, 1>(0, c).cross(r);
       problem.S(c, i) = Jc.dot(R_WK.col(0));
       problem.T(c, i) = Jc.dot(R_WK.col(1));
       problem.N(c, i) = Jc.dot(R_WK.col(2));

@@ -4,8 +4,11 @@
 // Per tick, Estimate() computes, in the velocity layout of robot_state.hpp
 // (nv = 6 + nq; base angular then linear, world frame; then the joints):
 //
-//   M   (nv × nv)  Simbody's calcM.
-//   f   (nv)       gravity minus Coriolis/centrifugal terms: f = −r where r is
+//   M   (nv × nv)  Σ_b J_bᵀ Φ_b J_b over the bodies (J_b the body's spatial
+//                  Jacobian at its origin, Φ_b its spatial inertia, both in G),
+//                  equal to Simbody's calcM.
+//   f   (nv)       gravity minus Coriolis/centrifugal terms, Σ_b J_bᵀ (gravity −
+//                  Simbody's cached centrifugal forces), equal to −r where r is
 //                  Simbody's calcResidualForceIgnoringConstraints with zero
 //                  udot, zero mobility forces and gravity as the only applied
 //                  body forces. So M v̇ = f + [0; τ] + Σ J_iᵀ F_i.
@@ -35,11 +38,14 @@
 //
 // Contact i of the problem is foot Workspace::active()[i].
 //
-// Allocation: our code allocates nothing once the workspace has seen each
-// contact count (ContactProblem's N, S, T, mu are resized when the number of
-// active feet changes). Simbody's operators do: 145 small allocations per
-// Estimate() with four feet (calcM 58, the residual 11, 19 per station
-// Jacobian; realize() none), measured in tests/estimator/estimator_test.cpp.
+// Allocation: none once the workspace has seen each contact count
+// (ContactProblem's N, S, T, mu are resized when the number of active feet
+// changes). That is why M, f and the Jacobians are computed here from
+// Simbody's cached kinematics (realize(), getHCol, the spatial inertias and
+// centrifugal forces, which allocate nothing) rather than by Simbody's
+// operators, which made 145 small allocations per Estimate() with four feet
+// (calcM 58, the residual 11, 19 per station Jacobian). Both are compared
+// to 1e-12 in tests/estimator/estimator_test.cpp.
 #pragma once
 
 #include <cstdint>
