@@ -192,8 +192,40 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   std::uint8_t* kept = ws.edge_mask_.data();     // for the next tick
   const bool warm = params.warm_start && ws.dual_size_ == d && ws.dual_edges_ == g;
   for (Index j = 0; j < g; ++j) mask[j] = warm ? kept[j] : 1;
+  // The first step's piece must span the base wrenches the edges can make, or
+  // its maximum is unbounded (the ridge then sends ν far off and Newton needs a
+  // dozen iterations to come back). A warm piece that does not span gets all
+  // four edges of each contact it touches; if that does not span either, the
+  // start is cold.
+  auto rank_of = [&](const std::uint8_t* on) {
+    Matrix6 gram_on = Matrix6::Zero();
+    for (Index j = 0; j < g; ++j) {
+      if (on == nullptr || on[j]) gram_on.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
+    }
+    const Eigen::LDLT<Matrix6> ldlt(gram_on);
+    const double top = ldlt.vectorD().cwiseAbs().maxCoeff();
+    Index rank = 0;
+    for (Index r = 0; r < 6; ++r) rank += std::abs(ldlt.vectorD()[r]) > 1e-12 * top ? 1 : 0;
+    return top > 0.0 ? rank : Index{0};
+  };
+  bool cold = !warm;
+  const Index rank_b = m - result.nullspace_dim;  // rank R_b ≥ rank Γ (equal when μ > 0)
+  if (warm && rank_of(mask) < rank_b) {
+    const Index full = rank_of(nullptr);
+    if (rank_of(mask) < full) {
+      for (Index i = 0; i < n; ++i) {
+        const std::uint8_t any = mask[i] | mask[n + i] | mask[2 * n + i] | mask[3 * n + i];
+        for (Index e = 0; e < 4; ++e) mask[e * n + i] = any;
+      }
+      if (rank_of(mask) < full) {
+        cold = true;
+        for (Index j = 0; j < g; ++j) mask[j] = 1;
+      }
+    }
+  }
   theta.setZero();
-  result.lcp.warm_start = warm ? lcp::WarmStart::kAccepted : lcp::WarmStart::kNone;
+  result.lcp.warm_start =
+      warm ? (cold ? lcp::WarmStart::kRejected : lcp::WarmStart::kAccepted) : lcp::WarmStart::kNone;
   ws.dual_size_ = -1;
 
   const double tolerance =
