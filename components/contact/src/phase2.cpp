@@ -27,6 +27,18 @@ namespace {
 /// multipliers of the r dependent impulses' signs and of the n friction rows.
 Index Phase2LcpSize(Index n) { return 6 * n; }
 
+/// Rank of the vectors whose Gram matrix (6 × 6) this is: the pivots of its
+/// pivoted LDLᵀ above 1e-12 of the largest (σ > 1e-6 σ_max; the Gram matrix
+/// squares the singular values, so finer thresholds would count rounding).
+Index RankOfGram(const Matrix6& gram) {
+  const Eigen::LDLT<Matrix6> ldlt(gram);
+  const double top = ldlt.vectorD().cwiseAbs().maxCoeff();
+  if (!(top > 0.0)) return 0;
+  Index rank = 0;
+  for (Index k = 0; k < 6; ++k) rank += std::abs(ldlt.vectorD()[k]) > 1e-12 * top ? 1 : 0;
+  return rank;
+}
+
 /// Scratch of kNewton: Γ, Y, K and the active rows of K, H, and vectors.
 std::size_t NewtonDoubles(Index nv, Index n) {
   const Index g = 4 * n, d = nv;  // nv = nq + 6: the dual's size
@@ -154,16 +166,7 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     gram.noalias() += N.head<6>() * N.head<6>().transpose();
     gram.noalias() += 2.0 * (S.head<6>() * S.head<6>().transpose() + T.head<6>() * T.head<6>().transpose());
   }
-  {
-    // Pivoted LDLᵀ of the Gram matrix: its pivots above 1e-12 of the largest
-    // (σ > 1e-6 σ_max; the Gram matrix squares the singular values, so finer
-    // thresholds would count rounding as rank).
-    const Eigen::LDLT<Matrix6> ldlt(gram);
-    const double top = std::max(ldlt.vectorD().cwiseAbs().maxCoeff(), 1e-300);
-    Index rank = 0;
-    for (Index k = 0; k < 6; ++k) rank += std::abs(ldlt.vectorD()[k]) > 1e-12 * top ? 1 : 0;
-    result.nullspace_dim = m - rank;
-  }
+  result.nullspace_dim = m - RankOfGram(gram);
 
   // Scaled so both dual blocks are of order one: the objective by s = ‖Y‖_F²
   // (so ε / s = regularization), the equality rows by ‖Γ‖_F.
@@ -197,16 +200,12 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   // dozen iterations to come back). A warm piece that does not span gets all
   // four edges of each contact it touches; if that does not span either, the
   // start is cold.
-  auto rank_of = [&](const std::uint8_t* on) {
+  auto rank_of = [&](const std::uint8_t* on) {  // of the edges in `on` (all: nullptr)
     Matrix6 gram_on = Matrix6::Zero();
     for (Index j = 0; j < g; ++j) {
       if (on == nullptr || on[j]) gram_on.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
     }
-    const Eigen::LDLT<Matrix6> ldlt(gram_on);
-    const double top = ldlt.vectorD().cwiseAbs().maxCoeff();
-    Index rank = 0;
-    for (Index r = 0; r < 6; ++r) rank += std::abs(ldlt.vectorD()[r]) > 1e-12 * top ? 1 : 0;
-    return top > 0.0 ? rank : Index{0};
+    return RankOfGram(gram_on);
   };
   bool cold = !warm;
   const Index rank_b = m - result.nullspace_dim;  // rank R_b ≥ rank Γ (equal when μ > 0)
