@@ -39,10 +39,10 @@ Index RankOfGram(const Matrix6& gram) {
   return rank;
 }
 
-/// Scratch of kNewton: Γ, Y, K and the active rows of K, H, and vectors.
+/// Scratch of kNewton: Γ, Y, Kᵀ and its active columns, H, and vectors.
 std::size_t NewtonDoubles(Index nv, Index n) {
   const Index g = 4 * n, d = nv;  // nv = nq + 6: the dual's size
-  return static_cast<std::size_t>(6 * g + nv * g + 2 * g * d + d * d + 4 * g + 6 * d + 2 * nv);
+  return static_cast<std::size_t>(6 * g + nv * g + 2 * g * d + d * d + 5 * g + 6 * d + 2 * nv);
 }
 
 std::size_t Phase2Doubles(Index nv, Index n) {
@@ -174,10 +174,12 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   const double eps = params.regularization * s;
   const double rho = params.regularization;
   const double ry = 1.0 / std::sqrt(s), rg = 1.0 / std::max(Gamma.norm(), 1e-300);
-  // K (g × d): row j = edge j's (−Yᵀ/√s, Γᵀ/‖Γ‖) so that Kθ = Γᵀν − Yᵀy.
-  MatrixMap K = arena.Matrix(g, d);
-  K.leftCols(nq) = -ry * Y.transpose();
-  K.rightCols(6) = rg * Gamma.transpose();
+  // Kt (d × g): column j = edge j's (−Y_j/√s, Γ_j/‖Γ‖), so that
+  // Ktᵀθ = Γᵀν − Yᵀy; stored by columns so that an edge's row of K is
+  // contiguous.
+  MatrixMap Kt = arena.Matrix(d, g);
+  Kt.topRows(nq) = -ry * Y;
+  Kt.bottomRows(6) = rg * Gamma;
   VectorMap as = arena.Vector(nq);
   as = ry * a;
   const Vector6 bs = rg * b;
@@ -185,7 +187,9 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   VectorMap theta = arena.Vector(d), grad = arena.Vector(d), step = arena.Vector(d);
   VectorMap kb = arena.Vector(d);
   VectorMap k = arena.Vector(g), dk = arena.Vector(g), beta = arena.Vector(g);
-  MatrixMap active = arena.Matrix(g, d), H = arena.Matrix(d, d);
+  MatrixMap active = arena.Matrix(d, g), H = arena.Matrix(d, d);
+  VectorMap kink_at = arena.Vector(g);  // line search: where edge j turns on/off
+  int* order = ws.columns_.data();      // line search: kinks in order (4n ≤ 5n entries)
   // Start: θ = 0, where the dual's gradient is (−a, b) whatever the pieces,
   // and a first full step to the maximum of one piece — the previous tick's
   // active edges (warm), or all edges (cold: the problem without β ≥ 0).
@@ -235,9 +239,9 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   bool full_step = false;
   constexpr double kRoundingAllowance = 1e2;
   for (;; ++iterations) {
-    k.noalias() = K * theta;
+    k.noalias() = Kt.transpose() * theta;
     beta = k.cwiseMax(0.0) / rho;
-    kb.noalias() = K.transpose() * beta;  // (−Yβ/√s, Γβ/‖Γ‖)
+    kb.noalias() = Kt * beta;  // (−Yβ/√s, Γβ/‖Γ‖)
     grad.head(nq) = -theta.head(nq) - as - kb.head(nq);
     grad.tail(6) = bs - kb.tail(6);
     if (!grad.allFinite()) {
@@ -268,15 +272,17 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     if (iterations >= params.max_newton_iterations) break;
 
     // Generalized Hessian of −g: diag(I, 0) + K_Aᵀ K_A / ρ over the active
-    // edges, plus a tiny ridge for a base wrench the active edges do not span.
+    // edges (their columns of Kt gathered), plus a tiny ridge for a base
+    // wrench the active edges do not span.
     Index na = 0;
     for (Index j = 0; j < g; ++j) {
-      if (mask[j]) active.row(na++) = K.row(j);
+      if (mask[j]) active.col(na++) = Kt.col(j);
     }
+    const auto KA = active.leftCols(na);
     H.setZero();
     H.diagonal().head(nq).setOnes();
     if (na > 0) {  // small: a coefficient-wise product beats GEMM's packing
-      H.noalias() += (1.0 / rho) * active.topRows(na).transpose().lazyProduct(active.topRows(na));
+      H.noalias() += (1.0 / rho) * KA.lazyProduct(KA.transpose());
     }
     H.diagonal().array() += 1e-13 * (1.0 + H.diagonal().maxCoeff());
     Eigen::LLT<Eigen::Ref<MatrixX>> llt(H);
@@ -287,12 +293,12 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     step = grad;
     llt.solveInPlace(step);
     // One step of iterative refinement against the Hessian without the ridge
-    // (from the active rows; H now holds its factor), so the ridge does not
+    // (from the active edges; H now holds its factor), so the ridge does not
     // cost a Newton iteration where the active edges do span the wrench.
     if (na > 0) {
       auto dka = dk.head(na);
-      dka.noalias() = active.topRows(na) * step;
-      kb.noalias() = active.topRows(na).transpose() * dka;
+      dka.noalias() = KA.transpose() * step;
+      kb.noalias() = KA * dka;
       kb /= rho;
     } else {
       kb.setZero();
@@ -303,42 +309,48 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     step += kb;
 
     // Exact line search: the directional derivative φ'(t) of the dual along
-    // the step is continuous, piecewise linear and nonincreasing; t = 1 unless
-    // φ' turns negative before (then its root, by safeguarded regula falsi).
-    dk.noalias() = K * step;
+    // the step is continuous, piecewise linear and nonincreasing,
+    //     φ'(t) = c0 − t‖Δy‖² − Σ_j max(0, k_j + t dk_j) dk_j / ρ,
+    // with a kink where an edge turns on or off (t_j = −k_j/dk_j). t = 1
+    // unless φ' turns negative before; then its root, found exactly by
+    // sweeping the kinks in (0, 1) in order.
+    dk.noalias() = Kt.transpose() * step;
     const double c0 = (-theta.head(nq) - as).dot(step.head(nq)) + bs.dot(step.tail(6));
     const double dy2 = step.head(nq).squaredNorm();
-    auto slope = [&](double t) {
-      double sum = c0 - t * dy2;
-      for (Index j = 0; j < g; ++j) {
-        const double v = k[j] + t * dk[j];
-        if (v > 0.0) sum -= v * dk[j] / rho;
-      }
-      return sum;
-    };
     double t = 1.0;
-    double hi_slope = iterations == 0 ? 0.0 : slope(1.0);
-    if (hi_slope < 0.0) {
-      double lo = 0.0, hi = 1.0, lo_slope = grad.dot(step);
-      if (!(lo_slope > 0.0)) {  // not an ascent direction: rounding has won
+    if (iterations > 0) {
+      double alpha = c0, slope_rate = dy2;  // φ'(t) = alpha − slope_rate t on the current piece
+      Index kinks = 0;
+      for (Index j = 0; j < g; ++j) {
+        if (k[j] > 0.0 || (k[j] == 0.0 && dk[j] > 0.0)) {  // on just after t = 0
+          alpha -= k[j] * dk[j] / rho, slope_rate += dk[j] * dk[j] / rho;
+        }
+        if (dk[j] != 0.0) {
+          const double tj = -k[j] / dk[j];
+          if (tj > 0.0 && tj < 1.0) kink_at[j] = tj, order[kinks++] = static_cast<int>(j);
+        }
+      }
+      if (alpha - slope_rate < 0.0 || kinks > 0) {
+        std::sort(order, order + kinks, [&](int x, int y) { return kink_at[x] < kink_at[y]; });
+        double from = 0.0;
+        bool found = false;
+        for (Index e = 0; e <= kinks && !found; ++e) {
+          const double to = e < kinks ? kink_at[order[e]] : 1.0;
+          if (alpha - slope_rate * to <= 0.0) {  // the root is on [from, to]
+            t = slope_rate > 0.0 ? std::clamp(alpha / slope_rate, from, to) : from;
+            found = true;
+          } else if (e < kinks) {  // edge order[e] turns on (dk > 0) or off (dk < 0) at `to`
+            const Index j = order[e];
+            const double sign = dk[j] > 0.0 ? 1.0 : -1.0;
+            alpha -= sign * k[j] * dk[j] / rho;
+            slope_rate += sign * dk[j] * dk[j] / rho;
+            from = to;
+          }
+        }
+      }
+      if (!(t > 0.0)) {  // no ascent along the step: rounding has won
         status = lcp::LcpStatus::kNumericalFailure;
         break;
-      }
-      int side = 0;
-      for (int it = 0; it < 100; ++it) {
-        t = lo + (hi - lo) * lo_slope / (lo_slope - hi_slope);
-        if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
-        const double st = slope(t);
-        if (std::abs(st) <= 1e-15 * lo_slope || hi - lo <= 1e-15) break;
-        if (st > 0.0) {
-          lo = t, lo_slope = st;
-          if (side == +1) hi_slope *= 0.5;  // Illinois: keep both ends moving
-          side = +1;
-        } else {
-          hi = t, hi_slope = st;
-          if (side == -1) lo_slope *= 0.5;
-          side = -1;
-        }
       }
     }
     full_step = t == 1.0;

@@ -31,6 +31,7 @@ LowRankLcpWorkspace::LowRankLcpWorkspace(Index capacity, Index max_rank)
       row_pos_(capacity),
       ties_(capacity + max_rank + 1),
       tie_map_(capacity + max_rank + 1),
+      lex_columns_(capacity + 2 * (max_rank + 1)),
       w_basic_(capacity) {}
 
 namespace {
@@ -310,7 +311,19 @@ class LowRankPivoting {
     int* map = ws_.tie_map_.data();
     Index live = count;
     for (Index t = 0; t < count; ++t) map[t] = static_cast<int>(t);
-    for (Index j = 0; j < n_ && live > 1; ++j) {
+    // Only the block rows' columns and the tied slacks' own columns hold
+    // nonzeros of these rows; on every other column all entries are 0 and
+    // keep every candidate, so the test visits just these, in order.
+    int* columns = ws_.lex_columns_.data();
+    Index ncols = 0;
+    for (Index a = 0; a < k_; ++a) columns[ncols++] = ws_.rows_[a];
+    for (Index t = 0; t < count; ++t) {
+      if (ws_.ties_[t] < n_) columns[ncols++] = ws_.ties_[t];
+    }
+    std::sort(columns, columns + ncols);
+    ncols = std::unique(columns, columns + ncols) - columns;
+    for (Index c = 0; c < ncols && live > 1; ++c) {
+      const Index j = columns[c];
       double best = INFINITY;
       for (Index t = 0; t < live; ++t) best = std::min(best, entry(map[t], j));
       const double jband = params_.tie_tolerance * (1.0 + std::abs(best));

@@ -57,6 +57,7 @@ class LowRankLcpWorkspace {
   std::vector<int> row_pos_;    // capacity: position of a row in rows_, or -1
   std::vector<int> ties_;       // capacity + r + 1: candidate slots of the ratio test
   std::vector<int> tie_map_;    // capacity + r + 1: surviving candidates of the lexicographic test
+  std::vector<int> lex_columns_;  // capacity + 2 (r + 1): the columns the lexicographic test reads
   std::vector<std::uint8_t> w_basic_;  // capacity
 };
 
