@@ -29,8 +29,8 @@
 //     maximize_θ  −½ ‖y‖² − aᵀy + bᵀν − ‖max(0, Γᵀν − Yᵀy)‖² / (2ε),
 //
 // piecewise quadratic with a piecewise-linear gradient. Semismooth Newton
-// (generalized Hessian over the active edges, exact line search along the
-// piecewise-linear directional derivative) identifies the active edges and
+// (generalized Hessian over the active edges, exact line search over the
+// kinks of the piecewise-linear directional derivative) identifies the active edges and
 // then lands on the optimum exactly; every iteration costs O(n (nq+6)²). The
 // warm start is the previous tick's set of active edges: the first step goes
 // straight to the optimum of that piece, which is the answer when the set
