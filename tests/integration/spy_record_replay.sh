@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # stance-spy (issue 5) against a running set, then record and replay: while
-# the lockstep set stands (deploy/sets/local-lockstep.json, 12 s), stance-spy
-# from another process lists the participants and their topics, echoes
-# commands as JSON, measures rates and the per-stage latency table, and
-# records stance/contact_problem. Then the recording is replayed twice into
+# the lockstep set stands (deploy/sets/local-lockstep.json, 20 simulated s),
+# stance-spy from another process records stance/contact_problem, measures
+# the per-stage latency table and the rates, lists the participants and their
+# topics and echoes commands as JSON. (Lockstep runs faster than real time:
+# 12 s once ended, at a real-time factor of about 1.3, before the last spy
+# command had started; the steps take about 9 s of wall time.) Then the recording is replayed twice into
 # a stance-phase1 of its own (another domain): every tick is answered and
 # both replays give the same outputs to rounding (deploy/compare-replay; the
 # first tick, repeated until the stage answers, may leave a warm start one
@@ -15,7 +17,7 @@ SPY="$BIN/stance-spy"
 [ -x "$SPY" ] || { it_log "FAIL: $SPY not built"; exit 1; }
 REPLAY_DOMAIN=$((DOMAIN + 100))
 
-run_set "$SETS/local-lockstep.json" --timing lockstep --duration 12 &
+run_set "$SETS/local-lockstep.json" --timing lockstep --duration 20 &
 set_pid=$!
 # The sim is ready when its log says so; give discovery a moment after.
 for _ in $(seq 1 300); do
@@ -25,10 +27,10 @@ done
 sleep 0.3
 "$SPY" --domain "$DOMAIN" record --out "$logs/problems.rec" --topic stance/contact_problem --count 300 --seconds 10 \
   >"$logs/spy-record.json" 2>"$logs/spy-record.log"
+"$SPY" --domain "$DOMAIN" latency --seconds 1.1 --json >"$logs/spy-latency.jsonl" 2>"$logs/spy-latency.log"
+"$SPY" --domain "$DOMAIN" rates --seconds 2.1 --json >"$logs/spy-rates.jsonl" 2>"$logs/spy-rates.log"
 "$SPY" --domain "$DOMAIN" topics --seconds 4 >"$logs/spy-topics.json" 2>"$logs/spy-topics.log"
 "$SPY" --domain "$DOMAIN" echo stance/joint_command --count 3 --seconds 10 >"$logs/spy-echo.jsonl" 2>"$logs/spy-echo.log"
-"$SPY" --domain "$DOMAIN" rates --seconds 2.1 --json >"$logs/spy-rates.jsonl" 2>"$logs/spy-rates.log"
-"$SPY" --domain "$DOMAIN" latency --seconds 1.1 --json >"$logs/spy-latency.jsonl" 2>"$logs/spy-latency.log"
 wait "$set_pid" || true
 launch_rc=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["exit_code"])' "$logs/launch.json" 2>/dev/null || echo 1)
 
