@@ -37,6 +37,7 @@ struct StoredSample {
 struct LemkeRun {
   std::vector<double> t1, t2, tt, p1, p2, pt;  // µs and pivots per tick
   std::vector<double> objective1;              // Phase I objective per tick (NaN when failed)
+  std::vector<double> torque_norm2;            // Phase II ‖x‖ per tick (NaN when not solved)
   long fail1 = 0, fail2 = 0, fail_total = 0, fallbacks = 0, warm1 = 0, warm2 = 0;
   std::size_t alloc1 = 0, alloc2 = 0, new_calls = 0, alloc_max = 0, alloc_ticks = 0;
   bool truncated = false;
@@ -90,7 +91,8 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
       std::max<Index>(1, spec.ticks / std::max<Index>(1, std::max(o.ipopt_samples, o.ode_samples)));
 
   LemkeRun run;
-  for (auto* v : {&run.t1, &run.t2, &run.tt, &run.p1, &run.p2, &run.pt, &run.objective1}) {
+  for (auto* v : {&run.t1, &run.t2, &run.tt, &run.p1, &run.p2, &run.pt, &run.objective1,
+                  &run.torque_norm2}) {
     v->reserve(static_cast<std::size_t>(spec.ticks));
   }
   std::size_t notes = 0;
@@ -116,6 +118,7 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
     run.tt.push_back(1e6 * (s1 + s2));
     run.p1.push_back(r1.lcp.pivots);
     run.objective1.push_back(r1.status == contact::PhaseStatus::kSolved ? r1.objective : NAN);
+    run.torque_norm2.push_back(r2.status == contact::PhaseStatus::kSolved ? r2.torque_norm : NAN);
     run.p2.push_back(r2.lcp.pivots);
     run.pt.push_back(r1.lcp.pivots + r2.lcp.pivots);
     run.alloc1 += a1;
@@ -199,6 +202,26 @@ void AddLemkeRecords(const CaseSpec& spec, Index n, const LemkeRun& run, const B
   }
 }
 
+/// The record of a peer solver timed over the same ticks as the stance run:
+/// times `t` and work `piv` per tick, and its median time against stance's
+/// own times `ours` for the same phase.
+Record PeerRecord(const CaseSpec& spec, Index n, const char* solver, const char* phase,
+                  const std::vector<double>& t, const std::vector<double>& piv, long failures,
+                  const std::vector<double>& ours, const BenchOptions& o) {
+  Record rec;
+  rec.case_name = spec.name;
+  rec.contacts = static_cast<long>(n);
+  rec.solver = solver;
+  rec.phase = phase;
+  rec.time_us = Summarize(t);
+  rec.work = Summarize(piv);
+  rec.failures = failures;
+  const Summary stance = Summarize(ours);
+  if (stance.median > 0 && rec.time_us.count > 0) rec.extra["ratio_vs_stance"] = rec.time_us.median / stance.median;
+  rec.extra["warm_start"] = o.warm_start;
+  return rec;
+}
+
 /// Phase I on the design note's dense LCP (Phase1LcpForm::kDense), warm-started
 /// over the same ticks right after the factored run: the peer that shows
 /// what the factored form buys, with its objective checked against it.
@@ -232,38 +255,28 @@ void RunDensePhase1(const CaseSpec& spec, const synthetic::StandingSequence& seq
     }
     if (budget.Seconds() > o.lemke_budget) break;
   }
-  Record rec;
-  rec.case_name = spec.name;
-  rec.contacts = static_cast<long>(n);
-  rec.solver = "lemke_dense";
-  rec.phase = "phase1";
-  rec.time_us = Summarize(t);
-  rec.work = Summarize(piv);
-  rec.failures = failures;
-  const Summary factored = Summarize(lemke.t1);
-  if (factored.median > 0 && rec.time_us.count > 0) rec.extra["ratio_vs_stance"] = rec.time_us.median / factored.median;
+  Record rec = PeerRecord(spec, n, "lemke_dense", "phase1", t, piv, failures, lemke.t1, o);
   if (!rel.empty()) rec.extra["objective_rel_diff_max"] = *std::max_element(rel.begin(), rel.end());
-  rec.extra["warm_start"] = o.warm_start;
   records.push_back(std::move(rec));
 }
 
 /// Phase II by Lemke on the design note's LCP (Phase2Method::kLemke), from
-/// the same Phase I answers (Phase I re-run, untimed, over the same ticks),
-/// warm-started tick to tick: the peer of the default Newton method, with
-/// the time ratio and the agreement of the torque norms.
+/// the same Phase I answers (Phase I re-run, untimed, over the same ticks:
+/// deterministic, so the same answers), warm-started tick to tick: the peer
+/// of the default Newton method, with the time ratio and the agreement of
+/// the torque norms with those of the stance run.
 void RunLemkePhase2(const CaseSpec& spec, const synthetic::StandingSequence& seq,
                     const LemkeRun& stance, const BenchOptions& o, std::vector<Record>& records,
                     CaseLog& log) {
   const Index n = seq.contacts(), nv = seq.robot().nv();
   const Index k0 = FirstTick(seq, o);
   contact::Phase1Workspace ws1(nv, n);
-  contact::Phase2Workspace ws2(nv, n), ws_newton(nv, n);
+  contact::Phase2Workspace ws2(nv, n);
   const contact::Phase1Parameters params1 = Phase1Params(o);
   contact::Phase2Parameters params2 = Phase2Params(o);
   params2.method = contact::Phase2Method::kLemke;
-  const contact::Phase2Parameters newton = Phase2Params(o);
   contact::Phase1Result r1;
-  contact::Phase2Result r2, rn;
+  contact::Phase2Result r2;
   ContactProblem problem;
   std::vector<double> t, piv, gap;
   long failures = 0, fallbacks = 0;
@@ -284,25 +297,14 @@ void RunLemkePhase2(const CaseSpec& spec, const synthetic::StandingSequence& seq
       Note(log, "lemke_phase2 " + spec.name + " n=" + std::to_string(n) + " tick " +
                     std::to_string(k) + ": " + e);
     }
-    contact::Phase2Solver::Solve(problem, r1, newton, ws_newton, rn);
-    if (e.empty() && rn.status == contact::PhaseStatus::kSolved) {
-      gap.push_back(std::abs(rn.torque_norm - r2.torque_norm) / (1.0 + r1.x.norm()));
+    if (e.empty() && std::isfinite(stance.torque_norm2[k])) {
+      gap.push_back(std::abs(stance.torque_norm2[k] - r2.torque_norm) / (1.0 + r1.x.norm()));
     }
     if (budget.Seconds() > o.lemke_budget) break;
   }
-  Record rec;
-  rec.case_name = spec.name;
-  rec.contacts = static_cast<long>(n);
-  rec.solver = "lemke_phase2";
-  rec.phase = "phase2";
-  rec.time_us = Summarize(t);
-  rec.work = Summarize(piv);
-  rec.failures = failures;
-  const Summary ours = Summarize(stance.t2);
-  if (ours.median > 0 && rec.time_us.count > 0) rec.extra["ratio_vs_stance"] = rec.time_us.median / ours.median;
+  Record rec = PeerRecord(spec, n, "lemke_phase2", "phase2", t, piv, failures, stance.t2, o);
   if (!gap.empty()) rec.extra["torque_norm_rel_diff_max"] = *std::max_element(gap.begin(), gap.end());
   rec.extra["fallbacks"] = fallbacks;
-  rec.extra["warm_start"] = o.warm_start;
   records.push_back(std::move(rec));
 }
 
