@@ -10,7 +10,6 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <iostream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -108,21 +107,17 @@ int main(int argc, char** argv) {
   contact_cmd->add_option("FILE", path, "contact problem file (docs/contact-json.md)")->required();
   contact_cmd->add_option("--repeat", repeat, "solve N times and report min/median/max seconds")->check(CLI::PositiveNumber);
   contact::Phase1LcpForm form = contact::Phase1LcpForm::kFactored;
-  const std::map<std::string, contact::Phase1LcpForm> forms{
-      {"factored", contact::Phase1LcpForm::kFactored}, {"dense", contact::Phase1LcpForm::kDense}};
   contact_cmd->add_option("--lcp-form", form,
                           "Phase I's LCP: factored (pyramid generators, rank <= 14) or dense (the "
                           "design note's 7n + 1 rows); the same optimum either way")
-      ->transform(CLI::CheckedTransformer(forms, CLI::ignore_case))
-      ->default_str("factored");
+      ->transform(CLI::CheckedTransformer(contact::Phase1LcpFormNames(), CLI::ignore_case))
+      ->default_str(contact::ToString(contact::Phase1LcpForm::kFactored));
   contact::Phase2Method method = contact::Phase2Method::kNewton;
-  const std::map<std::string, contact::Phase2Method> methods{
-      {"newton", contact::Phase2Method::kNewton}, {"lemke", contact::Phase2Method::kLemke}};
   contact_cmd->add_option("--phase2-method", method,
                           "Phase II's solver: newton (dual of the generator form) or lemke (the "
                           "design note's LCP); the same least torques up to the tie-break")
-      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
-      ->default_str("newton");
+      ->transform(CLI::CheckedTransformer(contact::Phase2MethodNames(), CLI::ignore_case))
+      ->default_str(contact::ToString(contact::Phase2Method::kNewton));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

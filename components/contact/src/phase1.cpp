@@ -28,6 +28,13 @@ const char* ToString(Phase1LcpForm form) {
   return "unknown";
 }
 
+const std::map<std::string, Phase1LcpForm>& Phase1LcpFormNames() {
+  static const std::map<std::string, Phase1LcpForm> names{
+      {ToString(Phase1LcpForm::kFactored), Phase1LcpForm::kFactored},
+      {ToString(Phase1LcpForm::kDense), Phase1LcpForm::kDense}};
+  return names;
+}
+
 namespace {
 
 /// Rank of the factored KKT matrix: base wrench (6) and no-penetration rows

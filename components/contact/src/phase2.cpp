@@ -20,6 +20,13 @@ const char* ToString(Phase2Method method) {
   return "unknown";
 }
 
+const std::map<std::string, Phase2Method>& Phase2MethodNames() {
+  static const std::map<std::string, Phase2Method> names{
+      {ToString(Phase2Method::kNewton), Phase2Method::kNewton},
+      {ToString(Phase2Method::kLemke), Phase2Method::kLemke}};
+  return names;
+}
+
 namespace {
 
 /// LCP size for n contacts: the 5n − r independent impulses, and the

@@ -12,7 +12,6 @@
 // reports Ipopt's iterations as "pivots".
 #include <chrono>
 #include <cstdio>
-#include <map>
 
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
@@ -153,13 +152,11 @@ int main(int argc, char** argv) {
                  "without the normal-impulse row, milliseconds per solve)")
       ->check(CLI::IsMember({"lemke", "ipopt"}))
       ->capture_default_str();
-  const std::map<std::string, contact::Phase1LcpForm> forms{
-      {"factored", contact::Phase1LcpForm::kFactored}, {"dense", contact::Phase1LcpForm::kDense}};
   app.add_option("--lcp-form", params.lcp_form,
                  "Lemke's LCP: factored (pyramid generators, rank ≤ 14, O(n) per pivot) or dense "
                  "(the design note's 7n + 1 rows); the same optimum either way")
-      ->transform(CLI::CheckedTransformer(forms, CLI::ignore_case))
-      ->default_str("factored");
+      ->transform(CLI::CheckedTransformer(contact::Phase1LcpFormNames(), CLI::ignore_case))
+      ->default_str(contact::ToString(contact::Phase1LcpForm::kFactored));
   app.add_option("--max-pivots", params.lemke.max_pivots,
                  "Lemke pivot cap (0: 20 n + 100)")
       ->check(CLI::NonNegativeNumber);

@@ -7,7 +7,6 @@
 // older tick than the one held is stale and dropped; a held input overtaken
 // by a newer tick on the other topic could not be paired (mismatched).
 // Both are counted and reported, never mixed.
-#include <map>
 #include <mutex>
 
 #include "stance/bus/convert.hpp"
@@ -174,14 +173,12 @@ int main(int argc, char** argv) {
   bus::AddNodeOptions(app, opt);
   bus::AddRepublishOption(app, opt);
   contact::Phase2Parameters params;
-  const std::map<std::string, contact::Phase2Method> methods{
-      {"newton", contact::Phase2Method::kNewton}, {"lemke", contact::Phase2Method::kLemke}};
   app.add_option("--method", params.method,
                  "newton (semismooth Newton on the generator form's dual, O(n) per iteration) or "
                  "lemke (Lemke on the design note's 6n-row LCP); the same least torques up to the "
                  "tie-break")
-      ->transform(CLI::CheckedTransformer(methods, CLI::ignore_case))
-      ->default_str("newton");
+      ->transform(CLI::CheckedTransformer(contact::Phase2MethodNames(), CLI::ignore_case))
+      ->default_str(contact::ToString(contact::Phase2Method::kNewton));
   app.add_option("--regularization", params.regularization,
                  "Tie-break weight relative to ||Y||_F^2 (newton) or ||R_q/h||_F^2 (lemke)")
       ->check(CLI::PositiveNumber)

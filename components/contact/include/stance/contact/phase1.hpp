@@ -38,6 +38,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <string>
 
 #include "stance/contact/contact_problem.hpp"
 #include "stance/core/arena.hpp"
@@ -63,6 +65,8 @@ enum class Phase1LcpForm : std::uint32_t {
   kDense = 1,     ///< The design note's 7n + 1 rows, dense Lemke.
 };
 const char* ToString(Phase1LcpForm form);
+/// Every form by its ToString() name (for command-line options).
+const std::map<std::string, Phase1LcpForm>& Phase1LcpFormNames();
 
 struct Phase1Parameters {
   lcp::LemkeParameters lemke;

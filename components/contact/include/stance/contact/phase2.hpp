@@ -64,6 +64,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "stance/contact/phase1.hpp"
@@ -76,6 +78,8 @@ enum class Phase2Method : std::uint32_t {
   kLemke = 1,   ///< Lemke's algorithm on the design note's LCP (6n rows, dense).
 };
 const char* ToString(Phase2Method method);
+/// Every method by its ToString() name (for command-line options).
+const std::map<std::string, Phase2Method>& Phase2MethodNames();
 
 struct Phase2Parameters {
   Phase2Method method = Phase2Method::kNewton;
