@@ -32,8 +32,6 @@ struct Workspace::Simbody {
 
 namespace {
 
-bool AllFinite(const VectorX& v) { return v.allFinite(); }
-
 Vector3 ToEigen3(const SimTK::Vec3& v) { return Vector3(v[0], v[1], v[2]); }
 
 /// Our own M, f and body Jacobians from Simbody's cached kinematics (the state
