@@ -75,14 +75,19 @@ void TreeDynamics(const model::Model& model, const SimTK::State& s, Scratch& sb,
       Jb.block<3, 1>(0, u0 + k) = ToEigen3(H[0]);
       Jb.block<3, 1>(3, u0 + k) = ToEigen3(H[1]);
     }
-    const SimTK::SpatialMat Phi = mobod.getBodySpatialInertiaInGround(s).toSpatialMat();
-    for (int i = 0; i < 2; ++i) {
-      for (int j = 0; j < 2; ++j) {
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) sb.phi(3 * i + r, 3 * j + c) = Phi(i, j)(r, c);
-        }
-      }
+    // Φ_b about Bo, in G, acting on (ω, v_Bo): [m G, m [c]×; −m [c]×, m 1] with
+    // c the mass centre from Bo and G the unit inertia about Bo.
+    const SimTK::SpatialInertia& inertia = mobod.getBodySpatialInertiaInGround(s);
+    const double m = inertia.getMass();
+    const SimTK::Mat33 unit = inertia.getUnitInertia().toMat33();
+    const Matrix3 c_cross = Skew(ToEigen3(inertia.getMassCenter()));
+    Matrix6& phi = sb.phi;
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) phi(r, k) = m * unit(r, k);
     }
+    phi.topRightCorner<3, 3>() = m * c_cross;
+    phi.bottomLeftCorner<3, 3>() = -m * c_cross;
+    phi.bottomRightCorner<3, 3>() = m * Matrix3::Identity();
     sb.phi_j.noalias() = sb.phi * Jb;
     M.noalias() += Jb.transpose() * sb.phi_j;
     const SimTK::SpatialVec& centrifugal = matter.getTotalCentrifugalForces(s, mobod.getMobilizedBodyIndex());
