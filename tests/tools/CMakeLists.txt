@@ -28,6 +28,8 @@ stance_cli_test(stance_solve.contact_phase2_by_lemke 0 "\"method\":\"lemke\".*\"
                 ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json --phase2-method lemke)
 stance_cli_test(stance_solve.contact_bad_lcp_form 2 "" "--lcp-form: Check sparse value"
                 ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json --lcp-form sparse)
+stance_cli_test(stance_solve.contact_bad_phase2_method 2 "" "--phase2-method: Check simplex value"
+                ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json --phase2-method simplex)
 stance_cli_test(stance_solve.contact_bad_field 2 "" "bad_contact\\.json: field 'contacts\\[1\\]\\.n': expected 18 numbers, got 17"
                 ${SOLVE} contact ${DATA}/contact/bad_contact.json)
 stance_cli_test(stance_solve.contact_bad_syntax 2 "" "bad_syntax\\.json: .*parse error.*line 3" ${SOLVE} contact ${DATA}/contact/bad_syntax.json)
