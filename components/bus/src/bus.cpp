@@ -1,6 +1,7 @@
 // Bus: one Fast DDS participant per node, QoS from XML profiles.
 #include "stance/bus/bus.hpp"
 
+#include <atomic>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -15,6 +16,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
 #include <mutex>
+#include <thread>
 #include <sys/stat.h>
 #include <vector>
 
@@ -77,12 +79,18 @@ void LoadProfiles(const std::string& file) {
 class Listener : public dds::DataReaderListener {
  public:
   Listener(std::function<void(dds::DataReader*)> on_data, std::shared_ptr<ReaderCounters> counters,
-           const std::atomic<bool>* stopped)
-      : on_data_(std::move(on_data)), counters_(std::move(counters)), stopped_(stopped) {}
+           const std::atomic<bool>* stopped, std::atomic<int>* in_flight)
+      : on_data_(std::move(on_data)),
+        counters_(std::move(counters)),
+        stopped_(stopped),
+        in_flight_(in_flight) {}
 
+  // Counted in flight before `stopped` is read (both sequentially
+  // consistent), so Bus::Stop() either keeps this call out or waits for it.
   void on_data_available(dds::DataReader* reader) override {
-    if (stopped_->load(std::memory_order_acquire)) return;
-    on_data_(reader);
+    in_flight_->fetch_add(1);
+    if (!stopped_->load()) on_data_(reader);
+    in_flight_->fetch_sub(1);
   }
   void on_requested_deadline_missed(dds::DataReader*,
                                     const dds::RequestedDeadlineMissedStatus&) override {
@@ -103,6 +111,7 @@ class Listener : public dds::DataReaderListener {
   std::function<void(dds::DataReader*)> on_data_;
   std::shared_ptr<ReaderCounters> counters_;
   const std::atomic<bool>* stopped_;
+  std::atomic<int>* in_flight_;
 };
 
 std::string GuidPrefix(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
@@ -169,6 +178,7 @@ struct Bus::Impl {
   std::map<std::string, dds::Topic*> topics;
   std::vector<std::unique_ptr<Listener>> listeners;
   std::atomic<bool> stopped{false};
+  std::atomic<int> in_flight{0};  // sample callbacks running now, on Fast DDS's threads
   std::unique_ptr<DiscoveryListener> discovery;
 
   dds::Topic* GetTopic(const std::string& name, const std::string& type_name,
@@ -231,7 +241,12 @@ Bus::~Bus() {
   }
 }
 
-void Bus::Stop() { impl_->stopped.store(true, std::memory_order_release); }
+void Bus::Stop() {
+  impl_->stopped.store(true);
+  // A callback that started before the flag finishes before Stop() returns,
+  // so the caller may then destroy what its callbacks use.
+  while (impl_->in_flight.load() != 0) std::this_thread::yield();
+}
 
 dds::DataWriter* Bus::CreateWriter(const std::string& topic_name, const std::string& type_name,
                                    TypeFactory make_type, const std::string& profile,
@@ -258,7 +273,8 @@ void Bus::CreateReader(const std::string& topic_name, const std::string& type_na
     throw BusError(qos_file_ + ": no data_reader profile named '" + name + "'");
   }
   impl_->listeners.push_back(
-      std::make_unique<Listener>(std::move(on_data), std::move(counters), &impl_->stopped));
+      std::make_unique<Listener>(std::move(on_data), std::move(counters), &impl_->stopped,
+                                 &impl_->in_flight));
   dds::DataReader* reader =
       impl_->subscriber->create_datareader(topic, qos, impl_->listeners.back().get());
   if (reader == nullptr) throw BusError("could not create a reader on " + topic_name);

@@ -158,7 +158,9 @@ class Bus {
   Reader<Msg> MakeReader(typename Reader<Msg>::Callback callback,
                          const std::string& topic = TopicOf<Msg>::kDefaultTopic);
 
-  /// Stops delivering samples to callbacks (first step of a clean shutdown).
+  /// Stops delivering samples to callbacks (first step of a clean shutdown)
+  /// and waits for the callbacks already running to return, so that what
+  /// they use may be destroyed afterwards. Not from inside a callback.
   void Stop();
   const BusOptions& options() const { return options_; }
   /// The profiles file actually loaded.
