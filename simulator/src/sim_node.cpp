@@ -9,9 +9,11 @@
 #include <condition_variable>
 #include <cstdio>
 #include <ctime>
+#include <fstream>
 #include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sched.h>
 #include <stdexcept>
 
 #include "stance/bus/convert.hpp"
@@ -31,7 +33,7 @@ constexpr std::size_t kP1 = static_cast<std::size_t>(bus::Stage::kPhase1);
 constexpr std::size_t kP2 = static_cast<std::size_t>(bus::Stage::kPhase2);
 constexpr std::size_t kAct = static_cast<std::size_t>(bus::Stage::kActuation);
 /// Lockstep and startup waits assert the RobotState writer's liveliness this
-/// often: the profiles give it a 5 ms MANUAL_BY_TOPIC lease.
+/// often: stance_failover.xml gives it a 4 ms MANUAL_BY_TOPIC lease.
 constexpr std::int64_t kLivelinessNs = 2'000'000;
 /// PhaseStatus values of JointCommand.phase1_status (idl/stance.idl).
 constexpr std::uint32_t kPhaseSolved = 0;
@@ -58,10 +60,20 @@ std::chrono::steady_clock::time_point ToTimePoint(std::int64_t ns) {
 }
 
 
+/// LockstepRtPauseFor() for this process: 0 unless it runs under SCHED_FIFO/RR.
+double LockstepRtPause() {
+  const int policy = sched_getscheduler(0);
+  if (policy != SCHED_FIFO && policy != SCHED_RR) return 0.0;
+  long runtime = -1, period = 0;
+  std::ifstream("/proc/sys/kernel/sched_rt_runtime_us") >> runtime;
+  std::ifstream("/proc/sys/kernel/sched_rt_period_us") >> period;
+  return LockstepRtPauseFor(runtime, period);
+}
+
 /// Counts a command applied in time under the instance id of each stage it
 /// passed, and records a switch when an id differs from the one that stage
 /// had in the previous such command.
-void TrackInstances(const msg::TickHeader& h, long tick, double gap_ms,
+void TrackInstances(const msg::TickHeader& h, long tick, double gap_ms, std::int64_t arrival_ns,
                     std::array<std::uint32_t, msg::STAGE_COUNT>& last, SimSummary& sum) {
   for (std::size_t s = kEst; s <= kAct; ++s) {
     if (h.received_ns()[s] <= 0) continue;  // the command did not pass this stage (safe mode)
@@ -76,7 +88,7 @@ void TrackInstances(const msg::TickHeader& h, long tick, double gap_ms,
     if (last[s] != 0 && id != last[s]) {  // 0: none seen yet
       if (sum.switch_count < kMaxInstanceSwitches) {
         sum.switches[static_cast<std::size_t>(sum.switch_count)] =
-            InstanceSwitch{static_cast<int>(s), last[s], id, tick, gap_ms};
+            InstanceSwitch{static_cast<int>(s), last[s], id, tick, gap_ms, arrival_ns};
       }
       ++sum.switch_count;
     }
@@ -85,6 +97,12 @@ void TrackInstances(const msg::TickHeader& h, long tick, double gap_ms,
 }
 
 }  // namespace
+
+double LockstepRtPauseFor(long rt_runtime_us, long rt_period_us) {
+  if (rt_runtime_us < 0 || rt_period_us <= 0) return 0.0;  // throttling off
+  const double duty = static_cast<double>(rt_runtime_us) / static_cast<double>(rt_period_us) - 0.05;
+  return duty > 0.05 ? 1.0 / duty - 1.0 : 19.0;
+}
 
 const char* ToString(Timing timing) {
   return timing == Timing::kRealtime ? "realtime" : "lockstep";
@@ -422,6 +440,15 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
            sum.startup_s, ticks, ToString(options.timing));
 
   // ---- the ticks ----
+  sum.lockstep_rt_pause =
+      realtime ? 0.0 : (options.lockstep_rt_pause >= 0.0 ? options.lockstep_rt_pause : LockstepRtPause());
+  if (sum.lockstep_rt_pause > 0.0) {
+    bus::Log(bus::LogLevel::kInfo,
+             "lockstep: idling %.1f %% of each tick's time before the next state (under an RT "
+             "policy: keeps the set under the kernel's RT throttling limit, sched_rt_runtime_us)",
+             100.0 * sum.lockstep_rt_pause);
+  }
+  std::int64_t tick_start = t_started;  // lockstep: when state k was published
   std::vector<TelemetryRow>& rows = inbox->rows;
   const std::int64_t timeout_ns = static_cast<std::int64_t>(options.command_timeout_ms * 1e6);
   std::int64_t period_start = t_started;  // realtime: start of the period that steps tick k
@@ -480,7 +507,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
       const double gap_ms =
           last_arrival_ns > 0 ? 1e-6 * static_cast<double>(arrival - last_arrival_ns) : 0.0;
       if (k > 0) sum.max_gap_ms = std::max(sum.max_gap_ms, gap_ms);
-      TrackInstances(command.header(), k, gap_ms, last_instance, sum);
+      TrackInstances(command.header(), k, gap_ms, arrival, last_instance, sum);
       last_arrival_ns = arrival;
       for (Index j = 0; j < nq; ++j) tau[j] = command.tau()[static_cast<std::size_t>(j)];
       held = tau;
@@ -571,6 +598,12 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
       lost = true;
       ++k;
       break;
+    }
+    if (sum.lockstep_rt_pause > 0.0) {
+      const std::int64_t now_ns = bus::NowNs();
+      SleepUntil(now_ns + static_cast<std::int64_t>(sum.lockstep_rt_pause *
+                                                    static_cast<double>(now_ns - tick_start)));
+      tick_start = bus::NowNs();
     }
     if (k + 1 < ticks) Publish(static_cast<std::uint64_t>(k + 1), status);
     const std::int64_t step_end = bus::NowNs();
@@ -758,6 +791,7 @@ std::string ToJson(const SimSummary& s) {
   j["fallback_ticks"] = s.fallback_ticks;
   j["step_us"] = {{"median", s.step_median_us}, {"max", s.step_max_us}};
   j["max_command_gap_ms"] = s.max_gap_ms;
+  j["lockstep_rt_pause"] = s.lockstep_rt_pause;
   j["max_dtau_dt_without_switch_Nm_per_s"] = s.max_dtau_dt_without_switch;
   nlohmann::json inst = nlohmann::json::object();
   for (std::size_t st = kEst; st <= kAct; ++st) {
@@ -776,6 +810,7 @@ std::string ToJson(const SimSummary& s) {
                   {"to", x.to},
                   {"tick", x.tick},
                   {"gap_ms", x.gap_ms},
+                  {"arrival_monotonic_ns", x.arrival_ns},
                   {"dtau_dt_Nm_per_s", x.dtau_dt}});
   }
   j["instance_switches"] = sw;

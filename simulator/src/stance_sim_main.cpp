@@ -75,6 +75,12 @@ int main(int argc, char** argv) {
                  "Seconds to wait for the command of tick 0 (discovery of the whole chain)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--lockstep-rt-pause", options.lockstep_rt_pause,
+                 "Lockstep: idle this fraction of each tick's wall time before the next state; "
+                 "default (-1): automatic, enough to keep a SCHED_FIFO set under the kernel's RT "
+                 "throttling limit (sched_rt_runtime_us), which otherwise stalls it ~50 ms a second")
+      ->check(CLI::Range(-1.0, 10.0))
+      ->capture_default_str();
   app.add_option("--telemetry", telemetry, "Write per-tick telemetry to this CSV file");
   app.add_option("--summary", summary_path, "Also write the JSON summary to this file");
   return stance::bus::RunNode(app, argc, argv, node, "simulator", [&]() -> int {

@@ -114,6 +114,39 @@ TEST(SimNodeLockstep, AnswersEveryTickWithTheInProcessController) {
                                   std::to_string(static_cast<double>(s.ticks) / s.wall_s));
 }
 
+TEST(SimNodeLockstep, RtPauseStaysFivePointsUnderTheKernelsThrottlingLimit) {
+  // The default limit, 950 of 1000 ms: RT share 0.90 → idle 1/0.9 − 1 of the busy time.
+  EXPECT_NEAR(LockstepRtPauseFor(950000, 1000000), 1.0 / 0.9 - 1.0, 1e-12);
+  const double p = LockstepRtPauseFor(950000, 1000000);
+  EXPECT_NEAR(1.0 / (1.0 + p), 0.90, 1e-12);  // busy share of each paused tick
+  EXPECT_NEAR(LockstepRtPauseFor(500000, 1000000), 1.0 / 0.45 - 1.0, 1e-12);
+  EXPECT_EQ(LockstepRtPauseFor(-1, 1000000), 0.0);  // throttling off
+  EXPECT_EQ(LockstepRtPauseFor(950000, 0), 0.0);
+  EXPECT_GT(LockstepRtPauseFor(10000, 1000000), 1.0);  // a tiny RT budget: idle most of the time
+}
+
+TEST(SimNodeLockstep, RtPauseIdlesThatFractionOfEveryTick) {
+  // With a pause of 1, every tick idles at least as long as its state took to
+  // come back as a command, so the run lasts at least twice their sum.
+  SimNodeOptions o = Options();
+  o.lockstep_rt_pause = 1.0;
+  Rig run(78, 0.3, o, Torques::kController);
+  const SimSummary s = run.Go();
+  ASSERT_EQ(s.verdict, RunVerdict::kStood) << s.reason;
+  EXPECT_EQ(s.lockstep_rt_pause, 1.0);
+  double round_trips_s = 0.0;
+  for (long k = 1; k < s.ticks; ++k) {
+    round_trips_s += 1e-6 * run.row(k).latency_us[kStateToCommand];
+  }
+  EXPECT_GT(round_trips_s, 0.0);
+  EXPECT_GE(s.wall_s, 2.0 * round_trips_s);
+  // Without it (not under an RT policy here, or told 0) nothing idles.
+  SimNodeOptions none = Options();
+  none.lockstep_rt_pause = 0.0;
+  Rig plain(79, 0.05, none, Torques::kController);
+  EXPECT_EQ(plain.Go().lockstep_rt_pause, 0.0);
+}
+
 TEST(SimNodeLockstep, MissingCommandIsCountedAndZeroTorqueApplied) {
   SimNodeOptions o = Options();
   o.command_timeout_ms = 30;

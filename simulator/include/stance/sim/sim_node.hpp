@@ -82,6 +82,18 @@ using bus::kStateToCommand;
 using bus::kHopCommand;
 using bus::MetricName;
 
+/// The kernel's RT throttling lets SCHED_FIFO/RR tasks run at most
+/// sched_rt_runtime_us of every sched_rt_period_us (950 of 1000 ms by
+/// default), then stops them for the rest of the period. A lockstep set whose
+/// stages are all SCHED_FIFO runs flat out, hits that limit and stalls for
+/// about 50 ms once a second: long enough for the failover QoS's deadlines
+/// and leases to expire on every topic. So a lockstep simulator under an RT
+/// policy idles after each tick, with the whole set waiting on it, for the
+/// fraction of the tick's wall time returned here, which keeps the set's RT
+/// share 5 points under the limit: 1/(runtime/period − 0.05) − 1, i.e. 0.111
+/// for the default limit; 0 when throttling is off (runtime < 0).
+double LockstepRtPauseFor(long rt_runtime_us, long rt_period_us);
+
 struct SimNodeOptions {
   bus::NodeOptions node;  ///< Strength (writer strength, instance id), name.
   Timing timing = Timing::kLockstep;
@@ -92,6 +104,10 @@ struct SimNodeOptions {
   double start_timeout = 30.0;     ///< [s] for command 0.
   double start_resend_ms = 20.0;   ///< State 0 is re-published this often at startup.
   bool progress = true;            ///< One log line per simulated second.
+  /// Lockstep: idle this fraction of each tick's wall time before publishing
+  /// the next state; < 0: automatic (enough to stay under the kernel's RT
+  /// throttling limit when the simulator runs under SCHED_FIFO/RR, else 0).
+  double lockstep_rt_pause = -1.0;
 };
 
 /// One tick k: the command used over [t, t + h] and the state at t + h.
@@ -119,9 +135,12 @@ struct InstanceSwitch {
   std::uint32_t from = 0, to = 0;
   long tick = 0;        ///< First tick whose command came through `to`.
   double gap_ms = 0.0;  ///< Wall time since the previous command in time arrived.
+  /// When that command arrived (CLOCK_MONOTONIC, ns: the clock of every
+  /// process on the host, so a launcher's kill time can be subtracted).
+  std::int64_t arrival_ns = 0;
   double dtau_dt = 0.0;  ///< |τ_k − τ_{k−1}|∞ / h of the applied torques at that tick [N·m/s].
 };
-inline constexpr int kMaxInstanceSwitches = 32;
+inline constexpr int kMaxInstanceSwitches = 256;
 inline constexpr int kMaxInstancesPerStage = 4;
 
 struct SimSummary {
@@ -170,6 +189,9 @@ struct SimSummary {
       instance_ticks{};
   std::array<InstanceSwitch, kMaxInstanceSwitches> switches{};
   int switch_count = 0;  ///< May exceed kMaxInstanceSwitches; only the first are kept.
+  /// Lockstep under SCHED_FIFO/RR: the fraction of each tick's wall time the
+  /// simulator idled to keep the set under the kernel's RT throttling limit.
+  double lockstep_rt_pause = 0.0;
   double max_gap_ms = 0.0;  ///< Longest wall time between two commands applied in time.
   /// Largest |τ_k − τ_{k−1}|∞ / h over the window's ticks at which no
   /// instance switched: what a switch's dtau_dt compares with [N·m/s].
