@@ -7,11 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include "stance/bus/node.hpp"
+
 #include "bus_test_support.hpp"
 #include "clean_shm.hpp"
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <string>
 #include <cstdlib>
 #include <thread>
@@ -80,6 +83,63 @@ TEST(Bus, SampleArrivesIntactWithItsTick) {
   EXPECT_EQ(tick.load(), 42u);
   EXPECT_EQ(q3.load(), 1.5);
   EXPECT_EQ(reader.counters().samples.load(), 1u);
+}
+
+TEST(Republisher, ResendsTheLastOutputOnceAfterTheDelayUnlessANewerOneFollowed) {
+  Bus pub(Options("pub")), sub(Options("sub"));
+  std::atomic<int> got{0}, repeats{0};
+  std::atomic<std::uint64_t> last_tick{0};
+  RepeatFilter filter(Stage::kActuation);
+  std::mutex mutex;
+  auto reader = sub.MakeReader<msg::JointCommand>([&](const msg::JointCommand& c, std::int64_t) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (filter.IsRepeat(c.header())) ++repeats;
+    last_tick = c.header().tick();
+    ++got;
+  });
+  auto writer = pub.MakeWriter<msg::JointCommand>();
+  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0; }, 10.0)) << "no match";
+  constexpr double kDelayMs = 20.0;
+  Republisher<msg::JointCommand> again(writer, kDelayMs);
+  ASSERT_TRUE(again.enabled());
+  EXPECT_FALSE(Republisher<msg::JointCommand>(writer, 0.0).enabled());
+  // Nothing sent yet: nothing to re-send, and no Sent() from now on can make
+  // a re-send due before now + delay.
+  std::int64_t before = NowNs();
+  EXPECT_GE(again.Poll(), before + static_cast<std::int64_t>(kDelayMs * 1e6));
+  EXPECT_EQ(again.count(), 0u);
+
+  auto send = [&](std::uint64_t tick) {
+    msg::JointCommand c;
+    BeginTick(c.header(), tick, 0.0);
+    StampPublished(c.header(), Stage::kActuation);
+    ASSERT_TRUE(writer.Write(c));
+    again.Sent(c);
+  };
+  // One output, then quiet: re-sent once, when due, as the same sample.
+  before = NowNs();
+  send(1);
+  const std::int64_t due = again.Poll();
+  EXPECT_GE(due, before + static_cast<std::int64_t>(kDelayMs * 1e6));
+  EXPECT_EQ(again.count(), 0u) << "re-sent before it was due";
+  while (NowNs() < due) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  again.Poll();
+  EXPECT_EQ(again.count(), 1u);
+  ASSERT_TRUE(WaitFor([&] { return got.load() == 2; }, 5.0)) << got.load();
+  EXPECT_EQ(repeats.load(), 1) << "the re-send is not recognized as the same sample";
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));
+  again.Poll();
+  EXPECT_EQ(again.count(), 1u) << "re-sent more than once";
+  // Two outputs in a row: only the newer one is re-sent.
+  send(2);
+  send(3);
+  const std::int64_t due3 = again.Poll();
+  while (NowNs() < due3) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  again.Poll();
+  EXPECT_EQ(again.count(), 2u);
+  ASSERT_TRUE(WaitFor([&] { return got.load() == 5; }, 5.0)) << got.load();
+  EXPECT_EQ(last_tick.load(), 3u);
+  EXPECT_EQ(repeats.load(), 2);
 }
 
 TEST(Bus, WithDefaultQosTheStrongerWriterOwnsTheTopic) {

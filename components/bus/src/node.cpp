@@ -1,6 +1,7 @@
 // Shared node plumbing: flags, signals, logging, stage reports, exit codes.
 #include "stance/bus/node.hpp"
 
+#include <algorithm>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
@@ -32,8 +33,8 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
 void AddRepublishOption(CLI::App& app, NodeOptions& o) {
   app.add_option("--republish-ms", o.republish_ms,
                  "Re-send the last output once after this long without a newer one, so a "
-                 "standby's output for the tick in flight gets through after a failover "
-                 "(0: never; deploy/sets/local-failover.json uses 6)")
+                 "standby's output for the tick in flight gets through after a failover; must "
+                 "exceed the QoS deadline (0: never; deploy/sets/local-failover.json uses 4.8)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
 }
@@ -82,17 +83,26 @@ int Signals::Wait(double seconds) {
 
 void ServeUntilStopped(Signals& signals, StageReporter& report,
                        const std::function<int()>& output_matched,
-                       const std::function<void()>& poll) {
-  const double kSlice = poll ? 0.001 : 0.05;  // [s]
-  bool serving = false, matched = false;
+                       const std::function<std::int64_t()>& poll) {
+  constexpr std::int64_t kReportNs = 1'000'000'000, kLongestSleepNs = 50'000'000;
+  constexpr std::int64_t kNotServingWarnNs = 5'000'000'000;
+  bool serving = false, matched = false, warned = false;
   std::uint64_t outputs_at_match = 0;
-  double since_report = 0.0;
-  while (signals.Wait(kSlice) == 0) {
-    if (poll) poll();
-    since_report += kSlice;
-    if (since_report >= 1.0) {
+  std::int64_t now = NowNs();
+  const std::int64_t warn_at = now + kNotServingWarnNs;
+  std::int64_t next_report = now + kReportNs, next_poll = now;
+  for (;;) {
+    const std::int64_t wake = std::min({next_report, next_poll, now + kLongestSleepNs});
+    if (signals.Wait(1e-9 * static_cast<double>(std::max<std::int64_t>(wake - now, 0))) != 0) break;
+    now = NowNs();
+    if (poll && now >= next_poll) {
+      next_poll = poll();
+      now = NowNs();
+    }
+    if (!poll) next_poll = now + kLongestSleepNs;
+    if (now >= next_report) {
       report.Publish();
-      since_report = 0.0;
+      next_report = now + kReportNs;
     }
     if (serving) continue;
     const std::uint64_t outputs = report.counters().outputs.load(std::memory_order_relaxed);
@@ -104,6 +114,17 @@ void ServeUntilStopped(Signals& signals, StageReporter& report,
       serving = true;
       Log(LogLevel::kInfo, "serving: output matched by %d reader(s), %llu outputs written", readers,
           static_cast<unsigned long long>(outputs));
+    }
+    const std::uint64_t inputs = report.counters().inputs.load(std::memory_order_relaxed);
+    if (!serving && !warned && now >= warn_at && inputs > 0) {
+      // Inputs arrive but nothing is served: a reader or writer of this
+      // stage was not matched, or one of its inputs never comes.
+      warned = true;
+      Log(LogLevel::kWarn,
+          "not serving after %.0f s: %llu inputs taken, %llu outputs written, output matched by %d "
+          "reader(s)",
+          1e-9 * static_cast<double>(kNotServingWarnNs), static_cast<unsigned long long>(inputs),
+          static_cast<unsigned long long>(outputs), readers);
     }
   }
 }
@@ -217,6 +238,7 @@ std::string StageReporter::Json() {
   j["inputs"] = r.inputs();
   j["outputs"] = r.outputs();
   j["stale"] = r.stale();
+  j["repeats"] = counters_.repeats.load();
   j["mismatched"] = r.mismatched();
   j["failures"] = r.failures();
   j["fallbacks"] = r.fallbacks();

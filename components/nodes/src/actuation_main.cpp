@@ -265,9 +265,8 @@ int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& s
   bus::Log(bus::LogLevel::kInfo, "ready: %s, %lld joints, domain %d (%s), strength %d",
            robot.model.name().c_str(), static_cast<long long>(robot.model.nq()), opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  bus::ServeUntilStopped(
-      signals, stage->report(), [&] { return stage->matched(); },
-      stage->again().enabled() ? std::function<void()>([&] { stage->again().Poll(); }) : nullptr);
+  bus::ServeUntilStopped(signals, stage->report(), [&] { return stage->matched(); },
+                         bus::PollOf(stage->again()));
   dds.Stop();
   stop.store(true);
   timing.join();

@@ -81,6 +81,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
   msg::ContactSolution solution;
   std::uint64_t last_tick = 0;
   bool any = false;
+  bus::RepeatFilter repeats(bus::Stage::kEstimator);
 
   auto reader = dds.MakeReader<msg::ContactProblem>(
       [&](const msg::ContactProblem& in, std::int64_t taken_ns) {
@@ -88,6 +89,10 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
         const std::uint64_t tick = in.header().tick();
         if (any && tick < last_tick) {  // an older tick than one already solved
           n.stale.fetch_add(1, std::memory_order_relaxed);
+          return;
+        }
+        if (repeats.IsRepeat(in.header())) {  // a re-send of the problem just solved
+          n.repeats.fetch_add(1, std::memory_order_relaxed);
           return;
         }
         any = true;

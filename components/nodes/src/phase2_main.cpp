@@ -34,7 +34,7 @@ class Phase2Stage {
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::uint64_t tick = in.header().tick();
-    if (!Admit(tick, have_problem_, problem_tick_)) return;
+    if (!Admit(tick, have_problem_, problem_tick_, problem_repeats_, in.header())) return;
     have_problem_ = false;
     problem_status_ = in.status() == 0 ? bus::FromMessage(in, problem_) : "estimator reported a bad state";
     reset_warm_start_ = reset_warm_start_ || in.contact_set_changed() != 0;
@@ -47,7 +47,7 @@ class Phase2Stage {
   void OnPhase1(const msg::ContactSolution& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::uint64_t tick = in.header().tick();
-    if (!Admit(tick, have_phase1_, phase1_tick_)) return;
+    if (!Admit(tick, have_phase1_, phase1_tick_, phase1_repeats_, in.header())) return;
     phase1_header_ = in.header();
     phase1_status_ = bus::FromMessage(in, phase1_);
     phase1_tick_ = tick;
@@ -57,14 +57,20 @@ class Phase2Stage {
   }
 
  private:
-  // An input of either kind (mutex held): counted; false (dropped, stale) when
-  // older than the last tick solved. One of another tick held on the same
-  // side is replaced by it (mismatched).
-  bool Admit(std::uint64_t tick, bool have_same_side, std::uint64_t same_side_tick) {
+  // An input of either kind (mutex held): counted; false (dropped) when older
+  // than the last tick solved (stale) or a re-send of the last input taken on
+  // its side (repeat). One of another tick held on the same side is replaced
+  // by it (mismatched).
+  bool Admit(std::uint64_t tick, bool have_same_side, std::uint64_t same_side_tick,
+             bus::RepeatFilter& repeats, const msg::TickHeader& header) {
     auto& n = report_.counters();
     n.inputs.fetch_add(1, std::memory_order_relaxed);
     if (done_any_ && tick < done_tick_) {
       n.stale.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    if (repeats.IsRepeat(header)) {
+      n.repeats.fetch_add(1, std::memory_order_relaxed);
       return false;
     }
     if (have_same_side && same_side_tick != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
@@ -131,6 +137,8 @@ class Phase2Stage {
   bus::StageReporter report_;
   bus::Writer<msg::ContactSolution> out_;
   bus::Republisher<msg::ContactSolution> again_;
+  bus::RepeatFilter problem_repeats_{bus::Stage::kEstimator};
+  bus::RepeatFilter phase1_repeats_{bus::Stage::kPhase1};
   std::mutex mutex_;
   contact::Phase2Workspace workspace_;
   contact::ContactProblem problem_;

@@ -84,6 +84,8 @@ struct StageCounters {
   std::atomic<std::uint64_t> inputs{0};
   std::atomic<std::uint64_t> outputs{0};
   std::atomic<std::uint64_t> stale{0};
+  /// Re-sends of a sample already taken (RepeatFilter), dropped.
+  std::atomic<std::uint64_t> repeats{0};
   std::atomic<std::uint64_t> mismatched{0};
   std::atomic<std::uint64_t> failures{0};
   std::atomic<std::uint64_t> fallbacks{0};
@@ -117,11 +119,13 @@ class StageReporter {
 /// Re-sends a stage's last output once when no newer one followed within a
 /// delay (--republish-ms; 0: off). For failover: a standby's output for the
 /// tick in flight when its primary died was dropped by the readers (the
-/// primary still owned the topic); once the primary's deadline has expired,
-/// the re-sent sample is the standby's and gets through, and that tick is not
-/// lost. Downstream stages see the repeat as a second sample of a tick they
-/// may already have (counted, never mixed). Sent() on the thread that wrote,
-/// Poll() from the main loop.
+/// primary still owned the topic); re-sent after the primary's deadline and
+/// liveliness lease have expired, it is the standby's and gets through, and
+/// that tick is not lost. The delay must exceed the deadline (a re-send
+/// before it is dropped too). A downstream stage recognizes a re-send of a
+/// sample it already took (RepeatFilter) and drops it, so a re-send never
+/// makes a tick be computed twice. Sent() on the thread that wrote, Poll()
+/// from the main loop.
 template <class Msg>
 class Republisher {
  public:
@@ -132,15 +136,21 @@ class Republisher {
     if (!enabled()) return;
     std::lock_guard<std::mutex> lock(mutex_);
     last_ = sample;
-    sent_ns_ = NowNs();
+    due_ns_ = NowNs() + delay_ns_;
     pending_ = true;
   }
-  void Poll() {
-    if (!enabled()) return;
+  /// Re-sends when due. Returns when to call it next (CLOCK_MONOTONIC ns):
+  /// the pending re-send's time or, with none pending, the earliest a Sent()
+  /// from now on could make one due. Sent() never makes one due sooner, so a
+  /// loop that sleeps until then is never late.
+  std::int64_t Poll() {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!pending_ || NowNs() - sent_ns_ < delay_ns_) return;
-    pending_ = false;
-    if (writer_.Write(last_)) ++count_;
+    const std::int64_t now = NowNs();
+    if (pending_ && now >= due_ns_) {
+      pending_ = false;
+      if (writer_.Write(last_)) ++count_;
+    }
+    return pending_ ? due_ns_ : now + delay_ns_;
   }
   std::uint64_t count() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -152,7 +162,7 @@ class Republisher {
   std::int64_t delay_ns_;
   mutable std::mutex mutex_;
   Msg last_;
-  std::int64_t sent_ns_ = 0;
+  std::int64_t due_ns_ = 0;
   bool pending_ = false;
   std::uint64_t count_ = 0;
 };
@@ -163,10 +173,18 @@ class Republisher {
 /// since. That line is what a hot swap waits for before it retires the old
 /// instance: "ready" only says the entities exist, "serving" that the
 /// downstream stage receives this instance's output.
-/// `poll`, when given, is called every millisecond (a Republisher's Poll).
+/// `poll`, when given, is called when it last said it is next due
+/// (CLOCK_MONOTONIC ns: a Republisher's Poll), and at least every 50 ms.
 void ServeUntilStopped(Signals& signals, StageReporter& report,
                        const std::function<int()>& output_matched,
-                       const std::function<void()>& poll = {});
+                       const std::function<std::int64_t()>& poll = {});
+
+/// `again.Poll` for ServeUntilStopped; empty when it has nothing to do.
+template <class Msg>
+std::function<std::int64_t()> PollOf(Republisher<Msg>& again) {
+  if (!again.enabled()) return {};
+  return [&again] { return again.Poll(); };
+}
 
 /// The end of a one-output stage's main(): ServeUntilStopped (polling
 /// `again` when it is enabled), then the bus stopped, a last report and the
@@ -174,8 +192,7 @@ void ServeUntilStopped(Signals& signals, StageReporter& report,
 template <class Msg>
 int ServeStage(Signals& signals, Bus& dds, StageReporter& report,
                const std::function<int()>& output_matched, Republisher<Msg>& again) {
-  ServeUntilStopped(signals, report, output_matched,
-                    again.enabled() ? std::function<void()>([&again] { again.Poll(); }) : nullptr);
+  ServeUntilStopped(signals, report, output_matched, PollOf(again));
   dds.Stop();
   report.Publish();
   Log(LogLevel::kInfo, "stopped: %s", report.Json().c_str());

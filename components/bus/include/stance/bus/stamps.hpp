@@ -46,6 +46,38 @@ inline std::int64_t StampPublished(msg::TickHeader& header, Stage s) {
   return now;
 }
 
+/// Recognizes a re-send (bus::Republisher) of the last sample a stage took
+/// from one upstream stage: the same tick, upstream instance and upstream
+/// publish stamp, i.e. the same sample again. Taking it would compute that
+/// tick a second time and send a duplicate on down the chain. A stage that
+/// repeats a tick with a fresh stamp (the simulator's start-up repeat of tick
+/// 0) is not a re-send. One per input; not thread-safe (the input's lock).
+class RepeatFilter {
+ public:
+  explicit RepeatFilter(Stage upstream) : upstream_(static_cast<std::size_t>(upstream)) {}
+  /// True for the same sample as the last one remembered; otherwise remembers
+  /// this one (call it once per sample the stage takes) and returns false.
+  bool IsRepeat(const msg::TickHeader& header) {
+    const std::uint32_t instance = header.instance()[upstream_];
+    const std::int64_t published = header.published_ns()[upstream_];
+    if (have_ && header.tick() == tick_ && instance == instance_ && published == published_) {
+      return true;
+    }
+    have_ = true;
+    tick_ = header.tick();
+    instance_ = instance;
+    published_ = published;
+    return false;
+  }
+
+ private:
+  std::size_t upstream_;
+  bool have_ = false;
+  std::uint64_t tick_ = 0;
+  std::uint32_t instance_ = 0;
+  std::int64_t published_ = 0;
+};
+
 /// The latencies of one tick through the chain, from the stamps of the
 /// JointCommand that ends it (the order of stance-sim's telemetry columns and
 /// summary, and of stance-spy's latency table).
