@@ -1,12 +1,17 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   stance QoS with failover: stance_profiles.xml (the default; read its notes
-  first) plus, on the control topics, Deadline 5 ms and MANUAL_BY_TOPIC
-  liveliness with a 5 ms lease, so that a killed owner loses ownership within
+  first) plus, on the control topics, Deadline 4 ms and MANUAL_BY_TOPIC
+  liveliness with a 4 ms lease, so that a killed owner loses ownership within
   milliseconds and a standby instance (lower "strength") takes over, instead of
   after the 20 s participant lease. Readers count missed deadlines. The price
   is the timers: about 60 us more per hop on a 2-core machine
   (docs/benchmarks.md). Use it with a node's "qos" option or a set's "qos".
+  4 ms is the shortest that does not flap here: with 3.5 ms, ownership moved
+  to a standby 18 times in a 3 s lockstep run without any kill (the longest
+  normal gap between two outputs of a stage is about 3.3 ms on this host).
+  The stages' re-send (deploy/sets/local-failover.json, 4.8 ms) must come
+  after the deadline.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -42,10 +47,10 @@
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>5000000</nanosec></lease_duration>
+          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
           <announcement_period><sec>0</sec><nanosec>2000000</nanosec></announcement_period>
         </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -59,10 +64,10 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>5000000</nanosec></lease_duration>
+          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
         </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -75,10 +80,10 @@
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>5000000</nanosec></lease_duration>
+          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
           <announcement_period><sec>0</sec><nanosec>2000000</nanosec></announcement_period>
         </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -92,10 +97,10 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>5000000</nanosec></lease_duration>
+          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
         </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -108,10 +113,10 @@
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>5000000</nanosec></lease_duration>
+          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
           <announcement_period><sec>0</sec><nanosec>2000000</nanosec></announcement_period>
         </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -125,10 +130,10 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>5000000</nanosec></lease_duration>
+          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
         </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -141,10 +146,10 @@
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>5000000</nanosec></lease_duration>
+          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
           <announcement_period><sec>0</sec><nanosec>2000000</nanosec></announcement_period>
         </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -158,10 +163,10 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>5000000</nanosec></lease_duration>
+          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
         </liveliness>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
