@@ -271,8 +271,14 @@ int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& s
   stop.store(true);
   timing.join();
   stage->report().Publish();
-  bus::Log(bus::LogLevel::kInfo, "stopped (%llu ticks skipped): %s",
-           static_cast<unsigned long long>(stage->skipped()), stage->report().Json().c_str());
+  // Per input, so that an instance that never served shows which input never came.
+  bus::Log(bus::LogLevel::kInfo,
+           "stopped (%llu ticks skipped; samples: robot_state %llu, phase1 %llu, phase2 %llu): %s",
+           static_cast<unsigned long long>(stage->skipped()),
+           static_cast<unsigned long long>(states.counters().samples.load()),
+           static_cast<unsigned long long>(phase1.counters().samples.load()),
+           static_cast<unsigned long long>(phase2.counters().samples.load()),
+           stage->report().Json().c_str());
   return bus::kExitOk;
 }
 
