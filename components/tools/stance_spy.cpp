@@ -67,6 +67,15 @@ const std::vector<std::string>& AllTopics() {
 }
 
 /// Calls f(Tag<Msg>{}) with the type of `topic`; false for an unknown topic.
+/// The stage that publishes a control topic (its stamps in TickHeader).
+bus::Stage PublisherOf(const std::string& topic) {
+  if (topic == bus::TopicOf<msg::ContactProblem>::kDefaultTopic) return bus::Stage::kEstimator;
+  if (topic == bus::kPhase1Topic) return bus::Stage::kPhase1;
+  if (topic == bus::kPhase2Topic) return bus::Stage::kPhase2;
+  if (topic == bus::TopicOf<msg::JointCommand>::kDefaultTopic) return bus::Stage::kActuation;
+  return bus::Stage::kSimulator;  // robot_state
+}
+
 template <class F>
 bool WithTopic(const std::string& topic, F&& f) {
   if (topic == bus::TopicOf<msg::RobotState>::kDefaultTopic) {
@@ -374,8 +383,17 @@ int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
       using Msg = typename decltype(tag)::type;
       auto writer = std::make_shared<bus::Writer<Msg>>(dds.MakeWriter<Msg>(topic, opt.strength));
       auto sample = std::make_shared<Msg>();
-      publish[topic] = [writer, sample](const bus::RecordedSample& s) {
-        return bus::Decode(s, *sample) && writer->Write(*sample);
+      const bus::Stage stage = PublisherOf(topic);
+      publish[topic] = [writer, sample, stage](const bus::RecordedSample& s) {
+        if (!bus::Decode(s, *sample)) return false;
+        // The replay is this topic's publisher now: a fresh publish stamp on
+        // every send, so a stage does not take a tick sent again (the first
+        // one, repeated for discovery) for a re-send of a sample it already
+        // took (bus::RepeatFilter) and drop it.
+        if constexpr (!std::is_same_v<Msg, msg::StageReport>) {
+          bus::StampPublished(sample->header(), stage);
+        }
+        return writer->Write(*sample);
       };
     });
   }

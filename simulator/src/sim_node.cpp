@@ -599,15 +599,17 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
       ++k;
       break;
     }
+    std::int64_t paused_ns = 0;  // not part of the step's time
     if (sum.lockstep_rt_pause > 0.0) {
       const std::int64_t now_ns = bus::NowNs();
       SleepUntil(now_ns + static_cast<std::int64_t>(sum.lockstep_rt_pause *
                                                     static_cast<double>(now_ns - tick_start)));
       tick_start = bus::NowNs();
+      paused_ns = tick_start - now_ns;
     }
     if (k + 1 < ticks) Publish(static_cast<std::uint64_t>(k + 1), status);
     const std::int64_t step_end = bus::NowNs();
-    const double us = 1e-3 * static_cast<double>(step_end - step_start);
+    const double us = 1e-3 * static_cast<double>(step_end - step_start - paused_ns);
     step_us[static_cast<std::size_t>(k)] = us;
     reporter.AddCompute(us);
     if (realtime) {
