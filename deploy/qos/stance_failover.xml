@@ -20,6 +20,13 @@
         <transport_id>stance_shm</transport_id>
         <type>SHM</type>
         <segment_size>2097152</segment_size>
+        <!-- A killed process leaves its ports behind; Fast DDS checks a port's
+             health when it opens it and blocked every writer of the process
+             for about 330 ms doing so (the default timeout), 3-4 s after a
+             kill. 50 ms here: in 8 s lockstep runs killing Phase II or
+             actuation, 3 of 8 runs had 8-10 safe ticks with the default,
+             0 of 8 with 50 ms (10 ms: also 0, but up to 341 flaps a run). -->
+        <healthy_check_timeout_ms>50</healthy_check_timeout_ms>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>stance_udp</transport_id>
