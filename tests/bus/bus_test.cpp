@@ -83,6 +83,9 @@ TEST(Bus, SampleArrivesIntactWithItsTick) {
   EXPECT_EQ(tick.load(), 42u);
   EXPECT_EQ(q3.load(), 1.5);
   EXPECT_EQ(reader.counters().samples.load(), 1u);
+  EXPECT_TRUE(WaitFor([&] { return reader.counters().matched_writers.load() == 1; }, 5.0))
+      << "the reader does not count its matched writer";
+  EXPECT_EQ(reader.counters().most_matched_writers.load(), 1);
 }
 
 TEST(Republisher, ResendsTheLastOutputOnceAfterTheDelayUnlessANewerOneFollowed) {

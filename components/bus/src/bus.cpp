@@ -103,6 +103,12 @@ class Listener : public dds::DataReaderListener {
                                            std::memory_order_relaxed);
     }
   }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
+    counters_->matched_writers.store(s.current_count, std::memory_order_relaxed);
+    if (s.current_count > counters_->most_matched_writers.load(std::memory_order_relaxed)) {
+      counters_->most_matched_writers.store(s.current_count, std::memory_order_relaxed);
+    }
+  }
   void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& s) override {
     counters_->lost.store(static_cast<std::uint64_t>(s.total_count), std::memory_order_relaxed);
   }

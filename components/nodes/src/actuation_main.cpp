@@ -271,14 +271,19 @@ int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& s
   stop.store(true);
   timing.join();
   stage->report().Publish();
-  // Per input, so that an instance that never served shows which input never came.
+  // Per input (samples taken / the most writers matched at once), so that an
+  // instance that never served shows which input never came, and whether its
+  // reader had found a writer at all.
   bus::Log(bus::LogLevel::kInfo,
-           "stopped (%llu ticks skipped; samples: robot_state %llu, phase1 %llu, phase2 %llu): %s",
+           "stopped (%llu ticks skipped; inputs: robot_state %llu/%d, phase1 %llu/%d, phase2 "
+           "%llu/%d): %s",
            static_cast<unsigned long long>(stage->skipped()),
            static_cast<unsigned long long>(states.counters().samples.load()),
+           states.counters().most_matched_writers.load(),
            static_cast<unsigned long long>(phase1.counters().samples.load()),
+           phase1.counters().most_matched_writers.load(),
            static_cast<unsigned long long>(phase2.counters().samples.load()),
-           stage->report().Json().c_str());
+           phase2.counters().most_matched_writers.load(), stage->report().Json().c_str());
   return bus::kExitOk;
 }
 

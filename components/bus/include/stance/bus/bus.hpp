@@ -100,6 +100,8 @@ struct ReaderCounters {
   std::atomic<std::uint64_t> deadline_missed{0};
   std::atomic<std::uint64_t> lost{0};
   std::atomic<int> alive_writers{0};
+  std::atomic<int> matched_writers{0};       ///< Writers discovered and QoS-compatible now.
+  std::atomic<int> most_matched_writers{0};  ///< The most matched at any time so far.
   std::atomic<std::uint64_t> liveliness_lost{0};  ///< Times a writer stopped being alive.
 };
 
