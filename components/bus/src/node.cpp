@@ -6,6 +6,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <ctime>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -90,7 +91,8 @@ void ServeUntilStopped(Signals& signals, StageReporter& report,
   std::uint64_t outputs_at_match = 0;
   std::int64_t now = NowNs();
   const std::int64_t warn_at = now + kNotServingWarnNs;
-  std::int64_t next_report = now + kReportNs, next_poll = now;
+  std::int64_t next_report = now + kReportNs;
+  std::int64_t next_poll = poll ? now : std::numeric_limits<std::int64_t>::max();
   for (;;) {
     const std::int64_t wake = std::min({next_report, next_poll, now + kLongestSleepNs});
     if (signals.Wait(1e-9 * static_cast<double>(std::max<std::int64_t>(wake - now, 0))) != 0) break;
@@ -99,7 +101,6 @@ void ServeUntilStopped(Signals& signals, StageReporter& report,
       next_poll = poll();
       now = NowNs();
     }
-    if (!poll) next_poll = now + kLongestSleepNs;
     if (now >= next_report) {
       report.Publish();
       next_report = now + kReportNs;

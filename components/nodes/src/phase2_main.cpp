@@ -34,7 +34,7 @@ class Phase2Stage {
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::uint64_t tick = in.header().tick();
-    if (!Admit(tick, have_problem_, problem_tick_, problem_repeats_, in.header())) return;
+    if (!Admit(in.header(), have_problem_, problem_tick_, problem_repeats_)) return;
     have_problem_ = false;
     problem_status_ = in.status() == 0 ? bus::FromMessage(in, problem_) : "estimator reported a bad state";
     reset_warm_start_ = reset_warm_start_ || in.contact_set_changed() != 0;
@@ -47,7 +47,7 @@ class Phase2Stage {
   void OnPhase1(const msg::ContactSolution& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::uint64_t tick = in.header().tick();
-    if (!Admit(tick, have_phase1_, phase1_tick_, phase1_repeats_, in.header())) return;
+    if (!Admit(in.header(), have_phase1_, phase1_tick_, phase1_repeats_)) return;
     phase1_header_ = in.header();
     phase1_status_ = bus::FromMessage(in, phase1_);
     phase1_tick_ = tick;
@@ -61,8 +61,9 @@ class Phase2Stage {
   // than the last tick solved (stale) or a re-send of the last input taken on
   // its side (repeat). One of another tick held on the same side is replaced
   // by it (mismatched).
-  bool Admit(std::uint64_t tick, bool have_same_side, std::uint64_t same_side_tick,
-             bus::RepeatFilter& repeats, const msg::TickHeader& header) {
+  bool Admit(const msg::TickHeader& header, bool have_same_side, std::uint64_t same_side_tick,
+             bus::RepeatFilter& repeats) {
+    const std::uint64_t tick = header.tick();
     auto& n = report_.counters();
     n.inputs.fetch_add(1, std::memory_order_relaxed);
     if (done_any_ && tick < done_tick_) {
