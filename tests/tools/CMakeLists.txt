@@ -42,6 +42,12 @@ if(TARGET stance-bench)
   stance_cli_test(stance_bench.json_records 0
                   "\"solver\": \"lemke_dense\""
                   "" ${BENCH} --json --no-reference --ticks 200 --contact-ticks 50 --contacts 4,8)
+  # --runs: the same deterministic loop three times (the field exists only
+  # with runs > 1), each tick's fastest kept.
+  stance_cli_test(stance_bench.runs_repeat_the_same_solves 0
+                  "\"ticks_with_different_pivots\": 0,"
+                  "" ${BENCH} --json --no-reference --cases contacts --contacts 8 --contact-ticks 50 --runs 3)
+  stance_cli_test(stance_bench.runs_must_be_positive 2 "" "--runs" ${BENCH} --runs 0)
   stance_cli_test(stance_bench.bad_option 2 "" "--bogus" ${BENCH} --bogus)
   stance_cli_test(stance_bench.help 0 "Usage:" "" ${BENCH} --help)
 endif()

@@ -40,16 +40,51 @@ double LuFactor(MatrixType& A, int* perm) {
   return n == 0 ? 1.0 : umin / umax;
 }
 
+// The solves below are plain loops: the bases of Lemke's algorithm on
+// contact problems are small (k ≤ 15 in the low-rank solver), where the call
+// and dispatch overhead of Eigen's triangular solvers outweighed their
+// arithmetic (about a fifth of a cold 40-contact Phase I went there).
+
 /// Solves A x = b in place (b becomes x) with the factors of LuFactor.
 /// `scratch` has room for n doubles.
 template <typename MatrixType, typename VectorType>
 void LuSolveInPlace(const MatrixType& LU, const int* perm, VectorType& b, double* scratch) {
   const Index n = LU.rows();
-  for (Index i = 0; i < n; ++i) scratch[i] = b[perm[i]];
-  Eigen::Map<VectorX> y(scratch, n);
-  LU.template triangularView<Eigen::UnitLower>().solveInPlace(y);
-  LU.template triangularView<Eigen::Upper>().solveInPlace(y);
-  b = y;
+  double* y = scratch;
+  for (Index i = 0; i < n; ++i) y[i] = b[perm[i]];
+  for (Index j = 0; j < n; ++j) {  // L y = P b, L unit lower, by columns
+    const double yj = y[j];
+    if (yj != 0.0) {
+      for (Index i = j + 1; i < n; ++i) y[i] -= LU(i, j) * yj;
+    }
+  }
+  for (Index j = n - 1; j >= 0; --j) {  // U x = y, by columns
+    const double xj = y[j] / LU(j, j);
+    y[j] = xj;
+    if (xj != 0.0) {
+      for (Index i = 0; i < j; ++i) y[i] -= LU(i, j) * xj;
+    }
+  }
+  for (Index i = 0; i < n; ++i) b[i] = y[i];
+}
+
+/// Solves Aᵀ y = g in place (g becomes y) with the factors P A = L U of
+/// LuFactor: Uᵀ s = g, Lᵀ t = s, y = Pᵀ t. `scratch` has room for n doubles.
+template <typename MatrixType, typename VectorType>
+void LuSolveTransposedInPlace(const MatrixType& LU, const int* perm, VectorType& g, double* scratch) {
+  const Index n = LU.rows();
+  double* s = scratch;
+  for (Index i = 0; i < n; ++i) {  // Uᵀ lower: row i of Uᵀ is column i of U
+    double sum = g[i];
+    for (Index j = 0; j < i; ++j) sum -= LU(j, i) * s[j];
+    s[i] = sum / LU(i, i);
+  }
+  for (Index i = n - 1; i >= 0; --i) {  // Lᵀ unit upper: row i is column i of L
+    double sum = s[i];
+    for (Index j = i + 1; j < n; ++j) sum -= LU(j, i) * s[j];
+    s[i] = sum;
+  }
+  for (Index i = 0; i < n; ++i) g[perm[i]] = s[i];
 }
 
 }  // namespace stance::lcp::internal

@@ -24,7 +24,7 @@ LowRankLcpWorkspace::LowRankLcpWorkspace(Index capacity, Index max_rank)
       cval_(max_rank + 1),
       cdir_(max_rank + 1),
       small_(4 * (max_rank + 1)),
-      lex_(capacity * (max_rank + 1) + (max_rank + 1) * (max_rank + 1)),
+      lex_(capacity + max_rank + 1),
       perm_(max_rank + 1),
       rows_(max_rank + 1),
       cols_(max_rank + 1),
@@ -33,22 +33,6 @@ LowRankLcpWorkspace::LowRankLcpWorkspace(Index capacity, Index max_rank)
       tie_map_(capacity + max_rank + 1),
       lex_columns_(capacity + 2 * (max_rank + 1)),
       w_basic_(capacity) {}
-
-namespace {
-
-/// Solves Aᵀ y = g in place (g becomes y) with the factors P A = L U of
-/// internal::LuFactor. `scratch` has room for n doubles.
-template <typename MatrixType, typename VectorType>
-void LuSolveTransposedInPlace(const MatrixType& LU, const int* perm, VectorType& g, double* scratch) {
-  const Index n = LU.rows();
-  Eigen::Map<VectorX> s(scratch, n);
-  s = g;
-  LU.template triangularView<Eigen::Upper>().transpose().solveInPlace(s);
-  LU.template triangularView<Eigen::UnitLower>().transpose().solveInPlace(s);
-  for (Index i = 0; i < n; ++i) g[perm[i]] = s[i];
-}
-
-}  // namespace
 
 /// One run of Lemke's algorithm on the scaled problem held by the workspace.
 /// Variables: w_i = i, z_i = n + i, z₀ = 2n. A basic variable lives in a
@@ -67,7 +51,6 @@ class LowRankPivoting {
         U_(ws.u_.data(), n, r),
         q_(ws.q_.data(), n),
         d_(ws.d_.data(), n),
-        b_(ws.b_.data(), n),
         wval_(ws.wval_.data(), n),
         wdir_(ws.wdir_.data(), n) {
     max_pivots_ = params.max_pivots > 0 ? params.max_pivots : static_cast<int>(20 * n + 100);
@@ -209,17 +192,16 @@ class LowRankPivoting {
     return k_ == 0 || internal::LuFactor(block, ws_.perm_.data()) >= 1e-13;
   }
 
-  /// Solves B x = b_ into (xc, xw): xc on the structural columns, xw on the
-  /// slacks (meaningful where w is basic). O(k² + n r).
-  bool SolveBasis(double* xc_data, VectorMap xw) {
+  /// Solves B x = b for its structural part: xc holds b on the block rows
+  /// (rows_) and becomes x on the structural columns. Returns in t (r) the
+  /// sum Σ_c x_c V_c over the basic z's and in x0 z₀'s entry, from which the
+  /// slack part follows: x_W = b_W − Σ_c column_c,W x_c = b_W + U t + d x₀.
+  bool SolveStructural(double* xc_data, Eigen::Map<VectorX>& t, double& x0) {
     Eigen::Map<VectorX> xc(xc_data, k_);
-    for (Index a = 0; a < k_; ++a) xc[a] = b_[ws_.rows_[a]];
     const Eigen::Map<const MatrixX> block(ws_.block_.data(), k_, k_);
     if (k_ > 0) internal::LuSolveInPlace(block, ws_.perm_.data(), xc, ws_.small_.data());
-    // Slack rows: x_W = b_W − Σ_c column_c,W x_c = b_W + U t + d x₀.
-    Eigen::Map<VectorX> t(ws_.small_.data() + kmax_, r_);
     t.setZero();
-    double x0 = 0.0;
+    x0 = 0.0;
     for (Index c = 0; c < k_; ++c) {
       const int v = ws_.cols_[c];
       if (v == Z0()) {
@@ -228,52 +210,78 @@ class LowRankPivoting {
         t += xc[c] * V_.row(v - n_).transpose();
       }
     }
-    xw = b_;
-    xw.noalias() += U_ * t;
-    if (x0 != 0.0) xw += x0 * d_;
     return xc.allFinite() && std::isfinite(x0);
   }
 
-  /// Basic values x_B = B⁻¹ q, recomputed from scratch (no drift).
+  /// Basic values x_B = B⁻¹ q, recomputed from scratch (no drift). O(k² + n r).
   bool Values() {
-    b_ = q_;
-    return SolveBasis(ws_.cval_.data(), wval_);
+    double* xc = ws_.cval_.data();
+    for (Index a = 0; a < k_; ++a) xc[a] = q_[ws_.rows_[a]];
+    Eigen::Map<VectorX> t(ws_.small_.data() + kmax_, r_);
+    double x0;
+    const bool finite = SolveStructural(xc, t, x0);
+    wval_ = q_;
+    wval_.noalias() += U_ * t;
+    if (x0 != 0.0) wval_ += x0 * d_;
+    return finite;
   }
 
-  /// Direction B⁻¹ a_v of the entering variable v.
+  /// Direction B⁻¹ a_v of the entering variable v: a slack's e_v, a z's
+  /// −U V_vᵀ, z₀'s −d. One product with U (O(n r)): for a z, b_W + U t =
+  /// U (t − V_vᵀ) and only b's block rows are formed.
   void Direction(int v) {
-    if (v < n_) {
-      b_.setZero();
-      b_[v] = 1.0;
-    } else if (v < 2 * n_) {
-      b_.noalias() = -U_ * V_.row(v - n_).transpose();
-    } else {
-      b_ = -d_;
+    double* xc = ws_.cdir_.data();
+    const int* rows = ws_.rows_.data();
+    for (Index a = 0; a < k_; ++a) {
+      const Index i = rows[a];
+      xc[a] = v < n_ ? (i == v ? 1.0 : 0.0)
+              : v < 2 * n_ ? -U_.row(i).dot(V_.row(v - n_))
+                           : -d_[i];
     }
-    SolveBasis(ws_.cdir_.data(), wdir_);
+    Eigen::Map<VectorX> t(ws_.small_.data() + kmax_, r_);
+    double x0;
+    SolveStructural(xc, t, x0);
+    if (v >= n_ && v < 2 * n_) t -= V_.row(v - n_).transpose();
+    wdir_.noalias() = U_ * t;
+    if (v == Z0()) x0 -= 1.0;
+    if (x0 != 0.0) wdir_ += x0 * d_;
+    // A slack's e_v adds nothing here: an entering slack's row is a block
+    // row. Those rows carry no basic slack: 0 keeps RatioTest() off them.
+    for (Index a = 0; a < k_; ++a) wdir_[rows[a]] = 0.0;
   }
 
   /// Lexicographic minimum-ratio test over the basic variables with a
   /// positive direction entry. Returns the leaving slot, or -1 for ray
-  /// termination.
+  /// termination. The slack loops need no basic-slack test: Direction()
+  /// leaves 0 on the rows whose slack is nonbasic, which never pass
+  /// `Dir > tol`.
   Index RatioTest() {
+    const double* wv = wval_.data();
+    const double* wd = wdir_.data();
+    const double* cv = ws_.cval_.data();
+    const double* cd = ws_.cdir_.data();
     double dmax = 0.0;
-    for (Index s = 0; s < Slots(); ++s) {
-      if (IsSlot(s)) dmax = std::max(dmax, std::abs(Dir(s)));
-    }
+    for (Index i = 0; i < n_; ++i) dmax = std::max(dmax, std::abs(wd[i]));
+    for (Index c = 0; c < k_; ++c) dmax = std::max(dmax, std::abs(cd[c]));
     const double tol = params_.pivot_tolerance * std::max(1.0, dmax);
     double theta = INFINITY;
-    for (Index s = 0; s < Slots(); ++s) {
-      if (IsSlot(s) && Dir(s) > tol) theta = std::min(theta, std::max(Value(s), 0.0) / Dir(s));
+    for (Index i = 0; i < n_; ++i) {
+      if (wd[i] > tol) theta = std::min(theta, std::max(wv[i], 0.0) / wd[i]);
+    }
+    for (Index c = 0; c < k_; ++c) {
+      if (cd[c] > tol) theta = std::min(theta, std::max(cv[c], 0.0) / cd[c]);
     }
     if (!std::isfinite(theta)) return -1;
-    const double band = params_.tie_tolerance * (1.0 + theta);
+    const double bound = theta + params_.tie_tolerance * (1.0 + theta);
+    for (Index c = 0; c < k_; ++c) {  // z₀ leaving ends the solve: take it
+      if (ws_.cols_[c] == Z0() && cd[c] > tol && std::max(cv[c], 0.0) / cd[c] <= bound) return n_ + c;
+    }
     Index count = 0;
-    for (Index s = 0; s < Slots(); ++s) {
-      if (IsSlot(s) && Dir(s) > tol && std::max(Value(s), 0.0) / Dir(s) <= theta + band) {
-        if (VarAt(s) == Z0()) return s;  // z₀ leaving ends the solve: take it
-        ws_.ties_[count++] = static_cast<int>(s);
-      }
+    for (Index i = 0; i < n_; ++i) {
+      if (wd[i] > tol && std::max(wv[i], 0.0) / wd[i] <= bound) ws_.ties_[count++] = static_cast<int>(i);
+    }
+    for (Index c = 0; c < k_; ++c) {
+      if (cd[c] > tol && std::max(cv[c], 0.0) / cd[c] <= bound) ws_.ties_[count++] = static_cast<int>(n_ + c);
     }
     return LexicographicMinimum(count, /*divide_by_direction=*/true);
   }
@@ -282,38 +290,25 @@ class LowRankPivoting {
   /// its direction entry when asked) is lexicographically smallest, column
   /// by column: the classical perturbation q + (ε, ε², …). Numerically
   /// indistinguishable rows go to the largest direction entry.
+  ///
+  /// Only the block rows' columns and the tied slacks' own columns hold
+  /// nonzeros of these rows (B⁻¹ is the identity on the other slack rows), so
+  /// the test visits just those, in order, and computes a column only when it
+  /// gets there with candidates left: most ties are settled by the first one
+  /// or two. Column a of the block rows: x = C⁻¹e_a (C the structural block),
+  /// then a tied slack row i reads −column(i)·x = U_i·(Σ_c x_c V_c) + d_i x₀
+  /// and a structural slot c reads x_c.
   Index LexicographicMinimum(Index count, bool divide_by_direction) {
     if (count == 1) return ws_.ties_[0];
-    // Row of B⁻¹ on the columns of the nonbasic-slack rows (the others are
-    // 0, except 1 at a slack's own row): for a slack row i, −column(i)·C_R⁻¹;
-    // for a structural slot c, e_cᵀ C_R⁻¹.
     const Eigen::Map<const MatrixX> block(ws_.block_.data(), k_, k_);
-    Eigen::Map<MatrixX> rows(ws_.lex_.data(), std::max<Index>(k_, 1), count);
-    for (Index t = 0; t < count; ++t) {
-      const Index s = ws_.ties_[t];
-      auto y = rows.col(t).head(k_);
-      if (s < n_) {
-        for (Index c = 0; c < k_; ++c) y[c] = -Structural(s, ws_.cols_[c]);
-      } else {
-        y.setZero();
-        y[s - n_] = 1.0;
-      }
-      if (k_ > 0) LuSolveTransposedInPlace(block, ws_.perm_.data(), y, ws_.small_.data());
-    }
-    auto entry = [&](Index t, Index j) {
-      const Index s = ws_.ties_[t];
-      const int a = ws_.row_pos_[j];
-      const double e = a >= 0 ? rows(a, t) : (s == j ? 1.0 : 0.0);
-      return divide_by_direction ? e / Dir(s) : e;
-    };
-    // The rows of B⁻¹ are distinct, so some column separates them. `map`
-    // compacts the surviving candidates (indices into ties_ and `rows`).
+    double* x = ws_.small_.data();                                 // k
+    double* scratch = ws_.small_.data() + kmax_;                   // k
+    Eigen::Map<VectorX> vx(ws_.small_.data() + 2 * kmax_, r_);   // Σ_c x_c V_c
+    double* value = ws_.lex_.data();                               // per candidate
+    // `map` compacts the surviving candidates (indices into ties_).
     int* map = ws_.tie_map_.data();
     Index live = count;
     for (Index t = 0; t < count; ++t) map[t] = static_cast<int>(t);
-    // Only the block rows' columns and the tied slacks' own columns hold
-    // nonzeros of these rows; on every other column all entries are 0 and
-    // keep every candidate, so the test visits just these, in order.
     int* columns = ws_.lex_columns_.data();
     Index ncols = 0;
     for (Index a = 0; a < k_; ++a) columns[ncols++] = ws_.rows_[a];
@@ -324,12 +319,41 @@ class LowRankPivoting {
     ncols = std::unique(columns, columns + ncols) - columns;
     for (Index c = 0; c < ncols && live > 1; ++c) {
       const Index j = columns[c];
+      const int a = ws_.row_pos_[j];
+      double x0 = 0.0;
+      if (a >= 0) {
+        for (Index i = 0; i < k_; ++i) x[i] = i == a ? 1.0 : 0.0;
+        Eigen::Map<VectorX> xa(x, k_);
+        internal::LuSolveInPlace(block, ws_.perm_.data(), xa, scratch);
+        vx.setZero();
+        for (Index b = 0; b < k_; ++b) {
+          const int v = ws_.cols_[b];
+          if (v == Z0()) {
+            x0 = x[b];
+          } else {
+            vx += x[b] * V_.row(v - n_).transpose();
+          }
+        }
+      }
       double best = INFINITY;
-      for (Index t = 0; t < live; ++t) best = std::min(best, entry(map[t], j));
+      for (Index t = 0; t < live; ++t) {
+        const Index s = ws_.ties_[map[t]];
+        double e;
+        if (a < 0) {
+          e = s == j ? 1.0 : 0.0;
+        } else if (s < n_) {
+          e = U_.row(s).dot(vx) + d_[s] * x0;
+        } else {
+          e = x[s - n_];
+        }
+        if (divide_by_direction) e /= Dir(s);
+        value[t] = e;
+        best = std::min(best, e);
+      }
       const double jband = params_.tie_tolerance * (1.0 + std::abs(best));
       Index kept = 0;
       for (Index t = 0; t < live; ++t) {
-        if (entry(map[t], j) <= best + jband) map[kept++] = map[t];
+        if (value[t] <= best + jband) map[kept++] = map[t];
       }
       live = kept;
     }
@@ -391,7 +415,7 @@ class LowRankPivoting {
   const LemkeParameters& params_;
   LowRankLcpWorkspace& ws_;
   MatrixMap U_;
-  VectorMap q_, d_, b_, wval_, wdir_;
+  VectorMap q_, d_, wval_, wdir_;
   Index k_ = 0;
   int max_pivots_ = 0;
   int pivots_ = 0;

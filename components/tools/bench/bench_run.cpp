@@ -41,6 +41,7 @@ struct LemkeRun {
   long fail1 = 0, fail2 = 0, fail_total = 0, fallbacks = 0, warm1 = 0, warm2 = 0;
   std::size_t alloc1 = 0, alloc2 = 0, new_calls = 0, alloc_max = 0, alloc_ticks = 0;
   bool truncated = false;
+  long nondeterministic = 0;  // ticks whose pivots differed between runs
   std::vector<StoredSample> samples;
 };
 
@@ -75,22 +76,53 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
                   const BenchOptions& o, CaseLog& log) {
   const Index n = seq.contacts(), nv = seq.robot().nv(), nq = seq.robot().nq();
   const Index k0 = FirstTick(seq, o);
-  contact::Phase1Workspace ws1(nv, n);
-  contact::Phase2Workspace ws2(nv, n);
   const contact::Phase1Parameters params1 = Phase1Params(o);
   const contact::Phase2Parameters params2 = Phase2Params(o);
-  contact::Phase1Result r1;
-  contact::Phase2Result r2;
-  r1.z.setZero(5 * n);  // sized once, as a control loop would
-  r1.x.setZero(nq);
-  r2.z.setZero(5 * n);
-  r2.x.setZero(nq);
-  r2.beta.setZero(4 * n);
+  // One control loop over the sequence: its own workspaces, results sized
+  // once as a control loop would.
+  struct Loop {
+    contact::Phase1Workspace ws1;
+    contact::Phase2Workspace ws2;
+    contact::Phase1Result r1;
+    contact::Phase2Result r2;
+    Loop(Index nv, Index nq, Index n) : ws1(nv, n), ws2(nv, n) {
+      r1.z.setZero(5 * n);
+      r1.x.setZero(nq);
+      r2.z.setZero(5 * n);
+      r2.x.setZero(nq);
+      r2.beta.setZero(4 * n);
+    }
+  };
+  LemkeRun run;
+  struct TickCost {
+    double s1 = 0, s2 = 0;
+    std::size_t a1 = 0, a2 = 0;
+  };
+  auto solve = [&](const ContactProblem& problem, Loop& loop) {
+    TickCost c;
+    const CountAllocations scope;
+    const Stopwatch w1;
+    contact::Phase1Solver::Solve(problem, params1, loop.ws1, loop.r1);
+    c.s1 = w1.Seconds();
+    c.a1 = scope.count();
+    const Stopwatch w2;
+    contact::Phase2Solver::Solve(problem, loop.r1, params2, loop.ws2, loop.r2);
+    c.s2 = w2.Seconds();
+    c.a2 = scope.count() - c.a1;
+    run.new_calls += scope.operator_new_calls();
+    run.alloc1 += c.a1;
+    run.alloc2 += c.a2;
+    run.alloc_max = std::max(run.alloc_max, c.a1 + c.a2);
+    if (c.a1 + c.a2 > 0) ++run.alloc_ticks;
+    return c;
+  };
+  Loop first(nv, nq, n);
+  const contact::Phase1Result& r1 = first.r1;
+  const contact::Phase2Result& r2 = first.r2;
   ContactProblem problem;
   const Index stride =
       std::max<Index>(1, spec.ticks / std::max<Index>(1, std::max(o.ipopt_samples, o.ode_samples)));
 
-  LemkeRun run;
   for (auto* v : {&run.t1, &run.t2, &run.tt, &run.p1, &run.p2, &run.pt, &run.objective1,
                   &run.torque_norm2}) {
     v->reserve(static_cast<std::size_t>(spec.ticks));
@@ -99,32 +131,15 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
   const Stopwatch budget;
   for (Index k = 0; k < spec.ticks; ++k) {
     seq.Fill(k0 + k, problem);
-    double s1 = 0, s2 = 0;
-    std::size_t a1 = 0, a2 = 0;
-    {
-      const CountAllocations scope;
-      const Stopwatch w1;
-      contact::Phase1Solver::Solve(problem, params1, ws1, r1);
-      s1 = w1.Seconds();
-      a1 = scope.count();
-      const Stopwatch w2;
-      contact::Phase2Solver::Solve(problem, r1, params2, ws2, r2);
-      s2 = w2.Seconds();
-      a2 = scope.count() - a1;
-      run.new_calls += scope.operator_new_calls();
-    }
-    run.t1.push_back(1e6 * s1);
-    run.t2.push_back(1e6 * s2);
-    run.tt.push_back(1e6 * (s1 + s2));
+    const TickCost c = solve(problem, first);
+    run.t1.push_back(1e6 * c.s1);
+    run.t2.push_back(1e6 * c.s2);
+    run.tt.push_back(1e6 * (c.s1 + c.s2));
     run.p1.push_back(r1.lcp.pivots);
     run.objective1.push_back(r1.status == contact::PhaseStatus::kSolved ? r1.objective : NAN);
     run.torque_norm2.push_back(r2.status == contact::PhaseStatus::kSolved ? r2.torque_norm : NAN);
     run.p2.push_back(r2.lcp.pivots);
     run.pt.push_back(r1.lcp.pivots + r2.lcp.pivots);
-    run.alloc1 += a1;
-    run.alloc2 += a2;
-    run.alloc_max = std::max(run.alloc_max, a1 + a2);
-    if (a1 + a2 > 0) ++run.alloc_ticks;
     if (r1.lcp.warm_start == lcp::WarmStart::kAccepted) ++run.warm1;
     if (r2.lcp.warm_start == lcp::WarmStart::kAccepted) ++run.warm2;
     if (r2.status == contact::PhaseStatus::kFallback) ++run.fallbacks;
@@ -156,6 +171,26 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
       break;
     }
   }
+  // Further runs of the same loop (the solves are deterministic: the same
+  // ticks, pivots and iterations) keep each tick's fastest time, which
+  // removes most of what host preemption adds to single ticks.
+  const std::size_t ticks = run.t1.size();
+  for (int extra = 1; extra < o.runs; ++extra) {
+    Loop loop(nv, nq, n);
+    for (std::size_t k = 0; k < ticks; ++k) {
+      seq.Fill(k0 + static_cast<Index>(k), problem);
+      const TickCost c = solve(problem, loop);
+      run.t1[k] = std::min(run.t1[k], 1e6 * c.s1);
+      run.t2[k] = std::min(run.t2[k], 1e6 * c.s2);
+      run.tt[k] = std::min(run.tt[k], 1e6 * (c.s1 + c.s2));
+      if (loop.r1.lcp.pivots != run.p1[k] || loop.r2.lcp.pivots != run.p2[k]) {
+        if (run.nondeterministic++ == 0) {
+          Note(log, spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(k) +
+                        ": pivots differ between runs");
+        }
+      }
+    }
+  }
   return run;
 }
 
@@ -184,6 +219,8 @@ void AddLemkeRecords(const CaseSpec& spec, Index n, const LemkeRun& run, const B
     r.extra["normal_impulse_limit"] = o.limit_normal_impulse;
     r.extra["check_tolerance"] = o.check_tolerance;
     if (run.truncated) r.extra["truncated_by_budget"] = true;
+    r.extra["runs"] = o.runs;
+    if (o.runs > 1) r.extra["ticks_with_different_pivots"] = run.nondeterministic;
     const std::string p(row.phase);
     if (p == "phase1") {
       r.extra["allocations_total"] = run.alloc1;

@@ -27,6 +27,9 @@ struct BenchOptions {
   bool limit_normal_impulse = true;  ///< Phase I's optional row 1ᵀc_N ≤ κ (paper)
   std::uint64_t seed = 0;            ///< 0: the sway starts at t = 0; else a seeded start time
   double check_tolerance = 1e-6;     ///< relative tolerance of the independent checks
+  /// Runs of each case's Lemke loop; every tick's time is its fastest over
+  /// the runs (checks, pivots and samples come from the first).
+  int runs = 1;
 };
 
 /// One case: a sway sequence with points_per_foot contacts per foot.

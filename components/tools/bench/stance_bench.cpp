@@ -103,6 +103,11 @@ int main(int argc, char** argv) {
   app.add_option("--check-tolerance", o.check_tolerance,
                  "Relative tolerance of the independent answer checks")
       ->capture_default_str();
+  app.add_option("--runs", o.runs,
+                 "Runs of each case's Lemke loop; a tick's time is its fastest over the runs "
+                 "(removes most host preemption from single ticks)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_flag("--cold", cold, "Disable the tick-to-tick warm start");
   app.add_flag("--no-reference", no_reference, "Skip Ipopt and ODE");
   bool no_limit = false;

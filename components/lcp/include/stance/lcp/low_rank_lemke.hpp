@@ -14,11 +14,12 @@
 // r nonzero entries.
 //
 // Same contract as LemkeSolver (lemke.hpp): covering vector, lexicographic
-// ratio test (the rows of B⁻¹ are formed only for tied rows), scaling and
-// relative tolerances, pivot cap, verification of the returned point on the
-// original problem, warm start from a previous complementary basis (covering
-// vector B₀·1, the equivalent of the dense solver's principal pivot
-// transform), named statuses, no heap allocation once the workspace is sized.
+// ratio test (B⁻¹ is read only on the tied rows, one column at a time while
+// the tie lasts), scaling and relative tolerances, pivot cap, verification of
+// the returned point on the original problem, warm start from a previous
+// complementary basis (covering vector B₀·1, the equivalent of the dense
+// solver's principal pivot transform), named statuses, no heap allocation
+// once the workspace is sized.
 #pragma once
 
 #include <cstdint>
@@ -43,14 +44,14 @@ class LowRankLcpWorkspace {
   std::vector<double> u_;       // capacity × max_rank: U / m_scale
   std::vector<double> q_;       // capacity: q / q_scale
   std::vector<double> d_;       // capacity: covering vector
-  std::vector<double> b_;       // capacity: right-hand side scratch
+  std::vector<double> b_;       // capacity: w of the returned point, for its check
   std::vector<double> wval_;    // capacity: values of the basic slacks (indexed by row)
   std::vector<double> wdir_;    // capacity: entering direction on the slacks
   std::vector<double> block_;   // (r + 1)²: structural block of B
   std::vector<double> cval_;    // r + 1: values of the structural variables
   std::vector<double> cdir_;    // r + 1: entering direction on them
-  std::vector<double> small_;   // 4 (r + 1): scratch
-  std::vector<double> lex_;     // capacity × (r + 1): rows of B⁻¹ of tied candidates
+  std::vector<double> small_;   // 4 (r + 1): scratch (3 (r + 1) in the lexicographic test)
+  std::vector<double> lex_;     // capacity + r + 1: tied candidates' entries of one column of B⁻¹
   std::vector<int> perm_;       // r + 1: LU row order
   std::vector<int> rows_;       // r + 1: rows whose slack is nonbasic
   std::vector<int> cols_;       // r + 1: structural basic variables
