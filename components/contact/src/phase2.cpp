@@ -45,6 +45,26 @@ Index RankOfGram(const Matrix6& gram) {
   return rank;
 }
 
+/// Solves L Lᵀ x = b in place (b becomes x), L the lower triangle of `llt`
+/// (an in-place Cholesky factor, d × d). Plain loops: at the dual's size
+/// (d = nq + 6 = 18 for the quadruped) Eigen's triangular solvers spent
+/// more on dispatch than on arithmetic.
+template <typename Factor, typename Vector>
+void CholeskySolveInPlace(const Factor& llt, Vector& b) {
+  const auto& L = llt.matrixLLT();
+  const Index d = L.rows();
+  for (Index j = 0; j < d; ++j) {  // L y = b, by columns
+    const double yj = b[j] / L(j, j);
+    b[j] = yj;
+    for (Index i = j + 1; i < d; ++i) b[i] -= L(i, j) * yj;
+  }
+  for (Index i = d - 1; i >= 0; --i) {  // Lᵀ x = y: row i of Lᵀ is column i of L
+    double sum = b[i];
+    for (Index j = i + 1; j < d; ++j) sum -= L(j, i) * b[j];
+    b[i] = sum / L(i, i);
+  }
+}
+
 /// Scratch of kNewton: Γ, Y, Kᵀ and its active columns, H, and vectors.
 std::size_t NewtonDoubles(Index nv, Index n) {
   const Index g = 4 * n, d = nv;  // nv = nq + 6: the dual's size
@@ -244,10 +264,17 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   int iterations = 0;
   bool full_step = false;
   constexpr double kRoundingAllowance = 1e2;
+  // k = Ktᵀθ is carried from step to step (k += t dk, with dk the product
+  // the line search needs anyway) and recomputed once before convergence is
+  // accepted, so the test reads k to rounding.
+  k.setZero();  // θ = 0
+  bool k_exact = true;
   for (;; ++iterations) {
-    k.noalias() = Kt.transpose() * theta;
     beta = k.cwiseMax(0.0) / rho;
-    kb.noalias() = Kt * beta;  // (−Yβ/√s, Γβ/‖Γ‖)
+    kb.setZero();  // Ktβ = (−Yβ/√s, Γβ/‖Γ‖) over the edges with β > 0
+    for (Index j = 0; j < g; ++j) {
+      if (beta[j] > 0.0) kb.noalias() += beta[j] * Kt.col(j);
+    }
     grad.head(nq) = -theta.head(nq) - as - kb.head(nq);
     grad.tail(6) = bs - kb.tail(6);
     if (!grad.allFinite()) {
@@ -257,21 +284,28 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     residual = grad.cwiseAbs().maxCoeff();
     // The active edges (the pieces of the dual) and whether they changed.
     bool same_pieces = iterations > 0;
+    for (Index j = 0; same_pieces && j < g; ++j) same_pieces = (k[j] >= 0.0) == (mask[j] != 0);
+    // Converged: the residual is at the tolerance, or a full Newton step kept
+    // the same pieces — the dual is one quadratic there and the step landed on
+    // its maximum, so what remains of the residual is rounding (amplified by
+    // 1/ρ), accepted up to a looser bound.
+    const bool converged =
+        residual <= tolerance || (same_pieces && full_step && residual <= kRoundingAllowance * tolerance);
+    if (converged && !k_exact) {  // evaluate again at the same θ with k exact
+      k.noalias() = Kt.transpose() * theta;
+      k_exact = true;
+      --iterations;
+      continue;
+    }
     // The next tick starts from the union of the edges active now and those
     // of the last step: an edge at β ≈ 0 flips between ticks, and a piece
     // without it may not span the base wrench.
     for (Index j = 0; iterations > 0 && j < g; ++j) {
       const std::uint8_t on = k[j] >= 0.0 ? 1 : 0;
-      same_pieces = same_pieces && on == mask[j];
       kept[j] = on | mask[j];
       mask[j] = on;
     }
-    // Converged: the residual is at the tolerance, or a full Newton step kept
-    // the same pieces — the dual is one quadratic there and the step landed on
-    // its maximum, so what remains of the residual is rounding (amplified by
-    // 1/ρ), accepted up to a looser bound.
-    if (residual <= tolerance ||
-        (same_pieces && full_step && residual <= kRoundingAllowance * tolerance)) {
+    if (converged) {
       status = lcp::LcpStatus::kSolved;
       break;
     }
@@ -287,7 +321,12 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     const auto KA = active.leftCols(na);
     H.setZero();
     H.diagonal().head(nq).setOnes();
-    if (na > 0) {  // small: a coefficient-wise product beats GEMM's packing
+    // Many edges (a cold start's first steps): the blocked rank-k update of
+    // the lower triangle, all LLT reads (half the work). Few (the usual warm
+    // tick): a coefficient-wise product, which skips GEMM's packing.
+    if (na > 2 * d) {
+      H.selfadjointView<Eigen::Lower>().rankUpdate(KA, 1.0 / rho);
+    } else if (na > 0) {
       H.noalias() += (1.0 / rho) * KA.lazyProduct(KA.transpose());
     }
     H.diagonal().array() += 1e-13 * (1.0 + H.diagonal().maxCoeff());
@@ -297,7 +336,7 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
       break;
     }
     step = grad;
-    llt.solveInPlace(step);
+    CholeskySolveInPlace(llt, step);
     // One step of iterative refinement against the Hessian without the ridge
     // (from the active edges; H now holds its factor), so the ridge does not
     // cost a Newton iteration where the active edges do span the wrench.
@@ -311,7 +350,7 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     }
     kb.head(nq) += step.head(nq);
     kb = grad - kb;
-    llt.solveInPlace(kb);
+    CholeskySolveInPlace(llt, kb);
     step += kb;
 
     // Exact line search: the directional derivative φ'(t) of the dual along
@@ -361,6 +400,8 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     }
     full_step = t == 1.0;
     theta.noalias() += t * step;
+    k.noalias() += t * dk;
+    k_exact = false;
   }
   result.lcp.status = status;
   result.lcp.pivots = iterations;
