@@ -19,6 +19,19 @@ void AssembleR(const ContactProblem& p, Out& R) {
   R.middleCols(4 * n, n) = -p.T;
 }
 
+/// out −= rows [first, first + rows) of R z = N c_N + S (c_S⁺ − c_S⁻) +
+/// T (c_T⁺ − c_T⁻), without forming R (z: 5n, out: rows).
+template <typename Z, typename Out>
+void SubtractGeneralizedImpulse(const ContactProblem& p, const Z& z, Index first, Index rows,
+                                Out& out) {
+  const Index n = p.contacts();
+  for (Index i = 0; i < n; ++i) {
+    out.noalias() -= z[i] * p.N.col(i).segment(first, rows);
+    out.noalias() -= (z[n + i] - z[2 * n + i]) * p.S.col(i).segment(first, rows);
+    out.noalias() -= (z[3 * n + i] - z[4 * n + i]) * p.T.col(i).segment(first, rows);
+  }
+}
+
 /// Row i of the friction constraints applied to the rows of X (5n × k):
 /// out.row(i) = μ_i X_N,i − X_S⁺,i − X_S⁻,i − X_T⁺,i − X_T⁻,i  (n × k).
 template <typename In, typename Out>

@@ -138,10 +138,6 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
 
   Arena& arena = ws.arena_;
   arena.Reset();
-  MatrixMap R = arena.Matrix(nv, m);
-  internal::AssembleR(problem, R);
-  const auto R_b = R.topRows(6);
-  const auto R_q = R.bottomRows(nq);
 
   VectorMap vq_plus = arena.Vector(nq);
   vq_plus = v_q + h * problem.qdd_des;
@@ -207,6 +203,9 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     internal::ImpulsesFromEdgeWeights(problem, beta, result.z);
     xi.noalias() = Gamma * beta;
   } else {
+    MatrixMap R = arena.Matrix(nv, m);
+    internal::AssembleR(problem, R);
+    const auto R_b = R.topRows(6);
     MatrixMap Z = arena.Matrix(6, m);
     Z = R_b;
     llt.solveInPlace(Z);  // Z = A⁻¹ R_b
@@ -267,7 +266,7 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   result.x.resize(nq);
   result.x.noalias() = B.transpose() * dv_b;
   result.x.noalias() += h * (C * problem.qdd_des);
-  result.x.noalias() -= R_q * result.z;
+  internal::SubtractGeneralizedImpulse(problem, result.z, 6, nq, result.x);  // − R_q z
   result.x /= h;
   result.x -= f_q;
 

@@ -21,6 +21,7 @@ LowRankLcpWorkspace::LowRankLcpWorkspace(Index capacity, Index max_rank)
       wval_(capacity),
       wdir_(capacity),
       block_((max_rank + 1) * (max_rank + 1)),
+      raw_((max_rank + 1) * (max_rank + 1)),
       cval_(max_rank + 1),
       cdir_(max_rank + 1),
       small_(4 * (max_rank + 1)),
@@ -74,6 +75,7 @@ class LowRankPivoting {
       }
     }
     d_.setOnes();  // not used by the structural columns until z₀ is basic
+    for (Index a = 0; a < k_; ++a) RawRow(a);
     return Factor();
   }
 
@@ -182,13 +184,23 @@ class LowRankPivoting {
     return v == Z0() ? -d_[i] : -U_.row(i).dot(V_.row(v - n_));
   }
 
-  /// Builds and factors the k × k block of B on the rows whose slack is
-  /// nonbasic. False when it is (numerically) singular.
+  /// Entry (a, c) of the k × k block of B on the rows whose slack is
+  /// nonbasic, unfactored; kept across pivots (leading dimension r + 1), so
+  /// that a pivot recomputes one row or column of it, not all k².
+  double& Raw(Index a, Index c) { return ws_.raw_[static_cast<std::size_t>(a + c * kmax_)]; }
+  void RawRow(Index a) {
+    for (Index c = 0; c < k_; ++c) Raw(a, c) = Structural(ws_.rows_[a], ws_.cols_[c]);
+  }
+  void RawColumn(Index c) {
+    for (Index a = 0; a < k_; ++a) Raw(a, c) = Structural(ws_.rows_[a], ws_.cols_[c]);
+  }
+
+  /// Factors the block. False when it is (numerically) singular.
   bool Factor() {
     ++refactorizations_;
     Eigen::Map<MatrixX> block(ws_.block_.data(), k_, k_);
     for (Index c = 0; c < k_; ++c)
-      for (Index a = 0; a < k_; ++a) block(a, c) = Structural(ws_.rows_[a], ws_.cols_[c]);
+      for (Index a = 0; a < k_; ++a) block(a, c) = Raw(a, c);
     return k_ == 0 || internal::LuFactor(block, ws_.perm_.data()) >= 1e-13;
   }
 
@@ -382,12 +394,15 @@ class LowRankPivoting {
         rows[pos[j]] = static_cast<int>(i);
         pos[i] = pos[j];
         pos[j] = -1;
+        RawRow(pos[i]);
       } else {
         if (k_ == kmax_) return false;
         rows[k_] = static_cast<int>(i);
         pos[i] = static_cast<int>(k_);
         cols[k_] = entering;
         ++k_;
+        RawRow(k_ - 1);
+        RawColumn(k_ - 1);
       }
     } else {  // a structural variable leaves
       const Index c = slot - n_;
@@ -397,14 +412,21 @@ class LowRankPivoting {
         const Index a = pos[j];
         pos[j] = -1;
         const Index last = k_ - 1;
+        // Row a and column c leave the block; the last row and column take
+        // their places.
         if (a != last) {
           rows[a] = rows[last];
           pos[rows[a]] = static_cast<int>(a);
+          for (Index b = 0; b < k_; ++b) Raw(a, b) = Raw(last, b);
         }
         cols[c] = cols[last];
+        if (c != last) {
+          for (Index b = 0; b < last; ++b) Raw(b, c) = Raw(b, last);
+        }
         --k_;
       } else {
         cols[c] = entering;
+        RawColumn(c);
       }
     }
     return Factor() && Values();

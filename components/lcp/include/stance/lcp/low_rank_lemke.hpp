@@ -47,7 +47,8 @@ class LowRankLcpWorkspace {
   std::vector<double> b_;       // capacity: w of the returned point, for its check
   std::vector<double> wval_;    // capacity: values of the basic slacks (indexed by row)
   std::vector<double> wdir_;    // capacity: entering direction on the slacks
-  std::vector<double> block_;   // (r + 1)²: structural block of B
+  std::vector<double> block_;   // (r + 1)²: structural block of B, LU-factored
+  std::vector<double> raw_;     // (r + 1)²: the same block, unfactored, kept across pivots
   std::vector<double> cval_;    // r + 1: values of the structural variables
   std::vector<double> cdir_;    // r + 1: entering direction on them
   std::vector<double> small_;   // 4 (r + 1): scratch (3 (r + 1) in the lexicographic test)
