@@ -113,7 +113,7 @@ class LowRankPivoting {
     }
     const Index first = LexicographicMinimum(count, /*divide_by_direction=*/false);
     int leaving = VarAt(first);
-    if (!PivotOn(first, Z0())) return LcpStatus::kNumericalFailure;
+    if (!PivotOn(first, Z0(), /*step=*/false)) return LcpStatus::kNumericalFailure;
     int entering = Complement(leaving);
 
     while (true) {
@@ -122,8 +122,10 @@ class LowRankPivoting {
       const Index slot = RatioTest();
       if (slot < 0) return LcpStatus::kRayTermination;
       leaving = VarAt(slot);
-      if (!PivotOn(slot, entering)) return LcpStatus::kNumericalFailure;
-      if (leaving == Z0() || ArtificialIsNegligible()) return LcpStatus::kSolved;
+      if (!PivotOn(slot, entering, /*step=*/true)) return LcpStatus::kNumericalFailure;
+      if (leaving == Z0() || ArtificialIsNegligible()) {
+        return Values() ? LcpStatus::kSolved : LcpStatus::kNumericalFailure;  // exact, for Solution()
+      }
       entering = Complement(leaving);
     }
   }
@@ -377,10 +379,24 @@ class LowRankPivoting {
     return row;
   }
 
-  /// Replaces the variable in `slot` by `entering`, refactors, recomputes
-  /// the values. False on a singular basis or a full block.
-  bool PivotOn(Index slot, int entering) {
+  /// Replaces the variable in `slot` by `entering`, refactors, updates the
+  /// values. False on a singular basis or a full block.
+  ///
+  /// step: the basic values move along the entering direction (the one
+  /// Direction() left) by the ratio-test step, O(n + k), instead of being
+  /// solved for again, O(n r); every kExactEvery pivots, and without a
+  /// direction (z₀'s first entry), they are recomputed from scratch.
+  bool PivotOn(Index slot, int entering, bool step) {
     ++pivots_;
+    double theta = 0.0;
+    step = step && pivots_ % kExactEvery != 0;
+    if (step) {
+      theta = std::max(Value(slot), 0.0) / Dir(slot);
+      const double* wd = wdir_.data();
+      double* wv = wval_.data();
+      for (Index i = 0; i < n_; ++i) wv[i] -= theta * wd[i];  // 0 on the block rows
+      for (Index c = 0; c < k_; ++c) ws_.cval_[c] -= theta * ws_.cdir_[c];
+    }
     int* rows = ws_.rows_.data();
     int* cols = ws_.cols_.data();
     int* pos = ws_.row_pos_.data();
@@ -395,11 +411,13 @@ class LowRankPivoting {
         pos[i] = pos[j];
         pos[j] = -1;
         RawRow(pos[i]);
+        wval_[j] = theta;
       } else {
         if (k_ == kmax_) return false;
         rows[k_] = static_cast<int>(i);
         pos[i] = static_cast<int>(k_);
         cols[k_] = entering;
+        ws_.cval_[k_] = theta;
         ++k_;
         RawRow(k_ - 1);
         RawColumn(k_ - 1);
@@ -420,18 +438,23 @@ class LowRankPivoting {
           for (Index b = 0; b < k_; ++b) Raw(a, b) = Raw(last, b);
         }
         cols[c] = cols[last];
+        ws_.cval_[c] = ws_.cval_[last];
         if (c != last) {
           for (Index b = 0; b < last; ++b) Raw(b, c) = Raw(b, last);
         }
         --k_;
+        wval_[j] = theta;
       } else {
         cols[c] = entering;
+        ws_.cval_[c] = theta;
         RawColumn(c);
       }
     }
-    return Factor() && Values();
+    if (!Factor()) return false;
+    return step || Values();
   }
 
+  static constexpr int kExactEvery = 16;  ///< pivots between exact basic values
   Index n_, r_, kmax_;
   const ConstMatrixRef& V_;
   const LemkeParameters& params_;
