@@ -161,12 +161,15 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     const Index g = 4 * n;
     MatrixMap Gamma = arena.Matrix(6, g);
     internal::EdgeImpulses(problem, 0, 6, 1.0, Gamma);
+    // A⁻¹ on 4n + n columns through the explicit 6 × 6 inverse (A is the
+    // base's inertia, SPD and well conditioned): a coefficient-wise product,
+    // cheaper here than the blocked triangular solves (a warm 40-contact
+    // Phase I: 18.0 → 15.7 µs).
+    const Matrix6 A_inv = llt.solve(Matrix6::Identity());
     MatrixMap YGamma = arena.Matrix(6, g);
-    YGamma = Gamma;
-    llt.solveInPlace(YGamma);
+    YGamma.noalias() = A_inv.lazyProduct(Gamma);
     MatrixMap YN = arena.Matrix(6, n);
-    YN = N_b;
-    llt.solveInPlace(YN);
+    YN.noalias() = A_inv.lazyProduct(N_b);
 
     const bool with_kappa = size > 7 * n;
     if (with_kappa) {

@@ -475,18 +475,23 @@ LcpResult LowRankLemkeSolver::Solve(const ConstMatrixRef& U, const ConstMatrixRe
   LcpResult& result = book.result();
   const Index n = q.size(), r = U.cols();
   if (U.rows() != n || V.rows() != n || V.cols() != r || z.size() != n || n > ws.capacity_ ||
-      r > ws.max_rank_ || !AllFinite(U) || !AllFinite(V) || !AllFinite(q)) {
+      r > ws.max_rank_ || !AllFinite(q)) {
     return book.BadInput(n);
   }
+  // Scale: M/m_scale = (U/m_scale) Vᵀ with m_scale = max_i ‖U_i‖ · max_j ‖V_j‖
+  // ≥ max |M_ij| (the dense solver's max-norm would cost O(n² r) here), and
+  // q/q_scale. z = ẑ · q_scale / m_scale, w = ŵ · q_scale. The norms are also
+  // the finiteness check of U and V: NaN and ±inf propagate into them (so does
+  // an entry above about 1e154, too large to scale anyway), and a second pass
+  // over the factors cost a fifth of a warm solve.
+  const double u_norm = n > 0 ? U.rowwise().norm().maxCoeff<Eigen::PropagateNaN>() : 0.0;
+  const double v_norm = n > 0 ? V.rowwise().norm().maxCoeff<Eigen::PropagateNaN>() : 0.0;
+  if (!std::isfinite(u_norm) || !std::isfinite(v_norm)) return book.BadInput(n);
   z.setZero();
   auto finish = [&](LcpStatus status) { return book.Finish(status); };
   if (n == 0 || q.minCoeff() >= 0.0) return book.Trivial(n);
 
-  // Scale: M/m_scale = (U/m_scale) Vᵀ with m_scale = max_i ‖U_i‖ · max_j ‖V_j‖
-  // ≥ max |M_ij| (the dense solver's max-norm would cost O(n² r) here), and
-  // q/q_scale. z = ẑ · q_scale / m_scale, w = ŵ · q_scale.
-  const double m_scale = std::max(U.rowwise().norm().maxCoeff() * V.rowwise().norm().maxCoeff(),
-                                  std::numeric_limits<double>::min());
+  const double m_scale = std::max(u_norm * v_norm, std::numeric_limits<double>::min());
   const double q_scale = q.cwiseAbs().maxCoeff();
   MatrixMap u_scaled(ws.u_.data(), n, r);
   VectorMap q_scaled(ws.q_.data(), n);
