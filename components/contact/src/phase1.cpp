@@ -161,15 +161,16 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     const Index g = 4 * n;
     MatrixMap Gamma = arena.Matrix(6, g);
     internal::EdgeImpulses(problem, 0, 6, 1.0, Gamma);
-    // A⁻¹ on 4n + n columns through the explicit 6 × 6 inverse (A is the
-    // base's inertia, SPD and well conditioned): a coefficient-wise product,
-    // cheaper here than the blocked triangular solves (a warm 40-contact
-    // Phase I: 18.0 → 15.7 µs).
-    const Matrix6 A_inv = llt.solve(Matrix6::Identity());
+    // A⁻¹ by triangular solves with the Cholesky factor. An explicit 6 × 6
+    // inverse was 13 % faster on a warm 40-contact tick but changed the
+    // rounding enough that one 64-contact Phase I of stance-bench came out
+    // 1.3e-5 of its scale above ODE's objective: that LCP is ill-conditioned.
     MatrixMap YGamma = arena.Matrix(6, g);
-    YGamma.noalias() = A_inv.lazyProduct(Gamma);
+    YGamma = Gamma;
+    llt.solveInPlace(YGamma);
     MatrixMap YN = arena.Matrix(6, n);
-    YN.noalias() = A_inv.lazyProduct(N_b);
+    YN = N_b;
+    llt.solveInPlace(YN);
 
     const bool with_kappa = size > 7 * n;
     if (with_kappa) {
