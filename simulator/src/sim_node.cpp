@@ -86,10 +86,8 @@ void TrackInstances(const msg::TickHeader& h, long tick, double gap_ms, std::int
       }
     }
     if (last[s] != 0 && id != last[s]) {  // 0: none seen yet
-      if (sum.switch_count < kMaxInstanceSwitches) {
-        sum.switches[static_cast<std::size_t>(sum.switch_count)] =
-            InstanceSwitch{static_cast<int>(s), last[s], id, tick, gap_ms, arrival_ns};
-      }
+      sum.Switch(sum.switch_count) =
+          InstanceSwitch{static_cast<int>(s), last[s], id, tick, gap_ms, arrival_ns};
       ++sum.switch_count;
     }
     last[s] = id;
@@ -563,9 +561,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
       if (sum.switch_count == switches_before && monitor.in_window()) {
         sum.max_dtau_dt_without_switch = std::max(sum.max_dtau_dt_without_switch, rate);
       }
-      for (int i = switches_before; i < std::min(sum.switch_count, kMaxInstanceSwitches); ++i) {
-        sum.switches[static_cast<std::size_t>(i)].dtau_dt = rate;
-      }
+      for (int i = switches_before; i < sum.switch_count; ++i) sum.Switch(i).dtau_dt = rate;
     }
 
     const StepStatus status = simulator.Step(tau);
@@ -805,8 +801,9 @@ std::string ToJson(const SimSummary& s) {
   }
   j["instances"] = inst;
   nlohmann::json sw = nlohmann::json::array();
-  for (int i = 0; i < std::min(s.switch_count, kMaxInstanceSwitches); ++i) {
-    const InstanceSwitch& x = s.switches[static_cast<std::size_t>(i)];
+  for (int i = 0; i < s.switch_count; ++i) {
+    if (!s.IsSwitchKept(i)) continue;
+    const InstanceSwitch& x = s.Switch(i);
     sw.push_back({{"stage", bus::ToString(static_cast<bus::Stage>(x.stage))},
                   {"from", x.from},
                   {"to", x.to},
@@ -817,6 +814,7 @@ std::string ToJson(const SimSummary& s) {
   }
   j["instance_switches"] = sw;
   j["instance_switch_count"] = s.switch_count;
+  j["instance_switches_not_kept"] = s.switch_count - static_cast<int>(sw.size());
   return j.dump();
 }
 

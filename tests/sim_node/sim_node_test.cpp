@@ -114,6 +114,31 @@ TEST(SimNodeLockstep, AnswersEveryTickWithTheInProcessController) {
                                   std::to_string(static_cast<double>(s.ticks) / s.wall_s));
 }
 
+TEST(SimSummary, KeepsTheFirstAndTheLatestInstanceSwitches) {
+  // A storm of flaps (1000 switches) must not push the takeover that ends it
+  // out of the summary: the first and the latest half are kept, in order.
+  SimSummary s;
+  constexpr int kHalf = kMaxInstanceSwitches / 2;
+  for (int i = 0; i < 1000; ++i) {
+    s.Switch(s.switch_count).tick = i;
+    ++s.switch_count;
+  }
+  int kept = 0;
+  for (int i = 0; i < s.switch_count; ++i) {
+    const bool expected = i < kHalf || i >= 1000 - kHalf;
+    EXPECT_EQ(s.IsSwitchKept(i), expected) << i;
+    if (s.IsSwitchKept(i)) {
+      EXPECT_EQ(s.Switch(i).tick, i);
+      ++kept;
+    }
+  }
+  EXPECT_EQ(kept, kMaxInstanceSwitches);
+  EXPECT_FALSE(s.IsSwitchKept(1000));
+  SimSummary few;  // below the cap every switch is kept
+  for (int i = 0; i < 10; ++i) few.Switch(few.switch_count++).tick = i;
+  for (int i = 0; i < 10; ++i) EXPECT_TRUE(few.IsSwitchKept(i) && few.Switch(i).tick == i);
+}
+
 TEST(SimNodeLockstep, RtPauseStaysFivePointsUnderTheKernelsThrottlingLimit) {
   // The default limit, 950 of 1000 ms: RT share 0.90 → idle 1/0.9 − 1 of the busy time.
   EXPECT_NEAR(LockstepRtPauseFor(950000, 1000000), 1.0 / 0.9 - 1.0, 1e-12);

@@ -187,8 +187,23 @@ struct SimSummary {
   /// Commands applied in time, per stage and instance id (first ids seen).
   std::array<std::array<std::pair<std::uint32_t, long>, kMaxInstancesPerStage>, msg::STAGE_COUNT>
       instance_ticks{};
+  /// Instance switches, in order: the first kMaxInstanceSwitches / 2 and the
+  /// latest kMaxInstanceSwitches / 2 are kept (a failover's takeover comes
+  /// last, after any storm of flaps), the ones between are only counted.
   std::array<InstanceSwitch, kMaxInstanceSwitches> switches{};
-  int switch_count = 0;  ///< May exceed kMaxInstanceSwitches; only the first are kept.
+  int switch_count = 0;  ///< All switches, kept or not.
+  /// Storage of switch number `index` (the latest half is a ring); read it
+  /// only when IsSwitchKept(index).
+  static std::size_t SwitchSlot(int index) {
+    constexpr int half = kMaxInstanceSwitches / 2;
+    return static_cast<std::size_t>(index < half ? index : half + (index - half) % half);
+  }
+  InstanceSwitch& Switch(int index) { return switches[SwitchSlot(index)]; }
+  const InstanceSwitch& Switch(int index) const { return switches[SwitchSlot(index)]; }
+  bool IsSwitchKept(int index) const {
+    constexpr int half = kMaxInstanceSwitches / 2;
+    return index >= 0 && index < switch_count && (index < half || index >= switch_count - half);
+  }
   /// Lockstep under SCHED_FIFO/RR: the fraction of each tick's wall time the
   /// simulator idled to keep the set under the kernel's RT throttling limit.
   double lockstep_rt_pause = 0.0;
