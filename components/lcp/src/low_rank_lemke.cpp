@@ -314,9 +314,8 @@ class LowRankPivoting {
   /// and a structural slot c reads x_c.
   Index LexicographicMinimum(Index count, bool divide_by_direction) {
     if (count == 1) return ws_.ties_[0];
-    const Eigen::Map<const MatrixX> block(ws_.block_.data(), k_, k_);
-    double* x = ws_.small_.data();                                 // k
-    double* scratch = ws_.small_.data() + kmax_;                   // k
+    // small_: [0, k) is SolveStructural's LU scratch.
+    double* x = ws_.small_.data() + kmax_;                         // C⁻¹e_a (k)
     Eigen::Map<VectorX> vx(ws_.small_.data() + 2 * kmax_, r_);   // Σ_c x_c V_c
     double* value = ws_.lex_.data();                               // per candidate
     // `map` compacts the surviving candidates (indices into ties_).
@@ -337,17 +336,7 @@ class LowRankPivoting {
       double x0 = 0.0;
       if (a >= 0) {
         for (Index i = 0; i < k_; ++i) x[i] = i == a ? 1.0 : 0.0;
-        Eigen::Map<VectorX> xa(x, k_);
-        internal::LuSolveInPlace(block, ws_.perm_.data(), xa, scratch);
-        vx.setZero();
-        for (Index b = 0; b < k_; ++b) {
-          const int v = ws_.cols_[b];
-          if (v == Z0()) {
-            x0 = x[b];
-          } else {
-            vx += x[b] * V_.row(v - n_).transpose();
-          }
-        }
+        SolveStructural(x, vx, x0);
       }
       double best = INFINITY;
       for (Index t = 0; t < live; ++t) {
