@@ -95,25 +95,25 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
   };
   LemkeRun run;
   struct TickCost {
-    double s1 = 0, s2 = 0;
-    std::size_t a1 = 0, a2 = 0;
+    double s1 = 0, s2 = 0;  // [s]
   };
+  // Solves one tick, counts its allocations into `run`, returns its times.
   auto solve = [&](const ContactProblem& problem, Loop& loop) {
     TickCost c;
     const CountAllocations scope;
     const Stopwatch w1;
     contact::Phase1Solver::Solve(problem, params1, loop.ws1, loop.r1);
     c.s1 = w1.Seconds();
-    c.a1 = scope.count();
+    const std::size_t a1 = scope.count();
     const Stopwatch w2;
     contact::Phase2Solver::Solve(problem, loop.r1, params2, loop.ws2, loop.r2);
     c.s2 = w2.Seconds();
-    c.a2 = scope.count() - c.a1;
+    const std::size_t a2 = scope.count() - a1;
     run.new_calls += scope.operator_new_calls();
-    run.alloc1 += c.a1;
-    run.alloc2 += c.a2;
-    run.alloc_max = std::max(run.alloc_max, c.a1 + c.a2);
-    if (c.a1 + c.a2 > 0) ++run.alloc_ticks;
+    run.alloc1 += a1;
+    run.alloc2 += a2;
+    run.alloc_max = std::max(run.alloc_max, a1 + a2);
+    if (a1 + a2 > 0) ++run.alloc_ticks;
     return c;
   };
   Loop first(nv, nq, n);
