@@ -110,13 +110,17 @@ void PrintLine(const std::string& line) {
   std::fflush(stdout);
 }
 
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 /// Runs until a signal, RequestStop() or `seconds` (< 0: no limit); calls
 /// `each_second` once per second.
 void RunFor(bus::Signals& signals, double seconds, const std::function<void(double)>& each_second) {
   const auto start = std::chrono::steady_clock::now();
   double next = 1.0;
   while (signals.Wait(0.05) == 0) {
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double t = SecondsSince(start);
     if (t >= next) {
       if (each_second) each_second(t);
       next += 1.0;
@@ -132,14 +136,17 @@ int Topics(const bus::NodeOptions& opt, bus::Signals& signals, double seconds) {
     std::string name;
     std::set<std::string> writes, reads;
     bool alive = true;
+    double discovered_s = -1;  ///< since the spy's start: how long discovery took
   };
   std::mutex mutex;
   std::map<std::string, Participant> seen;
+  const auto start = std::chrono::steady_clock::now();
   bus::BusOptions bo = opt.bus;
   bo.name = "stance/spy";
   bo.on_discovery = [&](const bus::DiscoveryEvent& e) {
     std::lock_guard<std::mutex> lock(mutex);
     Participant& p = seen[e.participant];
+    if (p.discovered_s < 0) p.discovered_s = SecondsSince(start);
     const std::string endpoint = e.topic + " [" + e.type + "]";
     const auto update = [&](std::set<std::string>& endpoints) {
       if (e.alive) {
@@ -169,6 +176,7 @@ int Topics(const bus::NodeOptions& opt, bus::Signals& signals, double seconds) {
     if (!p.alive) continue;
     out.push_back({{"participant", p.name.empty() ? "?" : p.name},
                    {"guid_prefix", guid},
+                   {"discovered_s", p.discovered_s},
                    {"writes", p.writes},
                    {"reads", p.reads}});
   }
@@ -239,6 +247,7 @@ int Rates(const bus::NodeOptions& opt, bus::Signals& signals, double seconds, bo
 
 int Latency(const bus::NodeOptions& opt, bus::Signals& signals, std::size_t window, double seconds,
             bool as_json) {
+  const auto start = std::chrono::steady_clock::now();
   bus::BusOptions bo = opt.bus;
   bo.name = "stance/spy";
   bus::Bus dds(bo);
@@ -246,6 +255,8 @@ int Latency(const bus::NodeOptions& opt, bus::Signals& signals, std::size_t wind
   std::vector<bus::LatencyWindow> windows(bus::kMetricCount, bus::LatencyWindow(window));
   std::map<std::string, std::set<std::uint32_t>> instances;
   long commands = 0;
+  // How long the spy took to join the set; null until its first command.
+  json first_command_s = nullptr;
   dds.MakeReader<msg::JointCommand>([&](const msg::JointCommand& c, std::int64_t taken_ns) {
     msg::TickHeader h = c.header();
     // The spy's own receipt stands in for the simulator's, which is not on the bus.
@@ -254,6 +265,7 @@ int Latency(const bus::NodeOptions& opt, bus::Signals& signals, std::size_t wind
     double us[bus::kMetricCount];
     bus::ChainLatencies(h, us);
     std::lock_guard<std::mutex> lock(mutex);
+    if (commands == 0) first_command_s = SecondsSince(start);
     ++commands;
     for (int m = 0; m < bus::kMetricCount; ++m) {
       if (std::isfinite(us[m])) windows[static_cast<std::size_t>(m)].Add(us[m]);
@@ -266,10 +278,18 @@ int Latency(const bus::NodeOptions& opt, bus::Signals& signals, std::size_t wind
   });
   RunFor(signals, seconds, [&](double t) {
     std::lock_guard<std::mutex> lock(mutex);
-    json j = {{"t_s", t}, {"commands", commands}, {"instances", instances}};
+    json j = {{"t_s", t},
+              {"commands", commands},
+              {"first_command_s", first_command_s},
+              {"instances", instances}};
+    char first[64] = "";
+    if (!first_command_s.is_null()) {
+      std::snprintf(first, sizeof first, ", the first %.3f s after the spy started",
+                    first_command_s.get<double>());
+    }
     std::string table = "t " + std::to_string(static_cast<int>(t)) + " s, " +
-                        std::to_string(commands) + " commands (state_to_command: state published " +
-                        "to command seen by the spy)\n";
+                        std::to_string(commands) + " commands" + first +
+                        " (state_to_command: state published to command seen by the spy)\n";
     char row[128];
     std::snprintf(row, sizeof row, "  %-18s %8s %10s %10s %10s\n", "[us]", "count", "median", "p99",
                   "max");

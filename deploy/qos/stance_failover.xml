@@ -36,6 +36,13 @@
 
     <participant profile_name="shm">
       <rtps>
+        <builtin>
+          <discovery_config>
+            <!-- 250 ms instead of 3 s: see "Participant discovery" in
+                 stance_profiles.xml's notes. -->
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
         <userTransports><transport_id>stance_shm</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
@@ -43,6 +50,13 @@
 
     <participant profile_name="udp">
       <rtps>
+        <builtin>
+          <discovery_config>
+            <!-- 250 ms instead of 3 s: see "Participant discovery" in
+                 stance_profiles.xml's notes. -->
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
         <userTransports><transport_id>stance_udp</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>

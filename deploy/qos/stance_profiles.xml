@@ -26,6 +26,19 @@
     SYNCHRONOUS publish: the write happens on the stage's own thread, with no
       extra hop through an asynchronous sender thread.
   stage_report: 1 Hz diagnostics, shared ownership.
+
+  Participant discovery: every participant announces itself every 250 ms
+  (leaseAnnouncement; Fast DDS's default is 3 s). A participant that joins a
+  running set (a hot-swapped stage, a standby, stance-spy) can miss the
+  answers to its first announcement: Fast DDS 2.9 sends that announcement
+  before it registers its own receivers (RTPSParticipantImpl::enable), the
+  others answer within a millisecond, only once, and the answers are dropped.
+  The newcomer then learns of them at their next periodic announcement. With
+  3 s, a stance-spy joining a lockstep set got its first command after
+  2.4-3.0 s in 15 of 20 joins over UDP and 4 of 25 over shared memory; with
+  250 ms, within 0.35 s in every join (docs/topics.md, "Discovery"). The
+  price, 4 announcements a second per participant, did not show in the CPU
+  time or latency of 10 s realtime runs. The 20 s lease is unchanged.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -43,6 +56,12 @@
 
     <participant profile_name="shm">
       <rtps>
+        <builtin>
+          <discovery_config>
+            <!-- 250 ms instead of 3 s: "Participant discovery" above. -->
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
         <userTransports><transport_id>stance_shm</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
@@ -50,6 +69,12 @@
 
     <participant profile_name="udp">
       <rtps>
+        <builtin>
+          <discovery_config>
+            <!-- 250 ms instead of 3 s: "Participant discovery" above. -->
+            <leaseAnnouncement><sec>0</sec><nanosec>250000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
         <userTransports><transport_id>stance_udp</transport_id></userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>

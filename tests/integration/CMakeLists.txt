@@ -45,3 +45,7 @@ endforeach()
 
 # stance-spy against a running set; record, replay, compare (issue 5).
 stance_launch_test(spy_record_replay 14 300 ${IT}/spy_record_replay.sh)
+
+# A participant joining a running set over UDP finds it within a second
+# (the QoS's 250 ms announcement period; docs/topics.md, "Discovery").
+stance_launch_test(join_running_set 15 300 ${IT}/join_running_set.sh)

@@ -30,6 +30,10 @@ sw='switches("'$victim'")'
 check "launcher exit 0: nothing crashed" 'rc == 0 and L["crashed"] == []'
 check "launch.json: one swap, done" \
   'len(L["swaps"]) == 1 and L["swaps"][0]["status"].startswith("done") and L["swaps"][0]["new"] == "'$victim'-swap1"'
+# Discovery: the new participant finds the set within one 250 ms announcement
+# period (it used to wait up to 3 s: join_running_set.sh).
+check "the new instance served within 1 s of its ready line" \
+  'L["swaps"][0]["serving_t"] is not None and L["swaps"][0]["serving_t"] - L["swaps"][0]["ready_t"] < 1.0'
 check "the old $victim stopped cleanly on the swap's SIGTERM" \
   'stage("'$victim'")["exit_code"] == 0 and stage("'$victim'")["stopped_by"] == "swap"'
 check "the new instance ran to the end and stopped cleanly" \

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# A participant that joins a running set finds it within a second, over UDP:
+# while the lockstep set stands (deploy/sets/local-lockstep.json over UDP
+# loopback, 8 simulated s), four stance-spy processes join one after the
+# other; each must see its first command, and a fifth must discover all five
+# stage participants, within 1 s of its start. A newcomer can miss the
+# answers to its first announcement (Fast DDS 2.9 sends it before it
+# registers its receivers) and then waits for the others' next periodic
+# announcement: 2.4-3.0 s with Fast DDS's default period of 3 s (15 of 20
+# joins over UDP failed so), 0.35 s at most with stance's 250 ms
+# (deploy/qos/stance_profiles.xml, "Participant discovery"). The same wait
+# delays a hot-swapped stage's takeover.
+#   join_running_set.sh --bin BUILD/bin [--domain OFFSET] [--keep]
+source "$(dirname "$0")/lib.sh"
+it_init "$@"
+SPY="$BIN/stance-spy"
+[ -x "$SPY" ] || { it_log "FAIL: $SPY not built"; exit 1; }
+
+run_set "$SETS/local-lockstep.json" --timing lockstep --duration 8 --transport udp &
+set_pid=$!
+for _ in $(seq 1 300); do
+  grep -q "controller found" "$logs/sim.log" 2>/dev/null && break
+  sleep 0.1
+done
+sleep 0.3
+for i in 1 2 3 4; do
+  "$SPY" --domain "$DOMAIN" --transport udp latency --seconds 1.05 --json \
+    >"$logs/join-$i.jsonl" 2>"$logs/join-$i.log"
+done
+"$SPY" --domain "$DOMAIN" --transport udp topics --seconds 1.05 >"$logs/join-topics.json" 2>"$logs/join-topics.log"
+wait "$set_pid" || true
+launch_rc=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["exit_code"])' "$logs/launch.json" 2>/dev/null || echo 1)
+for i in 1 2 3 4; do
+  it_log "join $i: $("$PY" -c 'import json,sys; l=[json.loads(x) for x in open(sys.argv[1]) if x.strip()]; print({k: l[-1][k] for k in ("t_s", "commands", "first_command_s")} if l else "no output")' "$logs/join-$i.jsonl")"
+done
+it_log "join-topics.json: $(head -c 1500 "$logs/join-topics.json" | tr '\n' ' ')"
+
+JL='(lambda f: [json.loads(l) for l in open(os.path.join(logs, f)) if l.strip()])'
+check "the set stood (launcher exit 0)" 'rc == 0 and S.get("verdict") == "stood"'
+for i in 1 2 3 4; do
+  check "spy $i: its first command within 1 s of its start" \
+    ''"$JL"'("join-'$i'.jsonl")[-1]["first_command_s"] is not None and '"$JL"'("join-'$i'.jsonl")[-1]["first_command_s"] < 1.0'
+done
+check "spy 5: every stage participant discovered within 1 s of its start" \
+  'sorted(p["participant"] for p in json.load(open(os.path.join(logs, "join-topics.json")))["participants"] if p["discovered_s"] < 1.0) == ["stance/actuation", "stance/estimator", "stance/phase1", "stance/phase2", "stance/sim"]'
+it_finish
