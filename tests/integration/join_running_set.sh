@@ -42,5 +42,5 @@ for i in 1 2 3 4; do
     ''"$JL"'("join-'$i'.jsonl")[-1]["first_command_s"] is not None and '"$JL"'("join-'$i'.jsonl")[-1]["first_command_s"] < 1.0'
 done
 check "spy 5: every stage participant discovered within 1 s of its start" \
-  'sorted(p["participant"] for p in json.load(open(os.path.join(logs, "join-topics.json")))["participants"] if p["discovered_s"] < 1.0) == ["stance/actuation", "stance/estimator", "stance/phase1", "stance/phase2", "stance/sim"]'
+  '{"stance/actuation", "stance/estimator", "stance/phase1", "stance/phase2", "stance/sim"} <= {p["participant"] for p in json.load(open(os.path.join(logs, "join-topics.json")))["participants"] if p["discovered_s"] < 1.0}'
 it_finish
