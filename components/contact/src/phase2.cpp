@@ -321,13 +321,21 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     const auto KA = active.leftCols(na);
     H.setZero();
     H.diagonal().head(nq).setOnes();
-    // Many edges (a cold start's first steps): the blocked rank-k update of
-    // the lower triangle, all LLT reads (half the work). Few (the usual warm
-    // tick): a coefficient-wise product, which skips GEMM's packing.
+    // Only the lower triangle, which is all LLT reads. Many edges (a cold
+    // start's first steps): the blocked rank-k update. Few (the usual warm
+    // tick): one rank-1 update per edge, skipping the zeros of its column (an
+    // edge moves only its own leg's joints: 3 of the quadruped's 12 rows),
+    // which skips GEMM's packing and most of the arithmetic.
     if (na > 2 * d) {
       H.selfadjointView<Eigen::Lower>().rankUpdate(KA, 1.0 / rho);
-    } else if (na > 0) {
-      H.noalias() += (1.0 / rho) * KA.lazyProduct(KA.transpose());
+    } else {
+      for (Index e = 0; e < na; ++e) {
+        const auto c = KA.col(e);
+        for (Index j = 0; j < d; ++j) {
+          if (c[j] == 0.0) continue;
+          H.col(j).tail(d - j).noalias() += (c[j] / rho) * c.tail(d - j);
+        }
+      }
     }
     H.diagonal().array() += 1e-13 * (1.0 + H.diagonal().maxCoeff());
     Eigen::LLT<Eigen::Ref<MatrixX>> llt(H);
