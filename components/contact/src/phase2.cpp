@@ -46,22 +46,35 @@ Index RankOfGram(const Matrix6& gram) {
 }
 
 /// Solves L Lᵀ x = b in place (b becomes x), L the lower triangle of `llt`
-/// (an in-place Cholesky factor, d × d). Plain loops: at the dual's size
-/// (d = nq + 6 = 18 for the quadruped) Eigen's triangular solvers spent
-/// more on dispatch than on arithmetic.
-template <typename Factor, typename Vector>
-void CholeskySolveInPlace(const Factor& llt, Vector& b) {
+/// (an in-place Cholesky factor, d × d), with `inv_diag` = 1 / diag(L).
+/// Plain loops: at the dual's size (d = nq + 6 = 18 for the quadruped)
+/// Eigen's triangular solvers spent more on dispatch than on arithmetic.
+/// Both substitutions are chains of dependent steps, so the divisions are
+/// made once per factor (two solves use it) and the back substitution's
+/// dot products run on four partial sums.
+template <typename Factor, typename InvDiag, typename Vector>
+void CholeskySolveInPlace(const Factor& llt, const InvDiag& inv_diag, Vector& b) {
   const auto& L = llt.matrixLLT();
   const Index d = L.rows();
+  double* const x = b.data();
   for (Index j = 0; j < d; ++j) {  // L y = b, by columns
-    const double yj = b[j] / L(j, j);
-    b[j] = yj;
-    for (Index i = j + 1; i < d; ++i) b[i] -= L(i, j) * yj;
+    const double yj = x[j] * inv_diag[j];
+    x[j] = yj;
+    const double* const col = &L.coeffRef(0, j);
+    for (Index i = j + 1; i < d; ++i) x[i] -= col[i] * yj;
   }
   for (Index i = d - 1; i >= 0; --i) {  // Lᵀ x = y: row i of Lᵀ is column i of L
-    double sum = b[i];
-    for (Index j = i + 1; j < d; ++j) sum -= L(j, i) * b[j];
-    b[i] = sum / L(i, i);
+    const double* const col = &L.coeffRef(0, i);
+    double s0 = x[i], s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    Index j = i + 1;
+    for (; j + 3 < d; j += 4) {
+      s0 -= col[j] * x[j];
+      s1 -= col[j + 1] * x[j + 1];
+      s2 -= col[j + 2] * x[j + 2];
+      s3 -= col[j + 3] * x[j + 3];
+    }
+    for (; j < d; ++j) s0 -= col[j] * x[j];
+    x[i] = ((s0 + s1) + (s2 + s3)) * inv_diag[i];
   }
 }
 
@@ -211,7 +224,7 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   const Vector6 bs = rg * b;
 
   VectorMap theta = arena.Vector(d), grad = arena.Vector(d), step = arena.Vector(d);
-  VectorMap kb = arena.Vector(d);
+  VectorMap kb = arena.Vector(d), inv_diag = arena.Vector(d);
   VectorMap k = arena.Vector(g), dk = arena.Vector(g), beta = arena.Vector(g);
   MatrixMap active = arena.Matrix(d, g), H = arena.Matrix(d, d);
   VectorMap kink_at = arena.Vector(g);  // line search: where edge j turns on/off
@@ -343,8 +356,9 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
       status = lcp::LcpStatus::kNumericalFailure;
       break;
     }
+    inv_diag = llt.matrixLLT().diagonal().cwiseInverse();
     step = grad;
-    CholeskySolveInPlace(llt, step);
+    CholeskySolveInPlace(llt, inv_diag, step);
     // One step of iterative refinement against the Hessian without the ridge
     // (from the active edges; H now holds its factor), so the ridge does not
     // cost a Newton iteration where the active edges do span the wrench.
@@ -358,7 +372,7 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     }
     kb.head(nq) += step.head(nq);
     kb = grad - kb;
-    CholeskySolveInPlace(llt, kb);
+    CholeskySolveInPlace(llt, inv_diag, kb);
     step += kb;
 
     // Exact line search: the directional derivative φ'(t) of the dual along
