@@ -16,20 +16,13 @@ it_init "$@"
 SPY="$BIN/stance-spy"
 [ -x "$SPY" ] || { it_log "FAIL: $SPY not built"; exit 1; }
 
-run_set "$SETS/local-lockstep.json" --timing lockstep --duration 8 --transport udp &
-set_pid=$!
-for _ in $(seq 1 300); do
-  grep -q "controller found" "$logs/sim.log" 2>/dev/null && break
-  sleep 0.1
-done
-sleep 0.3
+start_set "$SETS/local-lockstep.json" --timing lockstep --duration 8 --transport udp
 for i in 1 2 3 4; do
   "$SPY" --domain "$DOMAIN" --transport udp latency --seconds 1.05 --json \
     >"$logs/join-$i.jsonl" 2>"$logs/join-$i.log"
 done
 "$SPY" --domain "$DOMAIN" --transport udp topics --seconds 1.05 >"$logs/join-topics.json" 2>"$logs/join-topics.log"
-wait "$set_pid" || true
-launch_rc=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["exit_code"])' "$logs/launch.json" 2>/dev/null || echo 1)
+finish_set
 for i in 1 2 3 4; do
   it_log "join $i: $("$PY" -c 'import json,sys; l=[json.loads(x) for x in open(sys.argv[1]) if x.strip()]; print({k: l[-1][k] for k in ("t_s", "commands", "first_command_s")} if l else "no output")' "$logs/join-$i.jsonl")"
 done

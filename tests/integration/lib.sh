@@ -2,6 +2,7 @@
 #
 #   source lib.sh; it_init "$@"        # --bin DIR [--domain N] [--keep]
 #   run_set CONFIG [launcher args...]  # runs deploy/stance-launch; sets $launch_rc
+#   start_set CONFIG [args...]; ...; finish_set   # the same, acting on the running set
 #   check "what" 'python expression'   # L: launch.json, S: summary.json, logs: log folder
 #   it_finish                          # exit 0 when every check passed, else 1
 #
@@ -87,6 +88,25 @@ run_set() {
     launch_rc=$?
   t1=$(date +%s.%N)
   it_log "stance-launch exited $launch_rc after $("$PY" -c "print('%.1f' % ($t1 - $t0))") s"
+}
+
+# start_set CONFIG [launcher args]: run_set in the background, returning once
+# the simulator's log says it found the controller (plus a moment for
+# discovery), so the test can act on the running set; finish_set waits for the
+# launcher and sets $launch_rc from its launch.json.
+start_set() {
+  run_set "$@" &
+  set_pid=$!
+  for _ in $(seq 1 300); do
+    grep -q "controller found" "$logs/sim.log" 2>/dev/null && break
+    sleep 0.1
+  done
+  sleep 0.3
+}
+finish_set() {
+  wait "$set_pid" || true
+  launch_rc=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["exit_code"])' \
+    "$logs/launch.json" 2>/dev/null || echo 1)
 }
 
 # check "what" 'python expression': passes when the expression (check.py lists

@@ -17,22 +17,14 @@ SPY="$BIN/stance-spy"
 [ -x "$SPY" ] || { it_log "FAIL: $SPY not built"; exit 1; }
 REPLAY_DOMAIN=$((DOMAIN + 100))
 
-run_set "$SETS/local-lockstep.json" --timing lockstep --duration 20 &
-set_pid=$!
-# The sim is ready when its log says so; give discovery a moment after.
-for _ in $(seq 1 300); do
-  grep -q "controller found" "$logs/sim.log" 2>/dev/null && break
-  sleep 0.1
-done
-sleep 0.3
+start_set "$SETS/local-lockstep.json" --timing lockstep --duration 20
 "$SPY" --domain "$DOMAIN" record --out "$logs/problems.rec" --topic stance/contact_problem --count 300 --seconds 10 \
   >"$logs/spy-record.json" 2>"$logs/spy-record.log"
 "$SPY" --domain "$DOMAIN" latency --seconds 1.1 --json >"$logs/spy-latency.jsonl" 2>"$logs/spy-latency.log"
 "$SPY" --domain "$DOMAIN" rates --seconds 2.1 --json >"$logs/spy-rates.jsonl" 2>"$logs/spy-rates.log"
 "$SPY" --domain "$DOMAIN" topics --seconds 4 >"$logs/spy-topics.json" 2>"$logs/spy-topics.log"
 "$SPY" --domain "$DOMAIN" echo stance/joint_command --count 3 --seconds 10 >"$logs/spy-echo.jsonl" 2>"$logs/spy-echo.log"
-wait "$set_pid" || true
-launch_rc=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["exit_code"])' "$logs/launch.json" 2>/dev/null || echo 1)
+finish_set
 
 for run in a b; do
   "$BIN/stance-phase1" --domain "$REPLAY_DOMAIN" --name "phase1-replay-$run" >"$logs/phase1-replay-$run.log" 2>&1 &
