@@ -26,8 +26,7 @@ for i in 1 2 3 4; do
     >"$logs/join-$i.jsonl" 2>"$logs/join-$i.log"
 done
 "$SPY" --domain "$DOMAIN" --transport udp topics --seconds 1.05 >"$logs/join-topics.json" 2>"$logs/join-topics.log"
-set_alive_after_spies=0
-kill -0 "$set_pid" 2>/dev/null && set_alive_after_spies=1
+alive_after_spies=$(set_alive)
 finish_set
 for i in 1 2 3 4; do
   it_log "join $i: $("$PY" -c 'import json,sys; l=[json.loads(x) for x in open(sys.argv[1]) if x.strip()]; print({k: l[-1][k] for k in ("t_s", "commands", "first_command_s")} if l else "no output")' "$logs/join-$i.jsonl")"
@@ -36,7 +35,7 @@ it_log "join-topics.json: $(head -c 1500 "$logs/join-topics.json" | tr '\n' ' ')
 
 JL='(lambda f: [json.loads(l) for l in open(os.path.join(logs, f)) if l.strip()])'
 check "the set stood (launcher exit 0)" 'rc == 0 and S.get("verdict") == "stood"'
-check "the set was still running when the last spy ended" "$set_alive_after_spies == 1"
+check "the set was still running when the last spy ended" "$alive_after_spies == 1"
 for i in 1 2 3 4; do
   check "spy $i: its first command within 1 s of its start" \
     ''"$JL"'("join-'$i'.jsonl")[-1]["first_command_s"] is not None and '"$JL"'("join-'$i'.jsonl")[-1]["first_command_s"] < 1.0'

@@ -103,6 +103,9 @@ start_set() {
   done
   sleep 0.3
 }
+# set_alive: prints 1 while the launcher that start_set started still runs, else 0
+# (a spy that joins after the set ended finds nothing: tests check this).
+set_alive() { kill -0 "$set_pid" 2>/dev/null && echo 1 || echo 0; }
 finish_set() {
   wait "$set_pid" || true
   launch_rc=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["exit_code"])' \

@@ -24,6 +24,7 @@ start_set "$SETS/local-lockstep.json" --timing lockstep --duration 20
 "$SPY" --domain "$DOMAIN" rates --seconds 2.1 --json >"$logs/spy-rates.jsonl" 2>"$logs/spy-rates.log"
 "$SPY" --domain "$DOMAIN" topics --seconds 4 >"$logs/spy-topics.json" 2>"$logs/spy-topics.log"
 "$SPY" --domain "$DOMAIN" echo stance/joint_command --count 3 --seconds 10 >"$logs/spy-echo.jsonl" 2>"$logs/spy-echo.log"
+alive_after_spies=$(set_alive)
 finish_set
 
 for run in a b; do
@@ -44,6 +45,7 @@ done
 J='(lambda f: json.load(open(os.path.join(logs, f))))'
 JL='(lambda f: [json.loads(l) for l in open(os.path.join(logs, f)) if l.strip()])'
 check "the set stood (launcher exit 0)" 'rc == 0 and S.get("verdict") == "stood"'
+check "the set was still running when the last spy ended" "$alive_after_spies == 1"
 check "topics: the five stage participants, each writing its topic" \
   'all(any(p["participant"] == "stance/" + n and any(w.startswith(t) for w in p["writes"]) for p in '"$J"'("spy-topics.json")["participants"]) for n, t in (("sim", "stance/robot_state"), ("estimator", "stance/contact_problem"), ("phase1", "stance/phase1_solution"), ("phase2", "stance/phase2_solution"), ("actuation", "stance/joint_command")))'
 check "echo: 3 JointCommand samples as JSON, ticks increasing, 12 torques each" \
