@@ -14,6 +14,20 @@
   after the deadline.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <!-- No intra-process delivery: a stage with a standby watches its own output
+       topic (Republisher::WatchOwner, option republish-on-release) with a reader in
+       its own process. Delivered intra-process, a write runs that reader's
+       receive path on the writing thread, under the writer's lock, and with
+       MANUAL_BY_TOPIC liveliness that path (WLP::sub_liveliness_changed) locks
+       the participant's other readers: a stage writing from inside its input
+       reader's callback holds those in the other order. Fast DDS 2.9
+       deadlocked so in 3 of 12 kill runs (gdb: the main thread's re-send held
+       the writer and waited for the input reader; the input callback held the
+       reader and waited for the writer). Over the transport the reader's path
+       runs on a receive thread that holds no writer. -->
+  <library_settings>
+    <intraprocess_delivery>OFF</intraprocess_delivery>
+  </library_settings>
   <profiles>
     <transport_descriptors>
       <transport_descriptor>

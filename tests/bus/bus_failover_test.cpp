@@ -2,10 +2,13 @@
 // process: with two writers of strength 10 and 20 the reader gets the
 // stronger one's samples, and when it goes quiet its 4 ms deadline hands
 // the topic to the standby. A binary of its own: one profiles file per
-// process (bus_test.cpp has the default file's tests).
+// process (bus_test.cpp has the default file's tests). Also the
+// Republisher's watch of its own topic, which needs this QoS's deadline.
 #include <gtest/gtest.h>
 
 #include <cstdio>
+
+#include "stance/bus/node.hpp"
 
 #include "bus_test_support.hpp"
 #include "clean_shm.hpp"
@@ -23,6 +26,7 @@ const int kTestDomain = 32;
 }  // namespace testing
 
 namespace {
+using testing::Options;
 using testing::TwoWriters;
 
 TEST(Bus, WithFailoverQosTheStrongerWriterOwnsTheTopicAndTheStandbyTakesOverWhenItStops) {
@@ -69,6 +73,125 @@ TEST(Bus, WithFailoverQosTheStrongerWriterOwnsTheTopicAndTheStandbyTakesOverWhen
   ASSERT_GT(from_weak.load(), 0) << "the standby never took over";
   std::printf("handover after the owner went quiet: %.1f ms\n", handover_ms);
   EXPECT_LT(handover_ms, 100.0);
+}
+
+// A primary (strength 20) and a standby (strength 10) of one stage, a
+// downstream reader, and the standby's Republisher with a watch of the topic
+// and no timed re-send. `ticks_from_standby` counts what the reader took from
+// the standby; `standby_sent_at` is when it was (CLOCK_MONOTONIC ns).
+struct WatchRig {
+  explicit WatchRig(bool watch = true)
+      : primary_bus(Options("primary", kFailoverQos)),
+        standby_bus(Options("standby", kFailoverQos)),
+        sub(Options("downstream", kFailoverQos)) {
+    reader = sub.MakeReader<msg::JointCommand>([this](const msg::JointCommand& c, std::int64_t t) {
+      if (c.header().instance()[4] != 10) {
+        primary_tick = c.header().tick();
+        return;
+      }
+      standby_tick = c.header().tick();
+      standby_taken_ns = t;
+      ++ticks_from_standby;
+    });
+    primary = primary_bus.MakeWriter<msg::JointCommand>(TopicOf<msg::JointCommand>::kDefaultTopic, 20);
+    standby = standby_bus.MakeWriter<msg::JointCommand>(TopicOf<msg::JointCommand>::kDefaultTopic, 10);
+    NodeOptions options;
+    options.strength = 10;
+    options.republish_on_release = watch;
+    again = std::make_unique<Republisher<msg::JointCommand>>(
+        standby_bus, standby, TopicOf<msg::JointCommand>::kDefaultTopic, Stage::kActuation, options);
+  }
+  bool Matched() {
+    // The standby's writer is matched by the downstream reader and its own watch.
+    return testing::WaitFor(
+        [&] { return primary.matched() >= (again->watching() ? 2 : 1) && standby.matched() >= (again->watching() ? 2 : 1); },
+        10.0);
+  }
+  /// The primary writes ticks 1..last, 1 ms apart, and the downstream reader
+  /// (and the watch, if any) has taken the last one: the primary owns the
+  /// topic there.
+  bool PrimaryOwns(std::uint64_t last) {
+    for (std::uint64_t k = 1; k <= last; ++k) {
+      primary_last_write_ns = NowNs();
+      if (!primary.Write(Command(k, 20))) return false;
+      if (k < last) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return testing::WaitFor(
+        [&] {
+          return primary_tick.load() == last &&
+                 (!again->watching() || again->latest_tick_seen() == last);
+        },
+        1.0);
+  }
+  msg::JointCommand Command(std::uint64_t tick, std::uint32_t instance) {
+    msg::JointCommand c;
+    BeginTick(c.header(), tick, 0.0);
+    c.header().instance()[4] = instance;
+    StampPublished(c.header(), Stage::kActuation);
+    return c;
+  }
+  Bus primary_bus, standby_bus, sub;
+  Reader<msg::JointCommand> reader;
+  Writer<msg::JointCommand> primary, standby;
+  std::unique_ptr<Republisher<msg::JointCommand>> again;
+  std::atomic<int> ticks_from_standby{0};
+  std::atomic<std::uint64_t> primary_tick{0}, standby_tick{0};
+  std::atomic<std::int64_t> standby_taken_ns{0};
+  std::int64_t primary_last_write_ns = 0;
+};
+
+// The primary dies after tick 3; the standby's tick 4 was dropped (the
+// primary still owned the topic), and nothing else comes (a lockstep set
+// waits for that tick). With the watch the standby re-sends tick 4 when the
+// readers release the silent primary, a few ms later. (Without a re-send
+// tick 4 would never arrive.)
+TEST(Republisher, WithAWatchResendsTheStandbysTickTheDeadOwnerNeverSentOnceTheReadersReleaseIt) {
+  WatchRig rig(true);
+  ASSERT_TRUE(rig.again->watching());
+  ASSERT_TRUE(rig.Matched());
+  ASSERT_TRUE(rig.PrimaryOwns(3));
+  const msg::JointCommand pending = rig.Command(4, 10);
+  ASSERT_TRUE(rig.standby.Write(pending));  // dropped: the primary owns the topic
+  rig.again->Sent(pending);
+  // Fast DDS's deadline and liveliness timers fire about 3 ms after the last
+  // sample (it arms them in whole ms), now and then over 100 ms late.
+  testing::WaitFor([&] { return rig.ticks_from_standby.load() > 0; }, 2.0);
+  // Taken once or more: this reader keeps no RepeatFilter (a stage drops the
+  // re-sends after the first as repeats).
+  ASSERT_GE(rig.ticks_from_standby.load(), 1)
+      << "the standby's pending tick never arrived: re-sent " << rig.again->count()
+      << ", on a release " << rig.again->released_count() << ", the owner's latest tick "
+      << rig.again->latest_tick_seen() << ", downstream deadlines missed "
+      << rig.reader.counters().deadline_missed.load() << ", liveliness lost "
+      << rig.reader.counters().liveliness_lost.load();
+  EXPECT_EQ(rig.standby_tick.load(), 4u);
+  EXPECT_GE(rig.again->released_count(), 1u);
+  EXPECT_EQ(rig.again->latest_tick_seen(), 3u) << "the watch counted the standby's own samples";
+  const double after_ms =
+      1e-6 * static_cast<double>(rig.standby_taken_ns.load() - rig.primary_last_write_ns);
+  std::printf("the standby's tick 4 taken %.2f ms after the primary's last write\n", after_ms);
+  EXPECT_GT(after_ms, 2.0) << "taken before the readers could have released the primary";
+  // At most kMaxReleaseResends, then nothing until a new Sent().
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_LE(rig.again->released_count(),
+            static_cast<std::uint64_t>(Republisher<msg::JointCommand>::kMaxReleaseResends));
+}
+
+// A gap, not a death: both instances sent tick 3 and then went quiet. The
+// readers release the primary, but the standby's pending tick is one they
+// took already: it is not re-sent (that would make downstream compute tick 3
+// twice).
+TEST(Republisher, WithAWatchStaysSilentWhenTheOwnerSentThePendingTickBeforeItWentQuiet) {
+  WatchRig rig(true);
+  ASSERT_TRUE(rig.Matched());
+  ASSERT_TRUE(rig.PrimaryOwns(3));
+  const msg::JointCommand pending = rig.Command(3, 10);
+  ASSERT_TRUE(rig.standby.Write(pending));
+  rig.again->Sent(pending);
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));  // several deadlines
+  EXPECT_GE(rig.reader.counters().deadline_missed.load(), 1u) << "no release happened";
+  EXPECT_EQ(rig.again->released_count(), 0u);
+  EXPECT_EQ(rig.again->count(), 0u);
 }
 
 }  // namespace

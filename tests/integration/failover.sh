@@ -6,9 +6,11 @@
 # The standby's output must take over with no tick lost and the robot must
 # keep standing: the simulator sees the stage's instance switch from 10 to 5
 # for good, every tick around it had its command in time (the standby's
-# output for the tick in flight gets through when the stages re-send their
-# last output after 4.8 ms, --republish-ms), the simulator waited less than
-# 20 ms for it, and the torque did not jump. The takeover time, from the
+# output for the tick in flight gets through when it re-sends it: at once
+# when its own reader of the topic sees the readers release the silent
+# primary, --republish-on-release, else after 4.8 ms, --republish-ms), the
+# simulator waited less than 20 ms for it, every standby stopped cleanly at
+# the end, and the torque did not jump. The takeover time, from the
 # SIGKILL to the simulator's receipt of the first command through the
 # standby, is printed; bench-set --failover measures it over many kills.
 #   failover.sh STAGE --bin BUILD/bin [--domain OFFSET] [--keep]

@@ -79,9 +79,11 @@ void LoadProfiles(const std::string& file) {
 class Listener : public dds::DataReaderListener {
  public:
   Listener(std::function<void(dds::DataReader*)> on_data, std::shared_ptr<ReaderCounters> counters,
-           const std::atomic<bool>* stopped, std::atomic<int>* in_flight)
+           std::function<void()> on_owner_lost, const std::atomic<bool>* stopped,
+           std::atomic<int>* in_flight)
       : on_data_(std::move(on_data)),
         counters_(std::move(counters)),
+        on_owner_lost_(std::move(on_owner_lost)),
         stopped_(stopped),
         in_flight_(in_flight) {}
 
@@ -95,12 +97,14 @@ class Listener : public dds::DataReaderListener {
   void on_requested_deadline_missed(dds::DataReader*,
                                     const dds::RequestedDeadlineMissedStatus&) override {
     counters_->deadline_missed.fetch_add(1, std::memory_order_relaxed);
+    OwnerLost();
   }
   void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus& s) override {
     counters_->alive_writers.store(s.alive_count, std::memory_order_relaxed);
     if (s.not_alive_count_change > 0) {
       counters_->liveliness_lost.fetch_add(static_cast<std::uint64_t>(s.not_alive_count_change),
                                            std::memory_order_relaxed);
+      OwnerLost();
     }
   }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& s) override {
@@ -114,8 +118,16 @@ class Listener : public dds::DataReaderListener {
   }
 
  private:
+  void OwnerLost() {
+    if (!on_owner_lost_) return;
+    in_flight_->fetch_add(1);  // as in on_data_available
+    if (!stopped_->load()) on_owner_lost_();
+    in_flight_->fetch_sub(1);
+  }
+
   std::function<void(dds::DataReader*)> on_data_;
   std::shared_ptr<ReaderCounters> counters_;
+  std::function<void()> on_owner_lost_;
   const std::atomic<bool>* stopped_;
   std::atomic<int>* in_flight_;
 };
@@ -184,7 +196,7 @@ struct Bus::Impl {
   std::map<std::string, dds::Topic*> topics;
   std::vector<std::unique_ptr<Listener>> listeners;
   std::atomic<bool> stopped{false};
-  std::atomic<int> in_flight{0};  // sample callbacks running now, on Fast DDS's threads
+  std::atomic<int> in_flight{0};  // reader callbacks running now, on Fast DDS's threads
   std::unique_ptr<DiscoveryListener> discovery;
 
   dds::Topic* GetTopic(const std::string& name, const std::string& type_name,
@@ -271,7 +283,8 @@ dds::DataWriter* Bus::CreateWriter(const std::string& topic_name, const std::str
 
 void Bus::CreateReader(const std::string& topic_name, const std::string& type_name,
                        TypeFactory make_type, const std::string& profile, RawCallback on_data,
-                       std::shared_ptr<ReaderCounters> counters) {
+                       std::shared_ptr<ReaderCounters> counters,
+                       std::function<void()> on_owner_lost) {
   dds::Topic* topic = impl_->GetTopic(topic_name, type_name, make_type);
   dds::DataReaderQos qos;
   const std::string name = profile + "_reader";
@@ -279,8 +292,8 @@ void Bus::CreateReader(const std::string& topic_name, const std::string& type_na
     throw BusError(qos_file_ + ": no data_reader profile named '" + name + "'");
   }
   impl_->listeners.push_back(
-      std::make_unique<Listener>(std::move(on_data), std::move(counters), &impl_->stopped,
-                                 &impl_->in_flight));
+      std::make_unique<Listener>(std::move(on_data), std::move(counters), std::move(on_owner_lost),
+                                 &impl_->stopped, &impl_->in_flight));
   dds::DataReader* reader =
       impl_->subscriber->create_datareader(topic, qos, impl_->listeners.back().get());
   if (reader == nullptr) throw BusError("could not create a reader on " + topic_name);

@@ -38,6 +38,10 @@ void AddRepublishOption(CLI::App& app, NodeOptions& o) {
                  "exceed the QoS deadline (0: never; deploy/sets/local-failover.json uses 4.8)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_flag("--republish-on-release", o.republish_on_release,
+               "Also re-send it as soon as the output topic's readers release a silent owner "
+               "(watches the topic with a reader of its own; needs a QoS with a deadline or "
+               "manual liveliness, deploy/qos/stance_failover.xml)");
 }
 
 std::string InstanceName(const NodeOptions& o, const char* stage) {

@@ -56,12 +56,13 @@ class ActuationStage {
         report_(dds, bus::Stage::kActuation, opt),
         out_(dds.MakeWriter<msg::JointCommand>(bus::TopicOf<msg::JointCommand>::kDefaultTopic,
                                                opt.strength)),
-        again_(out_, opt.republish_ms) {
+        again_(dds, out_, bus::TopicOf<msg::JointCommand>::kDefaultTopic, bus::Stage::kActuation,
+               opt) {
     command_.tau.setZero(nq_);
   }
 
   bus::StageReporter& report() { return report_; }
-  int matched() const { return out_.matched(); }
+  int matched() const { return out_.matched() - again_.own_readers(); }
   bus::Republisher<msg::JointCommand>& again() { return again_; }
 
   void OnState(const msg::RobotState& in, std::int64_t taken_ns) {
@@ -271,6 +272,7 @@ int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& s
   stop.store(true);
   timing.join();
   stage->report().Publish();
+  bus::LogResends(stage->again());
   // Per input (samples taken / the most writers matched at once), so that an
   // instance that never served shows which input never came, and whether its
   // reader had found a writer at all.

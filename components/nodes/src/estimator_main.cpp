@@ -43,7 +43,8 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
   auto& n = report.counters();
   bus::Writer<msg::ContactProblem> out = dds.MakeWriter<msg::ContactProblem>(
       bus::TopicOf<msg::ContactProblem>::kDefaultTopic, opt.strength);
-  bus::Republisher<msg::ContactProblem> again(out, opt.republish_ms);
+  bus::Republisher<msg::ContactProblem> again(
+      dds, out, bus::TopicOf<msg::ContactProblem>::kDefaultTopic, bus::Stage::kEstimator, opt);
 
   estimator::Workspace workspace(model);
   estimator::MotionSample sample = robot.motion.MakeSample();
@@ -101,7 +102,8 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
            model.name().c_str(), static_cast<long long>(model.nq()),
            static_cast<long long>(model.num_feet()), stand::ToString(robot.config.motion),
            opt.bus.domain, opt.bus.transport.c_str());
-  return bus::ServeStage(signals, dds, report, [&] { return out.matched(); }, again);
+  return bus::ServeStage(
+      signals, dds, report, [&] { return out.matched() - again.own_readers(); }, again);
 }
 
 }  // namespace

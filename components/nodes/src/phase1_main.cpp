@@ -71,7 +71,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
   auto& n = report.counters();
   bus::Writer<msg::ContactSolution> out =
       dds.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic, opt.strength);
-  bus::Republisher<msg::ContactSolution> again(out, opt.republish_ms);
+  bus::Republisher<msg::ContactSolution> again(dds, out, bus::kPhase1Topic,
+                                                bus::Stage::kPhase1, opt);
 
   contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
   const bool use_ipopt = solver == "ipopt";
@@ -134,7 +135,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, solver %s (%s LCP)",
            opt.bus.domain, opt.bus.transport.c_str(), opt.strength, solver.c_str(),
            contact::ToString(params.lcp_form));
-  return bus::ServeStage(signals, dds, report, [&] { return out.matched(); }, again);
+  return bus::ServeStage(
+      signals, dds, report, [&] { return out.matched() - again.own_readers(); }, again);
 }
 
 }  // namespace

@@ -24,11 +24,11 @@ class Phase2Stage {
         params_(params),
         report_(dds, bus::Stage::kPhase2, opt),
         out_(dds.MakeWriter<msg::ContactSolution>(bus::kPhase2Topic, opt.strength)),
-        again_(out_, opt.republish_ms),
+        again_(dds, out_, bus::kPhase2Topic, bus::Stage::kPhase2, opt),
         workspace_(msg::MAX_DOF, msg::MAX_CONTACTS) {}
 
   bus::StageReporter& report() { return report_; }
-  int matched() const { return out_.matched(); }
+  int matched() const { return out_.matched() - again_.own_readers(); }
   bus::Republisher<msg::ContactSolution>& again() { return again_; }
 
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {

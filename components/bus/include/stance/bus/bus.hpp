@@ -155,10 +155,16 @@ class Bus {
   template <class Msg>
   Writer<Msg> MakeWriter(const std::string& topic = TopicOf<Msg>::kDefaultTopic,
                          int strength = -1);
-  /// A reader on `topic` calling `callback` for every sample.
+  /// A reader on `topic` calling `callback` for every sample and, when
+  /// given, `on_owner_lost` each time the reader misses a deadline or a
+  /// writer loses its liveliness: with exclusive ownership that is when the
+  /// reader releases the topic's owner. `on_owner_lost` runs on Fast DDS's
+  /// timer thread, under Fast DDS's locks: it must not call into DDS (a
+  /// write from there could deadlock); hand the work to a thread of yours.
   template <class Msg>
   Reader<Msg> MakeReader(typename Reader<Msg>::Callback callback,
-                         const std::string& topic = TopicOf<Msg>::kDefaultTopic);
+                         const std::string& topic = TopicOf<Msg>::kDefaultTopic,
+                         std::function<void()> on_owner_lost = {});
 
   /// Stops delivering samples to callbacks (first step of a clean shutdown)
   /// and waits for the callbacks already running to return, so that what
@@ -178,7 +184,7 @@ class Bus {
   using RawCallback = std::function<void(eprosima::fastdds::dds::DataReader*)>;
   void CreateReader(const std::string& topic, const std::string& type_name, TypeFactory make_type,
                     const std::string& profile, RawCallback on_data,
-                    std::shared_ptr<ReaderCounters> counters);
+                    std::shared_ptr<ReaderCounters> counters, std::function<void()> on_owner_lost);
   static bool WriteRaw(eprosima::fastdds::dds::DataWriter* writer, const void* sample);
   static void AssertRaw(eprosima::fastdds::dds::DataWriter* writer);
   static int MatchedRaw(eprosima::fastdds::dds::DataWriter* writer);
@@ -225,7 +231,8 @@ Writer<Msg> Bus::MakeWriter(const std::string& topic, int strength) {
 }
 
 template <class Msg>
-Reader<Msg> Bus::MakeReader(typename Reader<Msg>::Callback callback, const std::string& topic) {
+Reader<Msg> Bus::MakeReader(typename Reader<Msg>::Callback callback, const std::string& topic,
+                            std::function<void()> on_owner_lost) {
   using Traits = TopicOf<Msg>;
   Reader<Msg> r;
   // One preallocated sample per reader: plain types, so taking allocates nothing.
@@ -241,7 +248,7 @@ Reader<Msg> Bus::MakeReader(typename Reader<Msg>::Callback callback, const std::
           cb(*sample, NowNs());
         }
       },
-      counters);
+      counters, std::move(on_owner_lost));
   return r;
 }
 

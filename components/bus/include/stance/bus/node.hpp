@@ -10,10 +10,15 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
@@ -40,6 +45,9 @@ struct NodeOptions {
   int strength = 10;
   /// Re-send the last output once after this long without a newer one [ms]; 0: never.
   double republish_ms = 0.0;
+  /// Also re-send it as soon as the output topic's readers release a silent
+  /// owner (Republisher::WatchOwner).
+  bool republish_on_release = false;
   /// Instance name for logs and reports; default "<stage>#<strength>".
   std::string name;
   bool verbose = false;
@@ -48,7 +56,7 @@ struct NodeOptions {
 /// Adds --domain, --qos, --transport, --strength, --name, --verbose and
 /// --config FILE (CLI11's TOML/INI config: `key = value` per flag name).
 void AddNodeOptions(CLI::App& app, NodeOptions& options);
-/// Adds --republish-ms (the controller stages: see Republisher).
+/// Adds --republish-ms and --republish-on-release (the controller stages: see Republisher).
 void AddRepublishOption(CLI::App& app, NodeOptions& options);
 
 // ---- signals ----
@@ -126,18 +134,97 @@ class StageReporter {
 /// sample it already took (RepeatFilter) and drops it, so a re-send never
 /// makes a tick be computed twice. Sent() on the thread that wrote, Poll()
 /// from the main loop.
+///
+/// With a watch of the output topic (--republish-on-release, WatchOwner) it
+/// also re-sends as soon as the readers release a silent owner, instead of
+/// only after a delay timed from its own output. The watch is a reader of
+/// its own with the downstream stage's QoS: it misses the owner's deadline,
+/// or loses its liveliness, when they do, give or take a few hundred µs.
+/// On each such release it re-sends the pending sample if that is of a
+/// later tick than the last one another instance got onto the topic, i.e.
+/// only when the owner died before its output for that tick; after a mere
+/// gap in the owner's output (its tick got through) it stays silent, so a
+/// false deadline miss does not make downstream compute a tick twice. It
+/// sends it kMaxReleaseResends times: at once, kRetryNs and 3·kRetryNs
+/// later (for a reader whose timer fired later and dropped the first; a
+/// reader that took it drops the others as repeats). A new Sent() ends
+/// that. The re-sends are written from a thread of the
+/// Republisher's: the release is reported on Fast DDS's timer thread, where
+/// writing could deadlock.
 template <class Msg>
 class Republisher {
  public:
+  static constexpr int kMaxReleaseResends = 3;
+  static constexpr std::int64_t kRetryNs = 500'000;
+
   Republisher(const Writer<Msg>& writer, double delay_ms)
       : writer_(writer), delay_ns_(static_cast<std::int64_t>(delay_ms * 1e6)) {}
+  /// As the node's options say: --republish-ms, and with
+  /// --republish-on-release a watch of `topic` (the writer's) on `bus`, for
+  /// stage `stage` (whose instance stamp tells this instance's samples apart).
+  Republisher(Bus& bus, const Writer<Msg>& writer, const std::string& topic, Stage stage,
+              const NodeOptions& options)
+      : Republisher(writer, options.republish_ms) {
+    if (options.republish_on_release) {
+      WatchOwner(bus, topic, stage, static_cast<std::uint32_t>(options.strength));
+    }
+  }
+  ~Republisher() {
+    if (!watch_) return;
+    {
+      std::lock_guard<std::mutex> lock(watch_->mutex);
+      watch_->stop = true;
+    }
+    watch_->wake.notify_one();
+    thread_.join();
+  }
+  Republisher(const Republisher&) = delete;
+  Republisher& operator=(const Republisher&) = delete;
+
+  /// Watches `topic` (this writer's) with a reader on `bus` and re-sends on
+  /// a release, as described above. `own_instance` is this instance's stamp
+  /// in the headers' instance()[stage]. Once, before the first Sent().
+  void WatchOwner(Bus& bus, const std::string& topic, Stage stage, std::uint32_t own_instance) {
+    if (watch_) return;
+    auto watch = std::make_shared<Watch>();
+    watch_ = watch;
+    const auto index = static_cast<std::size_t>(stage);
+    // The state is shared with the reader's callbacks, which could come after
+    // this Republisher is gone (until the bus is stopped).
+    bus.MakeReader<Msg>(
+        [watch, index, own_instance](const Msg& sample, std::int64_t) {
+          // Its own samples say nothing about what the owner got through.
+          if (sample.header().instance()[index] == own_instance) return;
+          const std::uint64_t tick = sample.header().tick();
+          if (!watch->any_seen.load() || tick > watch->latest_seen.load()) {
+            watch->latest_seen.store(tick);
+          }
+          watch->any_seen.store(true);
+        },
+        topic,
+        [watch] {
+          {
+            std::lock_guard<std::mutex> lock(watch->mutex);
+            watch->released = true;
+          }
+          watch->wake.notify_one();
+        });
+    thread_ = std::thread([this] { WatchLoop(); });
+  }
   bool enabled() const { return delay_ns_ > 0; }
+  bool watching() const { return watch_ != nullptr; }
+  /// The latest tick another instance got onto the topic, as the watch saw
+  /// it (0 before any, or without a watch).
+  std::uint64_t latest_tick_seen() const { return watch_ ? watch_->latest_seen.load() : 0; }
+  /// Readers of this stage's output that are its own (the watch): 0 or 1.
+  int own_readers() const { return watch_ ? 1 : 0; }
   void Sent(const Msg& sample) {
-    if (!enabled()) return;
+    if (!enabled() && !watching()) return;
     std::lock_guard<std::mutex> lock(mutex_);
     last_ = sample;
-    due_ns_ = NowNs() + delay_ns_;
+    due_ns_ = enabled() ? NowNs() + delay_ns_ : std::numeric_limits<std::int64_t>::max();
     pending_ = true;
+    release_resends_ = 0;
   }
   /// Re-sends when due. Returns when to call it next (CLOCK_MONOTONIC ns):
   /// the pending re-send's time or, with none pending, the earliest a Sent()
@@ -147,24 +234,96 @@ class Republisher {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::int64_t now = NowNs();
     if (pending_ && now >= due_ns_) {
-      pending_ = false;
+      if (!watching()) pending_ = false;  // a watch may still re-send it on a release
+      due_ns_ = std::numeric_limits<std::int64_t>::max();
       if (writer_.Write(last_)) ++count_;
     }
-    return pending_ ? due_ns_ : now + delay_ns_;
+    return due_ns_ != std::numeric_limits<std::int64_t>::max() ? due_ns_ : now + delay_ns_;
   }
+  /// Re-sends so far, timed and on a release.
   std::uint64_t count() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return count_;
   }
+  /// Re-sends on a release so far.
+  std::uint64_t released_count() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return released_count_;
+  }
 
  private:
+  struct Watch {
+    std::atomic<bool> any_seen{false};
+    std::atomic<std::uint64_t> latest_seen{0};  ///< latest tick of another instance
+    std::mutex mutex;
+    std::condition_variable wake;
+    bool released = false, stop = false;
+  };
+
+  void WatchLoop() {
+    int retries_due = 0;       // quick retries left after a first re-send
+    std::int64_t retry_at = 0;
+    for (;;) {
+      {
+        std::unique_lock<std::mutex> lock(watch_->mutex);
+        auto woken = [this] { return watch_->released || watch_->stop; };
+        if (retries_due == 0) {
+          watch_->wake.wait(lock, woken);
+        } else {
+          watch_->wake.wait_for(lock, std::chrono::nanoseconds(retry_at - NowNs()), woken);
+        }
+        if (watch_->stop) return;
+        const bool retry = retries_due > 0 && NowNs() >= retry_at;
+        // A release while retries are due is the same one reported again (a
+        // missed deadline and a lost liveliness come together): the retries
+        // cover it.
+        const bool release = watch_->released && retries_due == 0;
+        watch_->released = false;
+        if (!release && !retry) continue;
+      }
+      std::uint64_t tick = 0, seen = 0;
+      int nth = 0;
+      if (!ResendOnRelease(tick, seen, nth)) {
+        retries_due = 0;
+        continue;
+      }
+      // Downstream readers release the owner up to about 0.4 ms after this
+      // stage's own reader (measured), and Fast DDS's timers are late now
+      // and then: re-send kRetryNs and 3·kRetryNs later too.
+      retries_due = kMaxReleaseResends - nth;
+      retry_at = NowNs() + (nth == 1 ? kRetryNs : 2 * kRetryNs);
+      Log(LogLevel::kInfo, "re-sent tick %llu on a release of the owner (%d of %d; the "
+          "owner's last tick %llu)", static_cast<unsigned long long>(tick), nth,
+          kMaxReleaseResends, static_cast<unsigned long long>(seen));
+    }
+  }
+
+  /// Writes the pending sample if it is of a later tick than the latest one
+  /// another instance got onto the topic, at most kMaxReleaseResends times.
+  /// True when written; `tick`, `seen` and `nth` say what.
+  bool ResendOnRelease(std::uint64_t& tick, std::uint64_t& seen, int& nth) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!pending_ || release_resends_ >= kMaxReleaseResends) return false;
+    tick = last_.header().tick();
+    seen = watch_->latest_seen.load();
+    if (watch_->any_seen.load() && tick <= seen) return false;
+    nth = ++release_resends_;
+    if (!writer_.Write(last_)) return false;
+    ++count_;
+    ++released_count_;
+    return true;
+  }
+
   Writer<Msg> writer_;  // its own copy: the same DDS writer, its own failure count
   std::int64_t delay_ns_;
   mutable std::mutex mutex_;
   Msg last_;
-  std::int64_t due_ns_ = 0;
+  std::int64_t due_ns_ = std::numeric_limits<std::int64_t>::max();  ///< the timed re-send
   bool pending_ = false;
-  std::uint64_t count_ = 0;
+  int release_resends_ = 0;  ///< re-sends of last_ on a release so far
+  std::uint64_t count_ = 0, released_count_ = 0;
+  std::shared_ptr<Watch> watch_;
+  std::thread thread_;
 };
 
 /// A stage's main loop, until SIGINT/SIGTERM: a StageReport every second,
@@ -186,6 +345,15 @@ std::function<std::int64_t()> PollOf(Republisher<Msg>& again) {
   return [&again] { return again.Poll(); };
 }
 
+/// One log line with a Republisher's re-sends, when it is on.
+template <class Msg>
+void LogResends(const Republisher<Msg>& again) {
+  if (!again.enabled() && !again.watching()) return;
+  Log(LogLevel::kInfo, "re-sent %llu outputs (%llu on a release of the owner)",
+      static_cast<unsigned long long>(again.count()),
+      static_cast<unsigned long long>(again.released_count()));
+}
+
 /// The end of a one-output stage's main(): ServeUntilStopped (polling
 /// `again` when it is enabled), then the bus stopped, a last report and the
 /// "stopped" log line with the counters. Returns kExitOk.
@@ -195,6 +363,7 @@ int ServeStage(Signals& signals, Bus& dds, StageReporter& report,
   ServeUntilStopped(signals, report, output_matched, PollOf(again));
   dds.Stop();
   report.Publish();
+  LogResends(again);
   Log(LogLevel::kInfo, "stopped: %s", report.Json().c_str());
   return kExitOk;
 }
