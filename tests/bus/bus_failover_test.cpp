@@ -78,9 +78,9 @@ TEST(Bus, WithFailoverQosTheStrongerWriterOwnsTheTopicAndTheStandbyTakesOverWhen
 // A primary (strength 20) and a standby (strength 10) of one stage, a
 // downstream reader, and the standby's Republisher with a watch of the topic
 // and no timed re-send. `ticks_from_standby` counts what the reader took from
-// the standby; `standby_sent_at` is when it was (CLOCK_MONOTONIC ns).
+// the standby; `standby_taken_ns` is when it last did (CLOCK_MONOTONIC ns).
 struct WatchRig {
-  explicit WatchRig(bool watch = true)
+  WatchRig()
       : primary_bus(Options("primary", kFailoverQos)),
         standby_bus(Options("standby", kFailoverQos)),
         sub(Options("downstream", kFailoverQos)) {
@@ -97,19 +97,16 @@ struct WatchRig {
     standby = standby_bus.MakeWriter<msg::JointCommand>(TopicOf<msg::JointCommand>::kDefaultTopic, 10);
     NodeOptions options;
     options.strength = 10;
-    options.republish_on_release = watch;
+    options.republish_on_release = true;
     again = std::make_unique<Republisher<msg::JointCommand>>(
         standby_bus, standby, TopicOf<msg::JointCommand>::kDefaultTopic, Stage::kActuation, options);
   }
   bool Matched() {
-    // The standby's writer is matched by the downstream reader and its own watch.
-    return testing::WaitFor(
-        [&] { return primary.matched() >= (again->watching() ? 2 : 1) && standby.matched() >= (again->watching() ? 2 : 1); },
-        10.0);
+    // Both writers are matched by the downstream reader and the standby's watch.
+    return testing::WaitFor([&] { return primary.matched() >= 2 && standby.matched() >= 2; }, 10.0);
   }
   /// The primary writes ticks 1..last, 1 ms apart, and the downstream reader
-  /// (and the watch, if any) has taken the last one: the primary owns the
-  /// topic there.
+  /// and the watch have taken the last one: the primary owns the topic there.
   bool PrimaryOwns(std::uint64_t last) {
     for (std::uint64_t k = 1; k <= last; ++k) {
       primary_last_write_ns = NowNs();
@@ -118,8 +115,7 @@ struct WatchRig {
     }
     return testing::WaitFor(
         [&] {
-          return primary_tick.load() == last &&
-                 (!again->watching() || again->latest_tick_seen() == last);
+          return primary_tick.load() == last && again->latest_tick_seen() == last;
         },
         1.0);
   }
@@ -146,7 +142,7 @@ struct WatchRig {
 // readers release the silent primary, a few ms later. (Without a re-send
 // tick 4 would never arrive.)
 TEST(Republisher, WithAWatchResendsTheStandbysTickTheDeadOwnerNeverSentOnceTheReadersReleaseIt) {
-  WatchRig rig(true);
+  WatchRig rig;
   ASSERT_TRUE(rig.again->watching());
   ASSERT_TRUE(rig.Matched());
   ASSERT_TRUE(rig.PrimaryOwns(3));
@@ -182,7 +178,7 @@ TEST(Republisher, WithAWatchResendsTheStandbysTickTheDeadOwnerNeverSentOnceTheRe
 // took already: it is not re-sent (that would make downstream compute tick 3
 // twice).
 TEST(Republisher, WithAWatchStaysSilentWhenTheOwnerSentThePendingTickBeforeItWentQuiet) {
-  WatchRig rig(true);
+  WatchRig rig;
   ASSERT_TRUE(rig.Matched());
   ASSERT_TRUE(rig.PrimaryOwns(3));
   const msg::JointCommand pending = rig.Command(3, 10);
