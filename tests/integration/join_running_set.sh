@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # A participant that joins a running set finds it within a second, over UDP:
 # while the lockstep set stands (deploy/sets/local-lockstep.json over UDP
-# loopback), four stance-spy processes join one after the
-# other; each must see its first command, and a fifth must discover all five
+# loopback), four stance-spy processes join one after the other; each must
+# see its first command, and a fifth must discover all five
 # stage participants, within 1 s of its start. A newcomer can miss the
 # answers to its first announcement (Fast DDS 2.9 sends it before it
 # registers its receivers) and then waits for the others' next periodic

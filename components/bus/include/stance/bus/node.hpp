@@ -216,8 +216,9 @@ class Republisher {
   /// The latest tick another instance got onto the topic, as the watch saw
   /// it (0 before any, or without a watch).
   std::uint64_t latest_tick_seen() const { return watch_ ? watch_->latest_seen.load() : 0; }
-  /// Readers of this stage's output that are its own (the watch): 0 or 1.
-  int own_readers() const { return watch_ ? 1 : 0; }
+  /// Readers matched by the writer, without this stage's own watch: the
+  /// downstream ones (what "serving" waits for).
+  int downstream_readers() const { return writer_.matched() - (watch_ ? 1 : 0); }
   void Sent(const Msg& sample) {
     if (!enabled() && !watching()) return;
     std::lock_guard<std::mutex> lock(mutex_);
@@ -261,37 +262,33 @@ class Republisher {
   };
 
   void WatchLoop() {
-    int retries_due = 0;       // quick retries left after a first re-send
-    std::int64_t retry_at = 0;
+    std::int64_t retry_at = 0;  // the next quick retry after a re-send; 0: none
     for (;;) {
       {
         std::unique_lock<std::mutex> lock(watch_->mutex);
         auto woken = [this] { return watch_->released || watch_->stop; };
-        if (retries_due == 0) {
+        if (retry_at == 0) {
           watch_->wake.wait(lock, woken);
         } else {
           watch_->wake.wait_for(lock, std::chrono::nanoseconds(retry_at - NowNs()), woken);
         }
         if (watch_->stop) return;
-        const bool retry = retries_due > 0 && NowNs() >= retry_at;
-        // A release while retries are due is the same one reported again (a
+        const bool retry = retry_at != 0 && NowNs() >= retry_at;
+        // A release while a retry is due is the same one reported again (a
         // missed deadline and a lost liveliness come together): the retries
         // cover it.
-        const bool release = watch_->released && retries_due == 0;
+        const bool release = watch_->released && retry_at == 0;
         watch_->released = false;
         if (!release && !retry) continue;
       }
       std::uint64_t tick = 0, seen = 0;
       int nth = 0;
-      if (!ResendOnRelease(tick, seen, nth)) {
-        retries_due = 0;
-        continue;
-      }
+      retry_at = 0;
+      if (!ResendOnRelease(tick, seen, nth)) continue;
       // Downstream readers release the owner up to about 0.4 ms after this
       // stage's own reader (measured), and Fast DDS's timers are late now
       // and then: re-send kRetryNs and 3·kRetryNs later too.
-      retries_due = kMaxReleaseResends - nth;
-      retry_at = NowNs() + (nth == 1 ? kRetryNs : 2 * kRetryNs);
+      if (nth < kMaxReleaseResends) retry_at = NowNs() + (nth == 1 ? kRetryNs : 2 * kRetryNs);
       Log(LogLevel::kInfo, "re-sent tick %llu on a release of the owner (%d of %d; the "
           "owner's last tick %llu)", static_cast<unsigned long long>(tick), nth,
           kMaxReleaseResends, static_cast<unsigned long long>(seen));
