@@ -47,6 +47,11 @@ if(TARGET stance-bench)
   stance_cli_test(stance_bench.runs_repeat_the_same_solves 0
                   "\"ticks_with_different_pivots\": 0,"
                   "" ${BENCH} --json --no-reference --cases contacts --contacts 8 --contact-ticks 50 --runs 3)
+  # same_tick: one tick repeated as often as the case has ticks; every repeat
+  # must do the first's work (else it counts as a failure and exits 1).
+  stance_cli_test(stance_bench.same_tick_repeats_identical_work 0
+                  "\"repeats_with_different_pivots\": 0,"
+                  "" ${BENCH} --json --no-reference --cases contacts --contacts 8 --contact-ticks 50)
   stance_cli_test(stance_bench.runs_must_be_positive 2 "" "--runs" ${BENCH} --runs 0)
   stance_cli_test(stance_bench.bad_option 2 "" "--bogus" ${BENCH} --bogus)
   stance_cli_test(stance_bench.help 0 "Usage:" "" ${BENCH} --help)

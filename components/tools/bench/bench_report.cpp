@@ -86,7 +86,9 @@ std::string ToTable(const std::vector<Record>& records) {
   out +=
       "\nx_stance: median time / stance's median time for the same case and phase.\n"
       "obj_rel: largest |f_ref - f_stance| / scale over the sampled ticks (scale: see --help).\n"
-      "allocs: heap allocations inside stance's solver calls, summed over all ticks.\n";
+      "allocs: heap allocations inside stance's solver calls, summed over all ticks.\n"
+      "same_tick: a tick of median work solved again and again, identical work every time:\n"
+      "  its spread above its min is the host's (preemption, interrupts), not the solver's.\n";
   return out;
 }
 

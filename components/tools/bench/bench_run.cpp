@@ -19,6 +19,8 @@ namespace {
 
 using contact::ContactProblem;
 constexpr std::size_t kMaxNotes = 5;
+/// Untimed solves before same_tick's repeats (its warm starts settle by then).
+constexpr int kSameTickWarmups = 8;
 /// A sample where a (feasible) reference beats Lemke's objective by more than
 /// this fraction of the objective's scale counts as a suboptimal Lemke answer.
 /// (ODE's regularized answers differ from the optimum by up to ~1e-6.)
@@ -257,6 +259,70 @@ Record PeerRecord(const CaseSpec& spec, Index n, const char* solver, const char*
   if (stance.median > 0 && rec.time_us.count > 0) rec.extra["ratio_vs_stance"] = rec.time_us.median / stance.median;
   rec.extra["warm_start"] = o.warm_start;
   return rec;
+}
+
+/// The host's share of the spread, measured next to the stance run: one
+/// tick of the case (the first with the stance run's median work) solved
+/// again and again as many times as the case has ticks, warm from
+/// itself. Every repeat does identical work (the same pivots and iterations,
+/// which it checks), so whatever its times spread above their minimum is the
+/// machine's — preemption, interrupts, cache and frequency changes — not the
+/// solver's. A case's single-run maximum well above this record's median is
+/// only meaningful when this record's maximum is not.
+void RunSameTick(const CaseSpec& spec, const synthetic::StandingSequence& seq,
+                 const LemkeRun& stance, const BenchOptions& o, std::vector<Record>& records,
+                 CaseLog& log) {
+  const std::size_t ticks = stance.tt.size();
+  if (ticks == 0) return;
+  // The first tick with the median work (pivots + iterations), so that the
+  // choice does not depend on the run's timing.
+  std::vector<double> work = stance.pt;
+  std::nth_element(work.begin(), work.begin() + static_cast<std::ptrdiff_t>(ticks / 2), work.end());
+  const double median_work = work[ticks / 2];
+  std::size_t tick = 0;
+  while (tick + 1 < ticks && stance.pt[tick] != median_work) ++tick;
+  const Index n = seq.contacts(), nv = seq.robot().nv();
+  contact::Phase1Workspace ws1(nv, n);
+  contact::Phase2Workspace ws2(nv, n);
+  const contact::Phase1Parameters params1 = Phase1Params(o);
+  const contact::Phase2Parameters params2 = Phase2Params(o);
+  contact::Phase1Result r1;
+  contact::Phase2Result r2;
+  ContactProblem problem;
+  seq.Fill(FirstTick(seq, o) + static_cast<Index>(tick), problem);
+  // Untimed: the first solve is cold and sizes the results; the warm starts
+  // from itself then settle within a few solves (Phase I's cold and warm
+  // answers can differ inside its optimal set, and so can Phase II's last
+  // dual point), and every later repeat must do the work of the last of these.
+  int pivots1 = -1, pivots2 = -1;
+  for (int warmup = 0; warmup < kSameTickWarmups; ++warmup) {
+    contact::Phase1Solver::Solve(problem, params1, ws1, r1);
+    contact::Phase2Solver::Solve(problem, r1, params2, ws2, r2);
+    pivots1 = r1.lcp.pivots, pivots2 = r2.lcp.pivots;
+  }
+  std::vector<double> t, piv;
+  t.reserve(ticks);
+  piv.reserve(ticks);
+  long different = 0;
+  for (std::size_t k = 0; k < ticks; ++k) {
+    const Stopwatch w;
+    contact::Phase1Solver::Solve(problem, params1, ws1, r1);
+    contact::Phase2Solver::Solve(problem, r1, params2, ws2, r2);
+    t.push_back(1e6 * w.Seconds());
+    piv.push_back(r1.lcp.pivots + r2.lcp.pivots);
+    different += r1.lcp.pivots != pivots1 || r2.lcp.pivots != pivots2;
+  }
+  const std::string e1 = CheckPhase1(problem, r1, o.check_tolerance);
+  const std::string e2 = e1.empty() ? CheckPhase2(problem, r1, r2, o.check_tolerance) : e1;
+  const long failures = e2.empty() && different == 0 ? 0 : 1;
+  if (failures != 0) {
+    Note(log, "same_tick " + spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(tick) + ": " +
+                  (e2.empty() ? std::to_string(different) + " repeats did other work than the first" : e2));
+  }
+  Record rec = PeerRecord(spec, n, "same_tick", "total", t, piv, failures, stance.tt, o);
+  rec.extra["tick"] = tick;
+  rec.extra["repeats_with_different_pivots"] = different;
+  records.push_back(std::move(rec));
 }
 
 /// Phase I on the design note's dense LCP (Phase1LcpForm::kDense), warm-started
@@ -551,6 +617,7 @@ void RunCase(const CaseSpec& spec, const BenchOptions& o, std::vector<Record>& r
   const synthetic::StandingSequence seq = MakeSequence(spec);
   const LemkeRun lemke = RunLemke(spec, seq, o, log);
   AddLemkeRecords(spec, seq.contacts(), lemke, o, records);
+  RunSameTick(spec, seq, lemke, o, records, log);
   RunDensePhase1(spec, seq, lemke, o, records, log);
   RunLemkePhase2(spec, seq, lemke, o, records, log);
   if (!o.references) return;

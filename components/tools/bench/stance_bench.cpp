@@ -171,7 +171,8 @@ int main(int argc, char** argv) {
   long failures = 0, suboptimal = 0;
   for (const auto& r : records) {
     if (r.solver == "stance" && r.phase == "total") failures += r.failures;
-    if (r.solver == "lemke_dense" || r.solver == "lemke_phase2") failures += r.failures;  // one phase each
+    if (r.solver == "lemke_dense" || r.solver == "lemke_phase2" || r.solver == "same_tick")
+      failures += r.failures;  // one phase each
     if (r.solver != "stance" && r.phase == "total")
       suboptimal += r.extra.value("stance_suboptimal", 0L);
   }
@@ -186,7 +187,7 @@ int main(int argc, char** argv) {
     std::cout << list.dump(1) << "\n";
   } else {
     std::cout << stance::bench::ToTable(records) << growth;
-    std::cout << "Failures (failed or unverified answers: stance, dense Phase I and Lemke Phase II peers): " << failures << "\n";
+    std::cout << "Failures (failed or unverified answers: stance, same_tick, dense Phase I and Lemke Phase II peers): " << failures << "\n";
     std::cout << "Suboptimal (sampled solves where a feasible reference found an objective "
                  "lower by > 1e-5 of its scale): "
               << suboptimal << "\n";
