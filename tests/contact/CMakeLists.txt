@@ -1,2 +1,2 @@
 stance_add_test(phase1_test SOURCES phase1_test.cpp LIBS stance_test_contact stance_synthetic stance_allocation_counter)
-stance_add_test(phase2_test SOURCES phase2_test.cpp LIBS stance_test_contact stance_allocation_counter)
+stance_add_test(phase2_test SOURCES phase2_test.cpp LIBS stance_test_contact stance_synthetic stance_allocation_counter)

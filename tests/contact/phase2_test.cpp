@@ -15,6 +15,7 @@
 #include "stance/core/allocation_counter.hpp"
 #include "contact_fixtures.hpp"
 #include "stance/contact/qp_form.hpp"
+#include "stance/synthetic/generators.hpp"
 
 namespace stance::contact {
 namespace {
@@ -168,6 +169,38 @@ TEST(Phase2, NewtonWarmStartNeedsFewIterations) {
   }
   EXPECT_LE(warm_max, 3);
   std::printf("Newton iterations: cold %d, warm at most %d\n", cold, warm_max);
+}
+
+TEST(Phase2, NewtonWarmStartSpansTheBaseWrenchAtADegenerateOptimum) {
+  // 64 sole contacts: at this tick the optimum loads only five pyramid edges,
+  // fewer than the base wrench's six dimensions, so that piece of the dual
+  // alone has no bounded maximum. The warm start completes it with the edges
+  // nearest to turning on, and a re-solve of the same problem takes one or
+  // two Newton iterations (the dual's ν is not unique there, so Phase I's
+  // cold and warm answers can lead to different last optima). It took 8 when
+  // the warm piece was the optimum's edges and those of the step before,
+  // widened to whole contacts.
+  synthetic::SwayParameters sway;
+  sway.layout.points_per_foot = 16;
+  const synthetic::StandingSequence sequence(sway);
+  const ContactProblem p = sequence.Problem(980);
+  Phase1Workspace ws1(p.nv(), p.contacts());
+  Phase2Workspace ws2(p.nv(), p.contacts());
+  Phase1Result r1;
+  Phase2Result r2;
+  Phase1Solver::Solve(p, {}, ws1, r1);
+  Phase2Solver::Solve(p, r1, {}, ws2, r2);
+  ASSERT_EQ(r2.status, PhaseStatus::kSolved);
+  const double objective = r2.objective;
+  EXPECT_LT((r2.beta.array() > 0.0).count(), 6) << "the optimum is no longer degenerate: pick another tick";
+  for (int again = 0; again < 3; ++again) {
+    Phase1Solver::Solve(p, {}, ws1, r1);
+    Phase2Solver::Solve(p, r1, {}, ws2, r2);
+    ASSERT_EQ(r2.status, PhaseStatus::kSolved);
+    EXPECT_EQ(r2.lcp.warm_start, lcp::WarmStart::kAccepted);
+    EXPECT_LE(r2.lcp.pivots, 2) << "Newton iterations of re-solve " << again;
+    EXPECT_NEAR(r2.objective, objective, 1e-9 * objective);
+  }
 }
 
 TEST_P(Phase2Methods, SymmetricStanceGetsSymmetricForcesAndAnalyticTorques) {

@@ -33,6 +33,10 @@ namespace {
 /// multipliers of the r dependent impulses' signs and of the n friction rows.
 Index Phase2LcpSize(Index n) { return 6 * n; }
 
+/// Newton's warm start: at most this many edges are added to the last
+/// optimum's active edges to make the first piece span the base wrenches.
+constexpr int kMaxSpanningEdges = 12;
+
 /// Rank of the vectors whose Gram matrix (6 × 6) this is: the pivots of its
 /// pivoted LDLᵀ above 1e-12 of the largest (σ > 1e-6 σ_max; the Gram matrix
 /// squares the singular values, so finer thresholds would count rounding).
@@ -105,7 +109,7 @@ Phase2Workspace::Phase2Workspace(Index max_nv, Index max_contacts)
       basis_(Phase2LcpSize(max_contacts)),
       columns_(5 * max_contacts),
       taken_(5 * max_contacts),
-      edge_mask_(static_cast<std::size_t>(4 * max_contacts)),
+      edge_score_(static_cast<std::size_t>(4 * max_contacts)),
       arena_(Phase2Doubles(max_nv, max_contacts)) {}
 
 void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phase1,
@@ -234,14 +238,18 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   // active edges (warm), or all edges (cold: the problem without β ≥ 0).
   // β(θ) is too sensitive to θ (β = (Γᵀν − Yᵀy)/ε, a small difference of large
   // terms) for last tick's θ itself to be a useful start; its pieces are.
-  std::uint8_t* mask = ws.taken_.data();         // per edge: active (4n ≤ 5n entries)
-  std::uint8_t* kept = ws.edge_mask_.data();     // for the next tick
+  std::uint8_t* mask = ws.taken_.data();  // per edge: active (4n ≤ 5n entries)
+  // Last optimum's k_j = (Γᵀν − Yᵀy)_j per edge: ≥ 0 on its active edges; the
+  // larger a negative one, the nearer that edge was to turning on.
+  const double* score = ws.edge_score_.data();
   const bool warm = params.warm_start && ws.dual_size_ == d && ws.dual_edges_ == g;
-  for (Index j = 0; j < g; ++j) mask[j] = warm ? kept[j] : 1;
   // The first step's piece must span the base wrenches the edges can make, or
   // its maximum is unbounded (the ridge then sends ν far off and Newton needs a
-  // dozen iterations to come back). A warm piece that does not span gets all
-  // four edges of each contact it touches; if that does not span either, the
+  // dozen iterations to come back). The optimum often has fewer active edges
+  // than that (a sole's contact points share the load degenerately: 5 edges on
+  // 64 contacts), so a warm piece that does not span gets, one at a time, the
+  // edges that were nearest to turning on, until it spans. Failing that, it
+  // gets all four edges of each contact it touches; failing that too, the
   // start is cold.
   auto rank_of = [&](const std::uint8_t* on) {  // of the edges in `on` (all: nullptr)
     Matrix6 gram_on = Matrix6::Zero();
@@ -250,20 +258,36 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
     }
     return RankOfGram(gram_on);
   };
-  bool cold = !warm;
   const Index rank_b = m - result.nullspace_dim;  // rank R_b ≥ rank Γ (equal when μ > 0)
-  if (warm && rank_of(mask) < rank_b) {
-    const Index full = rank_of(nullptr);
-    if (rank_of(mask) < full) {
+  bool cold = !warm;
+  if (warm) {
+    Matrix6 gram_on = Matrix6::Zero();
+    for (Index j = 0; j < g; ++j) {
+      mask[j] = score[j] >= 0.0 ? 1 : 0;
+      if (mask[j]) gram_on.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
+    }
+    Index rank = RankOfGram(gram_on);
+    for (int added = 0; rank < rank_b && added < kMaxSpanningEdges; ++added) {
+      Index nearest = -1;
+      for (Index j = 0; j < g; ++j) {
+        if (!mask[j] && (nearest < 0 || score[j] > score[nearest])) nearest = j;
+      }
+      if (nearest < 0) break;
+      mask[nearest] = 1;
+      gram_on.noalias() += Gamma.col(nearest) * Gamma.col(nearest).transpose();
+      rank = RankOfGram(gram_on);
+    }
+    const Index full = rank < rank_b ? rank_of(nullptr) : rank;
+    if (rank < full) {
       for (Index i = 0; i < n; ++i) {
         const std::uint8_t any = mask[i] | mask[n + i] | mask[2 * n + i] | mask[3 * n + i];
         for (Index e = 0; e < 4; ++e) mask[e * n + i] = any;
       }
-      if (rank_of(mask) < full) {
-        cold = true;
-        for (Index j = 0; j < g; ++j) mask[j] = 1;
-      }
+      if (rank_of(mask) < full) cold = true;
     }
+  }
+  if (cold) {
+    for (Index j = 0; j < g; ++j) mask[j] = 1;
   }
   theta.setZero();
   result.lcp.warm_start =
@@ -310,14 +334,7 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
       --iterations;
       continue;
     }
-    // The next tick starts from the union of the edges active now and those
-    // of the last step: an edge at β ≈ 0 flips between ticks, and a piece
-    // without it may not span the base wrench.
-    for (Index j = 0; iterations > 0 && j < g; ++j) {
-      const std::uint8_t on = k[j] >= 0.0 ? 1 : 0;
-      kept[j] = on | mask[j];
-      mask[j] = on;
-    }
+    for (Index j = 0; iterations > 0 && j < g; ++j) mask[j] = k[j] >= 0.0 ? 1 : 0;
     if (converged) {
       status = lcp::LcpStatus::kSolved;
       break;
@@ -430,7 +447,8 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   result.lcp.residual = residual;
   result.lcp.seconds = clock.Seconds();
   if (status != lcp::LcpStatus::kSolved) return PhaseStatus::kSolverFailure;
-  ws.dual_size_ = d;  // the mask now holds the optimum's active edges
+  std::copy(k.data(), k.data() + g, ws.edge_score_.begin());  // k is exact at convergence
+  ws.dual_size_ = d;
   ws.dual_edges_ = g;
 
   // Polish: the dual loses about log10(1/ρ) digits to cancellation in

@@ -141,9 +141,10 @@ class Phase2Workspace {
   std::vector<std::uint8_t> taken_;   // per impulse: chosen as dependent
   int previous_dependent_[6] = {};    // last tick's dependent impulses
   Index previous_rank_ = -1, previous_impulses_ = -1;
-  // kNewton's warm start: the active edges (β > 0 pieces) of the last
-  // optimum, for a dual of size dual_size_ = nq + 6 over dual_edges_ = 4n edges.
-  std::vector<std::uint8_t> edge_mask_;
+  // kNewton's warm start: k_j = (Γᵀν − Yᵀy)_j of each edge at the last
+  // optimum (≥ 0: active), for a dual of size dual_size_ = nq + 6 over
+  // dual_edges_ = 4n edges.
+  std::vector<double> edge_score_;
   Index dual_size_ = -1, dual_edges_ = -1;
   Arena arena_;
 };
