@@ -52,6 +52,9 @@ if(TARGET stance-bench)
   stance_cli_test(stance_bench.same_tick_repeats_identical_work 0
                   "\"repeats_with_different_pivots\": 0,"
                   "" ${BENCH} --json --no-reference --cases contacts --contacts 8 --contact-ticks 50)
+  stance_cli_test(stance_bench.first_tick_split_off 0
+                  "\"max_after_first_tick_us\": [0-9]"
+                  "" ${BENCH} --json --no-reference --cases contacts --contacts 4 --contact-ticks 20)
   stance_cli_test(stance_bench.runs_must_be_positive 2 "" "--runs" ${BENCH} --runs 0)
   stance_cli_test(stance_bench.bad_option 2 "" "--bogus" ${BENCH} --bogus)
   stance_cli_test(stance_bench.help 0 "Usage:" "" ${BENCH} --help)

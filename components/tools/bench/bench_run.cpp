@@ -223,6 +223,13 @@ void AddLemkeRecords(const CaseSpec& spec, Index n, const LemkeRun& run, const B
     if (run.truncated) r.extra["truncated_by_budget"] = true;
     r.extra["runs"] = o.runs;
     if (o.runs > 1) r.extra["ticks_with_different_pivots"] = run.nondeterministic;
+    // The first tick is a cold start (no warm basis; in the first case of a
+    // run also the process's first solve: cold code, first-touch memory).
+    if (!row.t.empty()) {
+      r.extra["first_tick_us"] = row.t.front();
+      r.extra["max_after_first_tick_us"] =
+          row.t.size() > 1 ? *std::max_element(row.t.begin() + 1, row.t.end()) : 0.0;
+    }
     const std::string p(row.phase);
     if (p == "phase1") {
       r.extra["allocations_total"] = run.alloc1;
