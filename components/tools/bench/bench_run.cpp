@@ -274,8 +274,8 @@ Record PeerRecord(const CaseSpec& spec, Index n, const char* solver, const char*
 /// itself. Every repeat does identical work (the same pivots and iterations,
 /// which it checks), so whatever its times spread above their minimum is the
 /// machine's — preemption, interrupts, cache and frequency changes — not the
-/// solver's. A case's single-run maximum well above this record's median is
-/// only meaningful when this record's maximum is not.
+/// solver's: a case's maximum says something about the solver only where it
+/// stands above this record's.
 void RunSameTick(const CaseSpec& spec, const synthetic::StandingSequence& seq,
                  const LemkeRun& stance, const BenchOptions& o, std::vector<Record>& records,
                  CaseLog& log) {
@@ -324,7 +324,7 @@ void RunSameTick(const CaseSpec& spec, const synthetic::StandingSequence& seq,
   const long failures = e2.empty() && different == 0 ? 0 : 1;
   if (failures != 0) {
     Note(log, "same_tick " + spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(tick) + ": " +
-                  (e2.empty() ? std::to_string(different) + " repeats did other work than the first" : e2));
+                  (e2.empty() ? std::to_string(different) + " repeats did other work than the last warm-up" : e2));
   }
   Record rec = PeerRecord(spec, n, "same_tick", "total", t, piv, failures, stance.tt, o);
   rec.extra["tick"] = tick;

@@ -9,7 +9,9 @@
 // the factored LCP (warm-started from the previous tick), then Phase II by
 // Newton on its dual (phase2.hpp), timed around each call, heap allocations
 // counted inside the calls, every answer checked independently
-// (bench_check.hpp). Then, over the same ticks, two peers side by side:
+// (bench_check.hpp). Then the host's share (solver "same_tick"): one tick
+// of median work solved as many times as the case has ticks, identical work
+// every time. Then, over the same ticks, two peers side by side:
 // Phase I on the design note's dense LCP (solver "lemke_dense") and Phase II
 // by Lemke on the design note's LCP (solver "lemke_phase2"), with their time
 // ratios and agreement. Then, in the same run, Ipopt and ODE's Dantzig solve
@@ -22,7 +24,7 @@
 // ratio_vs_stance, objective agreement and allocation counts. Notes (first
 // failures) go to stderr.
 //
-// Exit code: 0 when every answer of stance and of both Lemke peers passed its checks and no reference
+// Exit code: 0 when every answer of stance, same_tick and both Lemke peers passed its checks and no reference
 // found a lower objective (by > 1e-5 of its scale), 1 otherwise,
 // 2 for bad options, 3 when a problem could not be generated or formed.
 #include <CLI/CLI.hpp>
@@ -46,7 +48,8 @@ solver's own setup (Ipopt's TNLP, ODE's dual) but not BuildPhase1Qp /
 BuildPhase2EdgeQp. A reference answer is a failure when its solver does not
 report success or it violates the QP's constraints by more than 1e-6 of the
 QP's scale.
-Exit code: 0 all answers (stance and the Lemke peers) verified and none beaten by a reference, 1 otherwise,\n2 bad options, 3 setup error.)";
+Exit code: 0 all answers (stance, same_tick and the Lemke peers) verified and
+none beaten by a reference, 1 otherwise, 2 bad options, 3 setup error.)";
 
 std::vector<int> ParseList(const std::string& text) {
   std::vector<int> out;
