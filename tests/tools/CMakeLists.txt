@@ -55,6 +55,15 @@ if(TARGET stance-bench)
   stance_cli_test(stance_bench.first_tick_split_off 0
                   "\"max_after_first_tick_us\": [0-9]"
                   "" ${BENCH} --json --no-reference --cases contacts --contacts 4 --contact-ticks 20)
+  # --plot: the per-tick CSV, the gnuplot script and a PNG that gnuplot did
+  # write (stance-bench checks it is there and not empty before saying so).
+  stance_cli_test(stance_bench.plot_writes_png 0 ""
+                  "plot: .*bench_ticks\\.png$"
+                  ${BENCH} --no-reference --cases contacts --contacts 4 --contact-ticks 20
+                  --plot ${CMAKE_CURRENT_BINARY_DIR}/bench_ticks.png)
+  stance_cli_test(stance_bench.ticks_csv_unwritable 3 "" "no_such_dir/ticks\\.csv: cannot open for writing"
+                  ${BENCH} --no-reference --cases contacts --contacts 4 --contact-ticks 5
+                  --ticks-csv ${CMAKE_CURRENT_BINARY_DIR}/no_such_dir/ticks.csv)
   stance_cli_test(stance_bench.runs_must_be_positive 2 "" "--runs" ${BENCH} --runs 0)
   stance_cli_test(stance_bench.bad_option 2 "" "--bogus" ${BENCH} --bogus)
   stance_cli_test(stance_bench.help 0 "Usage:" "" ${BENCH} --help)

@@ -312,12 +312,20 @@ void RunSameTick(const CaseSpec& spec, const synthetic::StandingSequence& seq,
   piv.reserve(ticks);
   long different = 0;
   for (std::size_t k = 0; k < ticks; ++k) {
-    const Stopwatch w;
+    // Timed as the stance loop is: one stopwatch per phase.
+    const Stopwatch w1;
     contact::Phase1Solver::Solve(problem, params1, ws1, r1);
+    const double s1 = w1.Seconds();
+    const Stopwatch w2;
     contact::Phase2Solver::Solve(problem, r1, params2, ws2, r2);
-    t.push_back(1e6 * w.Seconds());
+    const double s2 = w2.Seconds();
+    t.push_back(1e6 * (s1 + s2));
     piv.push_back(r1.lcp.pivots + r2.lcp.pivots);
     different += r1.lcp.pivots != pivots1 || r2.lcp.pivots != pivots2;
+    if (log.keep_ticks) {
+      log.ticks.push_back({"same_tick", spec.name, static_cast<long>(n), static_cast<long>(k), 1e6 * s1,
+                           1e6 * s2, r1.lcp.pivots, r2.lcp.pivots});
+    }
   }
   const std::string e1 = CheckPhase1(problem, r1, o.check_tolerance);
   const std::string e2 = e1.empty() ? CheckPhase2(problem, r1, r2, o.check_tolerance) : e1;
@@ -624,6 +632,13 @@ void RunCase(const CaseSpec& spec, const BenchOptions& o, std::vector<Record>& r
   const synthetic::StandingSequence seq = MakeSequence(spec);
   const LemkeRun lemke = RunLemke(spec, seq, o, log);
   AddLemkeRecords(spec, seq.contacts(), lemke, o, records);
+  if (log.keep_ticks) {
+    for (std::size_t k = 0; k < lemke.t1.size(); ++k) {
+      log.ticks.push_back({"stance", spec.name, static_cast<long>(seq.contacts()), static_cast<long>(k),
+                           lemke.t1[k], lemke.t2[k], static_cast<int>(lemke.p1[k]),
+                           static_cast<int>(lemke.p2[k])});
+    }
+  }
   RunSameTick(spec, seq, lemke, o, records, log);
   RunDensePhase1(spec, seq, lemke, o, records, log);
   RunLemkePhase2(spec, seq, lemke, o, records, log);

@@ -39,9 +39,23 @@ struct CaseSpec {
   Index ticks = 0;
 };
 
-/// What a case printed besides its records (first failures, notes).
+/// One tick of a case's stance loop (series "stance"; times the fastest
+/// over --runs) or one repeat of its same_tick record (series "same_tick").
+struct TickSample {
+  const char* series = "";
+  std::string case_name;
+  long contacts = 0;
+  long tick = 0;                          ///< tick of the sequence, or repeat
+  double phase1_us = 0, phase2_us = 0;    ///< [µs]
+  int phase1_pivots = 0, phase2_iterations = 0;
+};
+
+/// What a case printed besides its records (first failures, notes) and,
+/// when keep_ticks is set, its per-tick samples.
 struct CaseLog {
   std::vector<std::string> notes;
+  bool keep_ticks = false;
+  std::vector<TickSample> ticks;
 };
 
 /// Runs one case and appends its records (stance, ipopt, ode_dantzig × phase1,

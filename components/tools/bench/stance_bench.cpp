@@ -26,13 +26,15 @@
 //
 // Exit code: 0 when every answer of stance, same_tick and both Lemke peers passed its checks and no reference
 // found a lower objective (by > 1e-5 of its scale), 1 otherwise,
-// 2 for bad options, 3 when a problem could not be generated or formed.
+// 2 for bad options, 3 when a problem could not be generated or formed, or
+// when --ticks-csv / --plot could not be written.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
+#include "bench_plot.hpp"
 #include "bench_run.hpp"
 
 namespace {
@@ -49,7 +51,8 @@ BuildPhase2EdgeQp. A reference answer is a failure when its solver does not
 report success or it violates the QP's constraints by more than 1e-6 of the
 QP's scale.
 Exit code: 0 all answers (stance, same_tick and the Lemke peers) verified and
-none beaten by a reference, 1 otherwise, 2 bad options, 3 setup error.)";
+none beaten by a reference, 1 otherwise, 2 bad options, 3 setup error (also:
+--ticks-csv or --plot could not be written).)";
 
 std::vector<int> ParseList(const std::string& text) {
   std::vector<int> out;
@@ -111,6 +114,12 @@ int main(int argc, char** argv) {
                  "(removes most host preemption from single ticks)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  std::string ticks_csv, plot;
+  app.add_option("--ticks-csv", ticks_csv,
+                 "Write every tick's times and work (stance loop and same_tick repeats) to this CSV");
+  app.add_option("--plot", plot,
+                 "Plot them with gnuplot into this PNG (also writes PNG.csv, unless --ticks-csv, "
+                 "and the script PNG.gp)");
   app.add_flag("--cold", cold, "Disable the tick-to-tick warm start");
   app.add_flag("--no-reference", no_reference, "Skip Ipopt and ODE");
   bool no_limit = false;
@@ -163,6 +172,8 @@ int main(int argc, char** argv) {
   }
   std::vector<stance::bench::Record> records;
   stance::bench::CaseLog log;
+  log.keep_ticks = !ticks_csv.empty() || !plot.empty();
+  if (!plot.empty() && ticks_csv.empty()) ticks_csv = plot + ".csv";
   for (const auto& spec : specs) {
     stance::bench::RunCase(spec, o, records, log);
     if (!json)
@@ -179,6 +190,19 @@ int main(int argc, char** argv) {
     if (r.solver != "stance" && r.phase == "total")
       suboptimal += r.extra.value("stance_suboptimal", 0L);
   }
+  // Per-tick output (a failure here is a setup error: exit 3 after the rest is printed).
+  std::string output_error;
+  if (!ticks_csv.empty()) {
+    output_error = stance::bench::WriteTicksCsv(ticks_csv, log.ticks);
+    if (output_error.empty()) {
+      std::cerr << "stance-bench: wrote " << ticks_csv << " (" << log.ticks.size() << " ticks)\n";
+    }
+  }
+  if (!plot.empty() && output_error.empty()) {
+    output_error = stance::bench::PlotTicks(ticks_csv, plot + ".gp", plot, log.ticks);
+    if (output_error.empty()) std::cerr << "stance-bench: plot: " << plot << "\n";
+  }
+  if (!output_error.empty()) std::cerr << "stance-bench: " << output_error << "\n";
   nlohmann::json list = nlohmann::json::array();
   for (const auto& r : records) list.push_back(stance::bench::ToJson(r));
   if (!json_file.empty()) {
@@ -195,5 +219,6 @@ int main(int argc, char** argv) {
                  "lower by > 1e-5 of its scale): "
               << suboptimal << "\n";
   }
+  if (!output_error.empty()) return 3;
   return failures == 0 && suboptimal == 0 ? 0 : 1;
 }
