@@ -311,6 +311,7 @@ void RunSameTick(const CaseSpec& spec, const synthetic::StandingSequence& seq,
   t.reserve(ticks);
   piv.reserve(ticks);
   long different = 0;
+  if (log.keep_ticks) log.ticks.reserve(log.ticks.size() + ticks);  // no growth between repeats
   for (std::size_t k = 0; k < ticks; ++k) {
     // Timed as the stance loop is: one stopwatch per phase.
     const Stopwatch w1;
