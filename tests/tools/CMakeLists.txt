@@ -64,6 +64,9 @@ if(TARGET stance-bench)
   stance_cli_test(stance_bench.ticks_csv_unwritable 3 "" "no_such_dir/ticks\\.csv: cannot open for writing"
                   ${BENCH} --no-reference --cases contacts --contacts 4 --contact-ticks 5
                   --ticks-csv ${CMAKE_CURRENT_BINARY_DIR}/no_such_dir/ticks.csv)
+  stance_cli_test(stance_bench.json_file_unwritable 3 "" "no_such_dir/records\\.json: cannot write"
+                  ${BENCH} --no-reference --cases contacts --contacts 4 --contact-ticks 5
+                  --json-file ${CMAKE_CURRENT_BINARY_DIR}/no_such_dir/records.json)
   stance_cli_test(stance_bench.runs_must_be_positive 2 "" "--runs" ${BENCH} --runs 0)
   stance_cli_test(stance_bench.bad_option 2 "" "--bogus" ${BENCH} --bogus)
   stance_cli_test(stance_bench.help 0 "Usage:" "" ${BENCH} --help)

@@ -22,13 +22,15 @@ std::vector<std::pair<std::string, long>> Cases(const std::vector<TickSample>& t
   return cases;
 }
 
-/// Single-quoted for gnuplot (and for the shell: the paths are ours, but a
-/// quote in one must not end the string).
-std::string Quoted(const std::string& text) {
+/// `text` single-quoted, with its own single quotes written as `quote`
+/// (gnuplot doubles them; the shell ends the string, adds one, restarts).
+std::string SingleQuoted(const std::string& text, const char* quote) {
   std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  for (char c : text) out += c == '\'' ? std::string(quote) : std::string(1, c);
   return out + "'";
 }
+std::string Quoted(const std::string& text) { return SingleQuoted(text, "''"); }  // for gnuplot
+std::string ShellQuoted(const std::string& text) { return SingleQuoted(text, "'\\''"); }
 
 }  // namespace
 
@@ -52,7 +54,7 @@ std::string PlotTicks(const std::string& csv, const std::string& script, const s
   std::ofstream gp(script);
   if (!gp) return script + ": cannot open for writing";
   const int height = 60 + 280 * static_cast<int>(cases.size());
-  gp << "# stance-bench --plot: time and work per tick; gnuplot " << Quoted(script) << "\n"
+  gp << "# stance-bench --plot: time and work per tick; gnuplot " << ShellQuoted(script) << "\n"
      << "if (strstrt(GPVAL_TERMINALS, \"pngcairo\") > 0) {\n"
      << "  set terminal pngcairo noenhanced size 1400," << height << " font \"Sans,9\"\n"
      << "} else {\n"
@@ -95,7 +97,7 @@ std::string PlotTicks(const std::string& csv, const std::string& script, const s
   if (!gp) return script + ": write failed";
   std::remove(png.c_str());
   // gnuplot's own messages go to stderr: stdout may be the JSON list.
-  const std::string command = "gnuplot " + Quoted(script) + " 1>&2";
+  const std::string command = "gnuplot " + ShellQuoted(script) + " 1>&2";
   const int status = std::system(command.c_str());
   if (status == -1 || !WIFEXITED(status)) return "could not run gnuplot";
   if (WEXITSTATUS(status) == 127) return "gnuplot not found (Debian: apt-get install gnuplot-nox)";

@@ -27,7 +27,7 @@
 // Exit code: 0 when every answer of stance, same_tick and both Lemke peers passed its checks and no reference
 // found a lower objective (by > 1e-5 of its scale), 1 otherwise,
 // 2 for bad options, 3 when a problem could not be generated or formed, or
-// when --ticks-csv / --plot could not be written.
+// when --json-file / --ticks-csv / --plot could not be written.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
@@ -52,7 +52,7 @@ report success or it violates the QP's constraints by more than 1e-6 of the
 QP's scale.
 Exit code: 0 all answers (stance, same_tick and the Lemke peers) verified and
 none beaten by a reference, 1 otherwise, 2 bad options, 3 setup error (also:
---ticks-csv or --plot could not be written).)";
+--json-file, --ticks-csv or --plot could not be written).)";
 
 std::vector<int> ParseList(const std::string& text) {
   std::vector<int> out;
@@ -208,7 +208,10 @@ int main(int argc, char** argv) {
   if (!json_file.empty()) {
     std::ofstream file(json_file);
     file << list.dump(1) << "\n";
-    if (!file) std::cerr << "stance-bench: cannot write " << json_file << "\n";
+    if (!file) {
+      std::cerr << "stance-bench: " << json_file << ": cannot write\n";
+      if (output_error.empty()) output_error = json_file + ": cannot write";
+    }
   }
   if (json) {
     std::cout << list.dump(1) << "\n";
@@ -219,6 +222,6 @@ int main(int argc, char** argv) {
                  "lower by > 1e-5 of its scale): "
               << suboptimal << "\n";
   }
-  if (!output_error.empty()) return 3;
-  return failures == 0 && suboptimal == 0 ? 0 : 1;
+  if (failures != 0 || suboptimal != 0) return 1;  // a wrong answer outranks a lost file
+  return output_error.empty() ? 0 : 3;
 }
