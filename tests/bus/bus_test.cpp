@@ -145,6 +145,27 @@ TEST(Republisher, ResendsTheLastOutputOnceAfterTheDelayUnlessANewerOneFollowed) 
   EXPECT_EQ(repeats.load(), 2);
 }
 
+TEST(Bus, DownstreamLeavesOutTheWatchReadersOfEveryParticipant) {
+  // A standby's watch of its own output topic (a reader made with
+  // on_owner_lost) is matched by every writer on the topic, the primary's
+  // too, but it is not a downstream stage: "serving" must not count it.
+  Bus pub(Options("pub")), sub(Options("sub"));
+  Writer<msg::JointCommand> writer = pub.MakeWriter<msg::JointCommand>();
+  const std::string topic = TopicOf<msg::JointCommand>::kDefaultTopic;
+  auto ignore = [](const msg::JointCommand&, std::int64_t) {};
+  sub.MakeReader<msg::JointCommand>(ignore);                   // downstream
+  sub.MakeReader<msg::JointCommand>(ignore, topic, [] {});     // another participant's watch
+  pub.MakeReader<msg::JointCommand>(ignore, topic, [] {});     // this participant's own watch
+  ASSERT_TRUE(WaitFor([&] { return writer.matched() == 3; }, 10.0)) << "matched " << writer.matched();
+  EXPECT_TRUE(WaitFor([&] { return writer.downstream() == 1; }, 2.0))
+      << "downstream " << writer.downstream() << " of " << writer.matched() << " matched";
+  // A second downstream reader counts.
+  Bus late(Options("late"));
+  late.MakeReader<msg::JointCommand>(ignore);
+  ASSERT_TRUE(WaitFor([&] { return writer.matched() == 4; }, 10.0)) << "matched " << writer.matched();
+  EXPECT_TRUE(WaitFor([&] { return writer.downstream() == 2; }, 2.0)) << "downstream " << writer.downstream();
+}
+
 TEST(Bus, WithDefaultQosTheStrongerWriterOwnsTheTopic) {
   TwoWriters rig("");
   ASSERT_TRUE(rig.Matched());

@@ -7,6 +7,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -16,6 +17,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <sys/stat.h>
 #include <vector>
@@ -142,15 +144,68 @@ std::string GuidPrefix(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
   return out;
 }
 
-/// Turns Fast DDS's discovery callbacks into DiscoveryEvents.
+using eprosima::fastrtps::rtps::GUID_t;
+
+/// The user data that marks a reader as a watch (a standby's reader of its
+/// own output topic, Republisher::WatchOwner), for writers to leave out of
+/// their downstream count.
+const std::vector<eprosima::fastrtps::rtps::octet> kWatchMark{'s', 't', 'a', 'n', 'c', 'e', '/',
+                                                              'w', 'a', 't', 'c', 'h'};
+
+/// The watch readers this participant knows: its own, and those discovery
+/// reported with the mark. Written on Fast DDS's threads, read on any.
+struct WatchRegistry {
+  std::mutex mutex;
+  std::set<GUID_t> watches;
+  void Set(const GUID_t& guid, bool is_watch) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (is_watch) {
+      watches.insert(guid);
+    } else {
+      watches.erase(guid);
+    }
+  }
+};
+
+/// Keeps the readers a writer is matched with (by GUID, from its
+/// publication-matched callbacks), so that downstream() can leave the
+/// watches out: DataWriter::get_matched_subscriptions() is not implemented in
+/// Fast DDS 2.9.
+class WriterListener : public dds::DataWriterListener {
+ public:
+  explicit WriterListener(WatchRegistry* registry) : registry_(registry) {}
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+    GUID_t reader;
+    eprosima::fastrtps::rtps::iHandle2GUID(reader, s.last_subscription_handle);
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (s.current_count_change > 0) matched_.insert(reader);
+    if (s.current_count_change < 0) matched_.erase(reader);
+  }
+  /// Matched readers that are not watches.
+  int Downstream() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> watches(registry_->mutex);
+    int count = 0;
+    for (const GUID_t& reader : matched_) count += registry_->watches.count(reader) == 0 ? 1 : 0;
+    return count;
+  }
+
+ private:
+  WatchRegistry* registry_;
+  mutable std::mutex mutex_;
+  std::set<GUID_t> matched_;
+};
+
+/// Records the watch readers discovery reports and turns Fast DDS's
+/// discovery callbacks into DiscoveryEvents (when there is a callback).
 class DiscoveryListener : public dds::DomainParticipantListener {
  public:
-  explicit DiscoveryListener(std::function<void(const DiscoveryEvent&)> callback)
-      : callback_(std::move(callback)) {}
+  DiscoveryListener(std::function<void(const DiscoveryEvent&)> callback, WatchRegistry* registry)
+      : callback_(std::move(callback)), registry_(registry) {}
   void on_participant_discovery(dds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
-    if (info.status == Info::CHANGED_QOS_PARTICIPANT) return;
+    if (info.status == Info::CHANGED_QOS_PARTICIPANT || !callback_) return;
     DiscoveryEvent e;
     e.kind = DiscoveryEvent::Kind::kParticipant;
     e.alive = info.status == Info::DISCOVERED_PARTICIPANT;
@@ -161,13 +216,17 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   void on_publisher_discovery(dds::DomainParticipant*,
                               eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::WriterDiscoveryInfo;
-    if (info.status == Info::CHANGED_QOS_WRITER) return;
+    if (info.status == Info::CHANGED_QOS_WRITER || !callback_) return;
     Endpoint(DiscoveryEvent::Kind::kWriter, info.status == Info::DISCOVERED_WRITER, info.info);
   }
   void on_subscriber_discovery(dds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
-    if (info.status == Info::CHANGED_QOS_READER) return;
+    if (info.status != Info::CHANGED_QOS_READER) {
+      const bool watch = info.info.m_qos.m_userData.data_vec() == kWatchMark;
+      if (watch) registry_->Set(info.info.guid(), info.status == Info::DISCOVERED_READER);
+    }
+    if (info.status == Info::CHANGED_QOS_READER || !callback_) return;
     Endpoint(DiscoveryEvent::Kind::kReader, info.status == Info::DISCOVERED_READER, info.info);
   }
 
@@ -185,6 +244,7 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   }
 
   std::function<void(const DiscoveryEvent&)> callback_;
+  WatchRegistry* registry_;
 };
 
 }  // namespace
@@ -197,7 +257,9 @@ struct Bus::Impl {
   std::vector<std::unique_ptr<Listener>> listeners;
   std::atomic<bool> stopped{false};
   std::atomic<int> in_flight{0};  // reader callbacks running now, on Fast DDS's threads
+  WatchRegistry watches;
   std::unique_ptr<DiscoveryListener> discovery;
+  std::vector<std::unique_ptr<WriterListener>> writer_listeners;
 
   dds::Topic* GetTopic(const std::string& name, const std::string& type_name,
                        TypeFactory make_type) {
@@ -233,10 +295,9 @@ Bus::Bus(const BusOptions& options)
     throw BusError("DDS domain " + std::to_string(options.domain) + " is outside 0..232");
   }
   // Discovery callbacks come whatever the status mask; none of the
-  // participant's other statuses are wanted here.
-  if (options.on_discovery) {
-    impl_->discovery = std::make_unique<DiscoveryListener>(options.on_discovery);
-  }
+  // participant's other statuses are wanted here. Always listened to: the
+  // watch readers of other participants are known from their discovery.
+  impl_->discovery = std::make_unique<DiscoveryListener>(options.on_discovery, &impl_->watches);
   const dds::StatusMask mask = dds::StatusMask::none();
   impl_->participant = factory->create_participant(static_cast<dds::DomainId_t>(options.domain),
                                                    pqos, impl_->discovery.get(), mask);
@@ -276,7 +337,9 @@ dds::DataWriter* Bus::CreateWriter(const std::string& topic_name, const std::str
     throw BusError(qos_file_ + ": no data_writer profile named '" + name + "'");
   }
   if (strength >= 0) qos.ownership_strength().value = static_cast<std::uint32_t>(strength);
-  dds::DataWriter* writer = impl_->publisher->create_datawriter(topic, qos);
+  impl_->writer_listeners.push_back(std::make_unique<WriterListener>(&impl_->watches));
+  dds::DataWriter* writer = impl_->publisher->create_datawriter(
+      topic, qos, impl_->writer_listeners.back().get(), dds::StatusMask::publication_matched());
   if (writer == nullptr) throw BusError("could not create a writer on " + topic_name);
   return writer;
 }
@@ -291,12 +354,16 @@ void Bus::CreateReader(const std::string& topic_name, const std::string& type_na
   if (impl_->subscriber->get_datareader_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK) {
     throw BusError(qos_file_ + ": no data_reader profile named '" + name + "'");
   }
+  const bool watch = static_cast<bool>(on_owner_lost);
+  if (watch) qos.user_data().data_vec(kWatchMark);
   impl_->listeners.push_back(
       std::make_unique<Listener>(std::move(on_data), std::move(counters), std::move(on_owner_lost),
                                  &impl_->stopped, &impl_->in_flight));
   dds::DataReader* reader =
       impl_->subscriber->create_datareader(topic, qos, impl_->listeners.back().get());
   if (reader == nullptr) throw BusError("could not create a reader on " + topic_name);
+  // Discovery does not report a participant's own readers.
+  if (watch) impl_->watches.Set(reader->guid(), true);
 }
 
 bool Bus::WriteRaw(dds::DataWriter* writer, const void* sample) {
@@ -315,6 +382,11 @@ int Bus::MatchedRaw(dds::DataWriter* writer) {
   dds::PublicationMatchedStatus status;
   writer->get_publication_matched_status(status);
   return status.current_count;
+}
+
+int Bus::DownstreamRaw(dds::DataWriter* writer) {
+  const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener());
+  return listener != nullptr ? listener->Downstream() : MatchedRaw(writer);
 }
 
 bool Bus::TakeRaw(dds::DataReader* reader, void* sample) {

@@ -119,6 +119,10 @@ class Writer {
   std::uint64_t failures() const { return failures_; }
   /// Readers currently matched (discovered, QoS compatible).
   int matched() const;
+  /// Of those, the readers that are not watches (a reader made with
+  /// `on_owner_lost`, in this participant or another): the downstream
+  /// stages' readers.
+  int downstream() const;
   explicit operator bool() const { return writer_ != nullptr; }
 
  private:
@@ -161,6 +165,8 @@ class Bus {
   /// reader releases the topic's owner. `on_owner_lost` runs on Fast DDS's
   /// timer thread, under Fast DDS's locks: it must not call into DDS (a
   /// write from there could deadlock); hand the work to a thread of yours.
+  /// A reader with `on_owner_lost` is a watch: its user data says so, and
+  /// every writer's downstream() leaves it out.
   template <class Msg>
   Reader<Msg> MakeReader(typename Reader<Msg>::Callback callback,
                          const std::string& topic = TopicOf<Msg>::kDefaultTopic,
@@ -188,6 +194,7 @@ class Bus {
   static bool WriteRaw(eprosima::fastdds::dds::DataWriter* writer, const void* sample);
   static void AssertRaw(eprosima::fastdds::dds::DataWriter* writer);
   static int MatchedRaw(eprosima::fastdds::dds::DataWriter* writer);
+  static int DownstreamRaw(eprosima::fastdds::dds::DataWriter* writer);
   /// Takes the next valid sample into `sample`; false when none is left.
   static bool TakeRaw(eprosima::fastdds::dds::DataReader* reader, void* sample);
   template <class Msg>
@@ -212,6 +219,11 @@ bool Writer<Msg>::Write(const Msg& sample) {
 template <class Msg>
 int Writer<Msg>::matched() const {
   return writer_ == nullptr ? 0 : Bus::MatchedRaw(writer_);
+}
+
+template <class Msg>
+int Writer<Msg>::downstream() const {
+  return writer_ == nullptr ? 0 : Bus::DownstreamRaw(writer_);
 }
 
 template <class Msg>
