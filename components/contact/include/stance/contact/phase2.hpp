@@ -32,9 +32,10 @@
 // (generalized Hessian over the active edges, exact line search over the
 // kinks of the piecewise-linear directional derivative) identifies the active edges and
 // then lands on the optimum exactly; every iteration costs O(n (nq+6)²). The
-// warm start is the previous tick's set of active edges: the first step goes
-// straight to the optimum of that piece, which is the answer when the set
-// has not changed. Solved means: the dual gradient
+// warm start is the previous tick's set of active edges (completed, when it
+// does not span the base wrench, with the edges that were nearest to turning
+// on): the first step goes straight to the optimum of that piece, which is
+// the answer when the set has not changed. Solved means: the dual gradient
 // (= the primal residuals: y − (Yβ − a) and Γβ − b) vanished to
 // newton_tolerance, and the recovered z verifies.
 //
