@@ -62,7 +62,7 @@ class ActuationStage {
   }
 
   bus::StageReporter& report() { return report_; }
-  int matched() const { return again_.downstream_readers(); }
+  int matched() const { return out_.downstream(); }
   bus::Republisher<msg::JointCommand>& again() { return again_; }
 
   void OnState(const msg::RobotState& in, std::int64_t taken_ns) {

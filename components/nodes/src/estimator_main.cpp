@@ -102,7 +102,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
            model.name().c_str(), static_cast<long long>(model.nq()),
            static_cast<long long>(model.num_feet()), stand::ToString(robot.config.motion),
            opt.bus.domain, opt.bus.transport.c_str());
-  return bus::ServeStage(signals, dds, report, [&] { return again.downstream_readers(); }, again);
+  return bus::ServeStage(signals, dds, report, [&] { return out.downstream(); }, again);
 }
 
 }  // namespace

@@ -135,7 +135,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, solver %s (%s LCP)",
            opt.bus.domain, opt.bus.transport.c_str(), opt.strength, solver.c_str(),
            contact::ToString(params.lcp_form));
-  return bus::ServeStage(signals, dds, report, [&] { return again.downstream_readers(); }, again);
+  return bus::ServeStage(signals, dds, report, [&] { return out.downstream(); }, again);
 }
 
 }  // namespace

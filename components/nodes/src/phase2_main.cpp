@@ -28,7 +28,7 @@ class Phase2Stage {
         workspace_(msg::MAX_DOF, msg::MAX_CONTACTS) {}
 
   bus::StageReporter& report() { return report_; }
-  int matched() const { return again_.downstream_readers(); }
+  int matched() const { return out_.downstream(); }
   bus::Republisher<msg::ContactSolution>& again() { return again_; }
 
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {

@@ -216,9 +216,6 @@ class Republisher {
   /// The latest tick another instance got onto the topic, as the watch saw
   /// it (0 before any, or without a watch).
   std::uint64_t latest_tick_seen() const { return watch_ ? watch_->latest_seen.load() : 0; }
-  /// Readers matched by the writer that are not watches (this stage's own,
-  /// or another instance's): the downstream ones (what "serving" waits for).
-  int downstream_readers() const { return writer_.downstream(); }
   void Sent(const Msg& sample) {
     if (!enabled() && !watching()) return;
     std::lock_guard<std::mutex> lock(mutex_);
