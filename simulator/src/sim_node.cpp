@@ -86,8 +86,9 @@ void TrackInstances(const msg::TickHeader& h, long tick, double gap_ms, std::int
       }
     }
     if (last[s] != 0 && id != last[s]) {  // 0: none seen yet
-      sum.Switch(sum.switch_count) =
-          InstanceSwitch{static_cast<int>(s), last[s], id, tick, gap_ms, arrival_ns};
+      const std::size_t next = s == kAct ? kSim : s + 1;
+      sum.Switch(sum.switch_count) = InstanceSwitch{
+          static_cast<int>(s), last[s], id, tick, gap_ms, arrival_ns, h.received_ns()[next]};
       ++sum.switch_count;
     }
     last[s] = id;
@@ -810,6 +811,7 @@ std::string ToJson(const SimSummary& s) {
                   {"tick", x.tick},
                   {"gap_ms", x.gap_ms},
                   {"arrival_monotonic_ns", x.arrival_ns},
+                  {"used_monotonic_ns", x.used_ns},
                   {"dtau_dt_Nm_per_s", x.dtau_dt}});
   }
   j["instance_switches"] = sw;

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <mutex>
 
 #include "stance/bus/node.hpp"
 
@@ -79,12 +80,18 @@ TEST(Bus, WithFailoverQosTheStrongerWriterOwnsTheTopicAndTheStandbyTakesOverWhen
 // downstream reader, and the standby's Republisher with a watch of the topic
 // and no timed re-send. `ticks_from_standby` counts what the reader took from
 // the standby; `standby_taken_ns` is when it last did (CLOCK_MONOTONIC ns).
+// `taken` and `dropped` count the samples a stage would take and drop
+// (RepeatFilter).
 struct WatchRig {
   WatchRig()
       : primary_bus(Options("primary", kFailoverQos)),
         standby_bus(Options("standby", kFailoverQos)),
         sub(Options("downstream", kFailoverQos)) {
     reader = sub.MakeReader<msg::JointCommand>([this](const msg::JointCommand& c, std::int64_t t) {
+      {
+        std::lock_guard<std::mutex> lock(filter_mutex);
+        ++(filter.IsRepeat(c.header()) ? dropped : taken);
+      }
       if (c.header().instance()[4] != 10) {
         primary_tick = c.header().tick();
         return;
@@ -130,7 +137,9 @@ struct WatchRig {
   Reader<msg::JointCommand> reader;
   Writer<msg::JointCommand> primary, standby;
   std::unique_ptr<Republisher<msg::JointCommand>> again;
-  std::atomic<int> ticks_from_standby{0};
+  std::mutex filter_mutex;
+  RepeatFilter filter{Stage::kActuation};
+  std::atomic<int> ticks_from_standby{0}, taken{0}, dropped{0};
   std::atomic<std::uint64_t> primary_tick{0}, standby_tick{0};
   std::atomic<std::int64_t> standby_taken_ns{0};
   std::int64_t primary_last_write_ns = 0;
@@ -173,16 +182,36 @@ TEST(Republisher, WithAWatchResendsTheStandbysTickTheDeadOwnerNeverSentOnceTheRe
             static_cast<std::uint64_t>(Republisher<msg::JointCommand>::kMaxReleaseResends));
 }
 
-// A gap, not a death: both instances sent tick 3 and then went quiet. The
-// readers release the primary, but the standby's pending tick is one they
-// took already: it is not re-sent (that would make downstream compute tick 3
-// twice).
-TEST(Republisher, WithAWatchStaysSilentWhenTheOwnerSentThePendingTickBeforeItWentQuiet) {
+// A gap, not a death, or a primary that died after its tick 3 reached the
+// watch: both instances sent tick 3 and then went quiet. The readers release
+// the primary and the standby re-sends tick 3, since a downstream reader
+// may not have got the primary's (it sends to its readers one after the
+// other). A reader that took the primary's tick 3 drops the re-sends
+// (RepeatFilter), so tick 3 is taken once.
+TEST(Republisher, WithAWatchResendsTheOwnersLastTickOnAReleaseAndAReaderThatTookItDropsIt) {
   WatchRig rig;
   ASSERT_TRUE(rig.Matched());
   ASSERT_TRUE(rig.PrimaryOwns(3));
+  const int taken_before = rig.taken.load();
   const msg::JointCommand pending = rig.Command(3, 10);
-  ASSERT_TRUE(rig.standby.Write(pending));
+  ASSERT_TRUE(rig.standby.Write(pending));  // dropped: the primary owns the topic
+  rig.again->Sent(pending);
+  testing::WaitFor([&] { return rig.dropped.load() > 0; }, 2.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the retries
+  EXPECT_GE(rig.reader.counters().deadline_missed.load(), 1u) << "no release happened";
+  EXPECT_GE(rig.again->released_count(), 1u) << "tick 3 was not re-sent on the release";
+  EXPECT_GE(rig.dropped.load(), 1) << "no re-send reached the reader";
+  EXPECT_EQ(rig.taken.load(), taken_before) << "tick 3 taken again from the standby";
+  EXPECT_EQ(rig.primary_tick.load(), 3u);
+}
+
+// The standby is behind: its pending tick is older than the owner's last.
+// A re-send would be stale downstream, so there is none.
+TEST(Republisher, WithAWatchStaysSilentWhenItsPendingTickIsOlderThanTheOwnersLast) {
+  WatchRig rig;
+  ASSERT_TRUE(rig.Matched());
+  ASSERT_TRUE(rig.PrimaryOwns(3));
+  const msg::JointCommand pending = rig.Command(2, 10);
   rig.again->Sent(pending);
   std::this_thread::sleep_for(std::chrono::milliseconds(30));  // several deadlines
   EXPECT_GE(rig.reader.counters().deadline_missed.load(), 1u) << "no release happened";

@@ -1,5 +1,6 @@
 // RepeatFilter (stamps.hpp): a stage drops a re-send of the sample it just
-// took, and only that: a fresh stamp, another instance or another tick is new.
+// took and that tick from another instance; the same instance's fresh stamp
+// or another tick is new.
 #include "stance/bus/stamps.hpp"
 
 #include <gtest/gtest.h>
@@ -15,19 +16,26 @@ msg::TickHeader Header(std::uint64_t tick, std::uint32_t instance, std::int64_t 
   return h;
 }
 
-TEST(RepeatFilter, TheSameSampleAgainIsARepeatAndNothingElseIs) {
+TEST(RepeatFilter, TheTickTakenAgainIsARepeatUnlessItsInstanceSentItAnew) {
   RepeatFilter filter(Stage::kEstimator);
   EXPECT_FALSE(filter.IsRepeat(Header(7, 10, 5000)));  // first sample
   EXPECT_TRUE(filter.IsRepeat(Header(7, 10, 5000)));   // re-sent by the same instance
   EXPECT_TRUE(filter.IsRepeat(Header(7, 10, 5000)));   // and again
-  // The standby's output of the same tick (the failover case) is new...
-  EXPECT_FALSE(filter.IsRepeat(Header(7, 5, 5200)));
-  // ...and so is a tick published again with a fresh stamp (the simulator's
-  // start-up repeat of tick 0 is computed again down the chain).
-  EXPECT_FALSE(filter.IsRepeat(Header(7, 5, 9000)));
-  EXPECT_FALSE(filter.IsRepeat(Header(8, 5, 9000)));  // the next tick
+  // The standby's output of the same tick (re-sent on a release, or a flap)
+  // was computed from the same input: taken already.
+  EXPECT_TRUE(filter.IsRepeat(Header(7, 5, 5200)));
+  // The same instance publishing the tick again with a fresh stamp is new
+  // (the simulator's start-up repeat of tick 0 is computed again down the
+  // chain)...
+  EXPECT_FALSE(filter.IsRepeat(Header(7, 10, 9000)));
+  EXPECT_TRUE(filter.IsRepeat(Header(7, 5, 9100)));  // ...and remembered with its stamp
+  // The next tick is new from whichever instance: the standby's, after a
+  // failover, and then the primary's tick after it is not its tick again.
+  EXPECT_FALSE(filter.IsRepeat(Header(8, 5, 9500)));
+  EXPECT_TRUE(filter.IsRepeat(Header(8, 10, 9400)));
+  EXPECT_FALSE(filter.IsRepeat(Header(9, 10, 9900)));
   // Only the upstream stage's stamps count: the others may differ.
-  msg::TickHeader h = Header(8, 5, 9000);
+  msg::TickHeader h = Header(9, 10, 9900);
   h.published_ns()[static_cast<std::size_t>(Stage::kSimulator)] = 123;
   EXPECT_TRUE(filter.IsRepeat(h));
 }

@@ -138,6 +138,11 @@ struct InstanceSwitch {
   /// When that command arrived (CLOCK_MONOTONIC, ns: the clock of every
   /// process on the host, so a launcher's kill time can be subtracted).
   std::int64_t arrival_ns = 0;
+  /// When the next stage on this command's path took `to`'s output as its
+  /// input (CLOCK_MONOTONIC, ns: TickHeader.received_ns of the stage after,
+  /// the command's arrival for actuation): when the new instance's output was
+  /// first used, before the stages further down computed on it.
+  std::int64_t used_ns = 0;
   double dtau_dt = 0.0;  ///< |τ_k − τ_{k−1}|∞ / h of the applied torques at that tick [N·m/s].
 };
 inline constexpr int kMaxInstanceSwitches = 256;

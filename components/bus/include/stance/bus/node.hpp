@@ -140,15 +140,18 @@ class StageReporter {
 /// only after a delay timed from its own output. The watch is a reader of
 /// its own with the downstream stage's QoS: it misses the owner's deadline,
 /// or loses its liveliness, when they do, give or take a few hundred µs.
-/// On each such release it re-sends the pending sample if that is of a
-/// later tick than the last one another instance got onto the topic, i.e.
-/// only when the owner died before its output for that tick; after a mere
-/// gap in the owner's output (its tick got through) it stays silent, so a
-/// false deadline miss does not make downstream compute a tick twice. It
-/// sends it kMaxReleaseResends times: at once, kRetryNs and 3·kRetryNs
-/// later (for a reader whose timer fired later and dropped the first; a
-/// reader that took it drops the others as repeats). A new Sent() ends
-/// that. The re-sends are written from a thread of the
+/// On each such release it re-sends the pending sample unless it is of an
+/// earlier tick than the last one another instance got onto the topic (this
+/// instance is behind). The pending tick may be the owner's last one: the
+/// owner can die while it sends a sample to its readers one after the other,
+/// and the watch may have got it while a downstream reader did not. A
+/// reader that took the owner's sample of that tick drops the re-send
+/// (RepeatFilter: the tick again from another instance), so a release after
+/// a mere gap in the owner's output costs only the re-sends. It sends it
+/// kMaxReleaseResends times: at once, kRetryNs and 3·kRetryNs later (for a
+/// reader whose timer fired later and dropped the first; a reader that took
+/// it drops the others as repeats). A new Sent() ends that. The re-sends
+/// are written from a thread of the
 /// Republisher's: the release is reported on Fast DDS's timer thread, where
 /// writing could deadlock.
 template <class Msg>
@@ -292,15 +295,16 @@ class Republisher {
     }
   }
 
-  /// Writes the pending sample if it is of a later tick than the latest one
-  /// another instance got onto the topic, at most kMaxReleaseResends times.
+  /// Writes the pending sample unless it is of an earlier tick than the
+  /// latest one another instance got onto the topic, at most
+  /// kMaxReleaseResends times.
   /// True when written; `tick`, `seen` and `nth` say what.
   bool ResendOnRelease(std::uint64_t& tick, std::uint64_t& seen, int& nth) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!pending_ || release_resends_ >= kMaxReleaseResends) return false;
     tick = last_.header().tick();
     seen = watch_->latest_seen.load();
-    if (watch_->any_seen.load() && tick <= seen) return false;
+    if (watch_->any_seen.load() && tick < seen) return false;
     nth = ++release_resends_;
     if (!writer_.Write(last_)) return false;
     ++count_;

@@ -46,21 +46,27 @@ inline std::int64_t StampPublished(msg::TickHeader& header, Stage s) {
   return now;
 }
 
-/// Recognizes a re-send (bus::Republisher) of the last sample a stage took
-/// from one upstream stage: the same tick, upstream instance and upstream
-/// publish stamp, i.e. the same sample again. Taking it would compute that
-/// tick a second time and send a duplicate on down the chain. A stage that
-/// repeats a tick with a fresh stamp (the simulator's start-up repeat of tick
-/// 0) is not a re-send. One per input; not thread-safe (the input's lock).
+/// Recognizes a sample of the tick a stage last took from one upstream stage
+/// that it must not take again:
+/// - a re-send (bus::Republisher) of that sample: the same tick, upstream
+///   instance and upstream publish stamp;
+/// - that tick from another instance of the upstream stage: a standby's
+///   re-send on a release (the primary's sample got here before it died, or
+///   it was only late), or the primary's sample after its standby's (a
+///   flap). Both instances computed it from the same input.
+/// Taking either would compute that tick a second time and send a duplicate
+/// on down the chain. The same instance publishing the tick again with a
+/// fresh stamp (the simulator's start-up repeat of tick 0) is new. One per
+/// input; not thread-safe (the input's lock).
 class RepeatFilter {
  public:
   explicit RepeatFilter(Stage upstream) : upstream_(static_cast<std::size_t>(upstream)) {}
-  /// True for the same sample as the last one remembered; otherwise remembers
-  /// this one (call it once per sample the stage takes) and returns false.
+  /// True for a sample not to take, as above; otherwise remembers this one
+  /// (call it once per sample the stage takes) and returns false.
   bool IsRepeat(const msg::TickHeader& header) {
     const std::uint32_t instance = header.instance()[upstream_];
     const std::int64_t published = header.published_ns()[upstream_];
-    if (have_ && header.tick() == tick_ && instance == instance_ && published == published_) {
+    if (have_ && header.tick() == tick_ && (instance != instance_ || published == published_)) {
       return true;
     }
     have_ = true;
