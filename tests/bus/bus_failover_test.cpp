@@ -109,8 +109,15 @@ struct WatchRig {
         standby_bus, standby, TopicOf<msg::JointCommand>::kDefaultTopic, Stage::kActuation, options);
   }
   bool Matched() {
-    // Both writers are matched by the downstream reader and the standby's watch.
-    return testing::WaitFor([&] { return primary.matched() >= 2 && standby.matched() >= 2; }, 10.0);
+    // Both writers are matched by the downstream reader and the standby's
+    // watch. The writers' counts alone could include readers of the test
+    // before, whose participants are not gone from discovery yet.
+    return testing::WaitFor(
+        [&] {
+          return primary.matched() >= 2 && standby.matched() >= 2 &&
+                 reader.counters().matched_writers.load() >= 2;
+        },
+        10.0);
   }
   /// The primary writes ticks 1..last, 1 ms apart, and the downstream reader
   /// and the watch have taken the last one: the primary owns the topic there.
@@ -186,8 +193,9 @@ TEST(Republisher, WithAWatchResendsTheStandbysTickTheDeadOwnerNeverSentOnceTheRe
 // watch: both instances sent tick 3 and then went quiet. The readers release
 // the primary and the standby re-sends tick 3, since a downstream reader
 // may not have got the primary's (it sends to its readers one after the
-// other). A reader that took the primary's tick 3 drops the re-sends
-// (RepeatFilter), so tick 3 is taken once.
+// other): twice (0.5 and 1.5 ms after the release), however many releases
+// follow. A reader that took the primary's tick 3 drops it (RepeatFilter),
+// so tick 3 is taken once.
 TEST(Republisher, WithAWatchResendsTheOwnersLastTickOnAReleaseAndAReaderThatTookItDropsIt) {
   WatchRig rig;
   ASSERT_TRUE(rig.Matched());
@@ -199,10 +207,49 @@ TEST(Republisher, WithAWatchResendsTheOwnersLastTickOnAReleaseAndAReaderThatTook
   testing::WaitFor([&] { return rig.dropped.load() > 0; }, 2.0);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the retries
   EXPECT_GE(rig.reader.counters().deadline_missed.load(), 1u) << "no release happened";
-  EXPECT_GE(rig.again->released_count(), 1u) << "tick 3 was not re-sent on the release";
+  EXPECT_EQ(rig.again->released_count(),
+            static_cast<std::uint64_t>(Republisher<msg::JointCommand>::kMaxReleaseResends - 1))
+      << "tick 3 was not re-sent twice on the releases";
   EXPECT_GE(rig.dropped.load(), 1) << "no re-send reached the reader";
   EXPECT_EQ(rig.taken.load(), taken_before) << "tick 3 taken again from the standby";
   EXPECT_EQ(rig.primary_tick.load(), 3u);
+}
+
+// The standby took over after a release and goes on with ticks 5, 6, ...
+// (1 ms apart, so the topic stays alive and no reader misses a deadline).
+// Each new output voids the retries asked for the one before: they are not
+// re-sent. (A retry that outlived its output used to start the next output's
+// re-sends with no release at all, and so on for every tick after.)
+TEST(Republisher, WithAWatchANewOutputVoidsTheRetriesOfTheOneBefore) {
+  WatchRig rig;
+  ASSERT_TRUE(rig.Matched());
+  ASSERT_TRUE(rig.PrimaryOwns(3));
+  const msg::JointCommand pending = rig.Command(4, 10);
+  ASSERT_TRUE(rig.standby.Write(pending));  // dropped: the primary owns the topic
+  rig.again->Sent(pending);
+  ASSERT_TRUE(testing::WaitFor([&] { return rig.again->released_count() >= 1; }, 2.0))
+      << "no re-send on the release";
+  const std::uint64_t missed_before = rig.reader.counters().deadline_missed.load();
+  constexpr int kTicks = 30;
+  for (std::uint64_t k = 5; k < 5 + kTicks; ++k) {
+    const msg::JointCommand next = rig.Command(k, 10);
+    ASSERT_TRUE(rig.standby.Write(next));
+    rig.again->Sent(next);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const std::uint64_t missed = rig.reader.counters().deadline_missed.load() - missed_before;
+  std::printf("re-sent on a release: %llu; deadlines missed while the standby wrote: %llu\n",
+              static_cast<unsigned long long>(rig.again->released_count()),
+              static_cast<unsigned long long>(missed));
+  // The owner's death is two releases (its missed deadline, then its lost
+  // liveliness; the second can come after tick 5 voided tick 4's retries),
+  // each with up to 3 re-sends, and so is each deadline a hiccup of this
+  // host may make the standby miss; not re-sends on every tick.
+  const auto bound =
+      2 * static_cast<std::uint64_t>(Republisher<msg::JointCommand>::kMaxReleaseResends) *
+      (1 + missed);
+  EXPECT_LE(rig.again->released_count(), bound);
+  EXPECT_EQ(rig.standby_tick.load(), 4u + kTicks) << "the standby's outputs did not get through";
 }
 
 // The standby is behind: its pending tick is older than the owner's last.

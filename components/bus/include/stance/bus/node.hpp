@@ -147,11 +147,12 @@ class StageReporter {
 /// and the watch may have got it while a downstream reader did not. A
 /// reader that took the owner's sample of that tick drops the re-send
 /// (RepeatFilter: the tick again from another instance), so a release after
-/// a mere gap in the owner's output costs only the re-sends. It sends it
-/// kMaxReleaseResends times: at once, kRetryNs and 3·kRetryNs later (for a
-/// reader whose timer fired later and dropped the first; a reader that took
-/// it drops the others as repeats). A new Sent() ends that. The re-sends
-/// are written from a thread of the
+/// a mere gap in the owner's output costs only the re-sends. It sends a
+/// later tick than the owner's kMaxReleaseResends times (at once, kRetryNs
+/// and 3·kRetryNs later: for a reader whose timer fired later and dropped
+/// the first; a reader that took it drops the others as repeats), the
+/// owner's last tick the last two of those times. A new Sent() ends that.
+/// The re-sends are written from a thread of the
 /// Republisher's: the release is reported on Fast DDS's timer thread, where
 /// writing could deadlock.
 template <class Msg>
@@ -226,6 +227,8 @@ class Republisher {
     due_ns_ = enabled() ? NowNs() + delay_ns_ : std::numeric_limits<std::int64_t>::max();
     pending_ = true;
     release_resends_ = 0;
+    skipped_first_ = false;
+    sent_generation_.fetch_add(1);
   }
   /// Re-sends when due. Returns when to call it next (CLOCK_MONOTONIC ns):
   /// the pending re-send's time or, with none pending, the earliest a Sent()
@@ -262,8 +265,10 @@ class Republisher {
   };
 
   void WatchLoop() {
-    std::int64_t retry_at = 0;  // the next quick retry after a re-send; 0: none
+    std::int64_t retry_at = 0;  // the retry the last release or re-send asked for; 0: none
+    std::uint64_t retry_generation = 0;  // of the output it is for (sent_generation_)
     for (;;) {
+      bool retry = false;
       {
         std::unique_lock<std::mutex> lock(watch_->mutex);
         auto woken = [this] { return watch_->released || watch_->stop; };
@@ -273,7 +278,11 @@ class Republisher {
           watch_->wake.wait_for(lock, std::chrono::nanoseconds(retry_at - NowNs()), woken);
         }
         if (watch_->stop) return;
-        const bool retry = retry_at != 0 && NowNs() >= retry_at;
+        // A retry is for the output pending at its release. A newer output
+        // voids it: retried, it would start that one's schedule of re-sends
+        // with no release at all, and so on for every output after it.
+        if (retry_at != 0 && sent_generation_.load() != retry_generation) retry_at = 0;
+        retry = retry_at != 0 && NowNs() >= retry_at;
         // A release while a retry is due is the same one reported again (a
         // missed deadline and a lost liveliness come together): the retries
         // cover it.
@@ -281,35 +290,60 @@ class Republisher {
         watch_->released = false;
         if (!release && !retry) continue;
       }
-      std::uint64_t tick = 0, seen = 0;
-      int nth = 0;
-      retry_at = 0;
-      if (!ResendOnRelease(tick, seen, nth)) continue;
-      // Downstream readers release the owner up to about 0.4 ms after this
-      // stage's own reader (measured), and Fast DDS's timers are late now
-      // and then: re-send kRetryNs and 3·kRetryNs later too.
-      if (nth < kMaxReleaseResends) retry_at = NowNs() + (nth == 1 ? kRetryNs : 2 * kRetryNs);
+      const Resend r = ResendOnRelease(retry);
+      retry_at = r.retry_in_ns > 0 ? NowNs() + r.retry_in_ns : 0;
+      retry_generation = r.generation;
+      if (!r.sent) continue;
       Log(LogLevel::kInfo, "re-sent tick %llu on a release of the owner (%d of %d; the "
-          "owner's last tick %llu)", static_cast<unsigned long long>(tick), nth,
-          kMaxReleaseResends, static_cast<unsigned long long>(seen));
+          "owner's last tick %llu)", static_cast<unsigned long long>(r.tick), r.nth, r.of,
+          static_cast<unsigned long long>(r.seen));
     }
   }
 
-  /// Writes the pending sample unless it is of an earlier tick than the
-  /// latest one another instance got onto the topic, at most
-  /// kMaxReleaseResends times.
-  /// True when written; `tick`, `seen` and `nth` say what.
-  bool ResendOnRelease(std::uint64_t& tick, std::uint64_t& seen, int& nth) {
+  /// What a release, or a retry after it, did with the pending sample.
+  struct Resend {
+    bool sent = false;
+    std::uint64_t tick = 0, seen = 0;  ///< the pending tick, the owner's latest one
+    int nth = 0, of = 0;               ///< re-sends of it on a release so far, of how many
+    std::int64_t retry_in_ns = 0;      ///< when to come back (0: only on the next release)
+    std::uint64_t generation = 0;      ///< sent_generation_ of the pending output
+  };
+
+  /// On a release (`retry` false) or a retry it asked for: writes the pending
+  /// sample unless it is of an earlier tick than the latest one another
+  /// instance got onto the topic.
+  /// - A later tick: at once, then kRetryNs and 3·kRetryNs later. Downstream
+  ///   readers release the owner up to about 0.4 ms after this stage's own
+  ///   reader (measured), and Fast DDS's timers are late now and then.
+  /// - The owner's last tick: the same without the first, at kRetryNs and
+  ///   3·kRetryNs. Only a reader the dying owner did not reach needs it, and
+  ///   the standbys of every stage downstream of a dead one send it too (their
+  ///   owners went quiet for want of input): the moment of the release is
+  ///   left to the dead stage's standby.
+  Resend ResendOnRelease(bool retry) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!pending_ || release_resends_ >= kMaxReleaseResends) return false;
-    tick = last_.header().tick();
-    seen = watch_->latest_seen.load();
-    if (watch_->any_seen.load() && tick < seen) return false;
-    nth = ++release_resends_;
-    if (!writer_.Write(last_)) return false;
+    Resend r;
+    r.generation = sent_generation_.load();
+    if (!pending_ || release_resends_ >= kMaxReleaseResends) return r;
+    r.tick = last_.header().tick();
+    r.seen = watch_->latest_seen.load();
+    const bool any_seen = watch_->any_seen.load();
+    if (any_seen && r.tick < r.seen) return r;  // this instance is behind
+    if (any_seen && r.tick == r.seen && release_resends_ == 0 && !retry) {
+      release_resends_ = 1;  // the send at once, skipped
+      skipped_first_ = true;
+      r.retry_in_ns = kRetryNs;
+      return r;
+    }
+    const int nth = ++release_resends_;
+    if (nth < kMaxReleaseResends) r.retry_in_ns = nth == 1 ? kRetryNs : 2 * kRetryNs;
+    r.nth = skipped_first_ ? nth - 1 : nth;
+    r.of = skipped_first_ ? kMaxReleaseResends - 1 : kMaxReleaseResends;
+    if (!writer_.Write(last_)) return r;
     ++count_;
     ++released_count_;
-    return true;
+    r.sent = true;
+    return r;
   }
 
   Writer<Msg> writer_;  // its own copy: the same DDS writer, its own failure count
@@ -318,7 +352,9 @@ class Republisher {
   Msg last_;
   std::int64_t due_ns_ = std::numeric_limits<std::int64_t>::max();  ///< the timed re-send
   bool pending_ = false;
-  int release_resends_ = 0;  ///< re-sends of last_ on a release so far
+  int release_resends_ = 0;  ///< re-sends of last_ on a release so far, with a skipped one
+  bool skipped_first_ = false;  ///< the owner's last tick: its send at once skipped
+  std::atomic<std::uint64_t> sent_generation_{0};  ///< Sent() calls so far
   std::uint64_t count_ = 0, released_count_ = 0;
   std::shared_ptr<Watch> watch_;
   std::thread thread_;
