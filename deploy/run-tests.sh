@@ -9,7 +9,7 @@ build="${STANCE_BUILD_DIR:-$here/build}"
 cd "$build"
 # Every test but the failover and hot-swap ones (label "retry"), then those
 # with a second attempt. They kill or replace a stage of a running set, or
-# race a 1 ms writer against a 4 ms deadline, and on a 2-core VM they are
+# race a 1 ms writer against a 3.5 ms deadline, and on a 2-core VM they are
 # timing-sensitive. The RT throttling stalls behind most failover misses are
 # fixed; still seen: an actuation instance that never gets robot_state (about
 # 1 run in 30), the old instance of a hot swap slow to stop on SIGTERM, and

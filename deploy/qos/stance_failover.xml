@@ -1,17 +1,21 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   stance QoS with failover: stance_profiles.xml (the default; read its notes
-  first) plus, on the control topics, Deadline 4 ms and MANUAL_BY_TOPIC
+  first) plus, on the control topics, Deadline 3.5 ms and MANUAL_BY_TOPIC
   liveliness with a 4 ms lease, so that a killed owner loses ownership within
   milliseconds and a standby instance (lower "strength") takes over, instead of
   after the 20 s participant lease. Readers count missed deadlines. The price
   is the timers: about 60 us more per hop on a 2-core machine
   (docs/benchmarks.md). Use it with a node's "qos" option or a set's "qos".
-  4 ms is the shortest that does not flap here: with 3.5 ms, ownership moved
-  to a standby 18 times in a 3 s lockstep run without any kill (the longest
-  normal gap between two outputs of a stage is about 3.3 ms on this host).
-  The stages' re-send (deploy/sets/local-failover.json, 4.8 ms) must come
-  after the deadline.
+  Fast DDS 2.9 arms the timers in whole milliseconds, rounded down, so a
+  reader releases a silent owner about 2.6-3.4 ms after its last sample.
+  3.5 ms instead of 4: in 84 kills with 3.5 ms the standby's output was used
+  within 4.8 ms of every SIGKILL, against 5.0-5.6 ms for 4 of 60 kills with
+  4 ms, with as many flaps (instance switches) in the same runs; 3 ms flapped
+  400-3600 times in a 3 s run and lost ticks (docs/benchmarks.md). A flap
+  costs re-sends only: downstream drops a tick it took from the other
+  instance already (RepeatFilter). The stages' timed re-send
+  (deploy/sets/local-failover.json, 4.8 ms) must come after the deadline.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <!-- No intra-process delivery: a stage with a standby watches its own output
@@ -82,7 +86,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
@@ -99,7 +103,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
@@ -115,7 +119,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
@@ -132,7 +136,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
@@ -148,7 +152,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
@@ -165,7 +169,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
@@ -181,7 +185,7 @@
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
@@ -198,7 +202,7 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>4000000</nanosec></period></deadline>
+        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
         <liveliness>
           <kind>MANUAL_BY_TOPIC</kind>
           <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>

@@ -1,6 +1,6 @@
 // The failover QoS (deploy/qos/stance_failover.xml) over real Fast DDS in one
 // process: with two writers of strength 10 and 20 the reader gets the
-// stronger one's samples, and when it goes quiet its 4 ms deadline hands
+// stronger one's samples, and when it goes quiet its 3.5 ms deadline hands
 // the topic to the standby. A binary of its own: one profiles file per
 // process (bus_test.cpp has the default file's tests). Also the
 // Republisher's watch of its own topic, which needs this QoS's deadline.
@@ -40,7 +40,7 @@ TEST(Bus, WithFailoverQosTheStrongerWriterOwnsTheTopicAndTheStandbyTakesOverWhen
   auto& w = rig.w;
   auto& s = rig.s;
   // Both publish every millisecond: the strong one is delivered. The weak
-  // one gets through only while the strong one misses its 4 ms deadline,
+  // one gets through only while the strong one misses its 3.5 ms deadline,
   // which a loaded 2-core host does now and then between two writes.
   for (int k = 0; k < 20; ++k) {  // warm-up: both discovered and alive
     weak.Write(w);
@@ -60,7 +60,7 @@ TEST(Bus, WithFailoverQosTheStrongerWriterOwnsTheTopicAndTheStandbyTakesOverWhen
   EXPECT_GT(from_strong.load(), 150);
   EXPECT_LT(from_weak.load(), 20);
   from_weak = 0;
-  // The strong writer stops writing (as if killed): after its 4 ms deadline
+  // The strong writer stops writing (as if killed): after its 3.5 ms deadline
   // the weak one's samples get through.
   const auto quiet = std::chrono::steady_clock::now();
   int k = 200;

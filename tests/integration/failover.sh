@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Failover (issue 5): every controller stage runs with a hot standby
 # (deploy/sets/local-failover.json: strength 10 and 5, the failover QoS with
-# Deadline and manual-by-topic liveliness of 4 ms). The primary of STAGE is
+# a 3.5 ms Deadline and a 4 ms manual-by-topic liveliness). The primary of STAGE is
 # SIGKILLed 1.5 s (wall clock) into a lockstep run of 3 simulated seconds.
 # The standby's output must take over with no tick lost and the robot must
 # keep standing: the simulator sees the stage's instance switch from 10 to 5
@@ -10,9 +10,10 @@
 # when its own reader of the topic sees the readers release the silent
 # primary, --republish-on-release, else after 4.8 ms, --republish-ms), the
 # simulator waited less than 20 ms for it, every standby stopped cleanly at
-# the end, and the torque did not jump. The takeover time, from the
-# SIGKILL to the simulator's receipt of the first command through the
-# standby, is printed; bench-set --failover measures it over many kills.
+# the end, and the torque did not jump. Two times from the SIGKILL are
+# printed: the next stage's first use of the standby's output, and the
+# simulator's receipt of the first command through it; bench-set
+# --failover measures them over many kills.
 #   failover.sh STAGE --bin BUILD/bin [--domain OFFSET] [--keep]
 victim=$1
 shift
@@ -29,11 +30,13 @@ last = [x for x in s.get("instance_switches", []) if x["stage"] == sys.argv[2]]
 if last:
     x = last[-1]
     kill = next((k for k in json.load(open(sys.argv[3]))["kills"] if k["stage"] == sys.argv[2]), {})
-    took = (x["arrival_monotonic_ns"] - kill["sent_monotonic_ns"]) * 1e-6 \
-        if kill.get("sent_monotonic_ns") else float("nan")
-    print("[failover_%s] takeover: %s %d -> %d at tick %d, %.2f ms after the SIGKILL; the simulator "
-          "waited %.2f ms for that command" % (sys.argv[2], x["stage"], x["from"], x["to"], x["tick"],
-                                               took, x["gap_ms"]))
+    since_kill = lambda ns: (ns - kill["sent_monotonic_ns"]) * 1e-6 \
+        if kill.get("sent_monotonic_ns") and ns > 0 else float("nan")
+    print("[failover_%s] takeover: %s %d -> %d at tick %d: the standby's output first used %.2f ms "
+          "and its command at the simulator %.2f ms after the SIGKILL; the simulator waited "
+          "%.2f ms for that command" % (sys.argv[2], x["stage"], x["from"], x["to"], x["tick"],
+                                        since_kill(x.get("used_monotonic_ns", 0)),
+                                        since_kill(x["arrival_monotonic_ns"]), x["gap_ms"]))
 PYEOF
 
 sw='switches("'$victim'")'
@@ -50,7 +53,7 @@ check "the $victim instance switched to the standby (10 -> 5) for good" \
   'len('"$sw"') > 0 and '"$sw"'[-1]["from"] == 10 and '"$sw"'[-1]["to"] == 5'
 check "the standby's $victim output drove the last ticks (> 500 commands)" \
   'get(S, "instances.'$victim'.5", 0) > 500'
-check "the standby's command for the tick in flight came within 20 ms (4 ms deadline + 4.8 ms re-send)" \
+check "the standby's command for the tick in flight came within 20 ms (3.5 ms deadline + 4.8 ms re-send)" \
   ''"$sw"'[-1]["gap_ms"] < 20.0'
 check "the first command through the standby came within 20 ms of the SIGKILL" \
   '0 < ('"$sw"'[-1]["arrival_monotonic_ns"] - L["kills"][0]["sent_monotonic_ns"]) * 1e-6 < 20.0'
