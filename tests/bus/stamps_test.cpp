@@ -19,6 +19,7 @@ msg::TickHeader Header(std::uint64_t tick, std::uint32_t instance, std::int64_t 
 TEST(RepeatFilter, TheTickTakenAgainIsARepeatUnlessItsInstanceSentItAnew) {
   RepeatFilter filter(Stage::kEstimator);
   EXPECT_FALSE(filter.IsRepeat(Header(7, 10, 5000)));  // first sample
+  EXPECT_EQ(filter.switched_from(), 0u);
   EXPECT_TRUE(filter.IsRepeat(Header(7, 10, 5000)));   // re-sent by the same instance
   EXPECT_TRUE(filter.IsRepeat(Header(7, 10, 5000)));   // and again
   // The standby's output of the same tick (re-sent on a release, or a flap)
@@ -32,10 +33,14 @@ TEST(RepeatFilter, TheTickTakenAgainIsARepeatUnlessItsInstanceSentItAnew) {
   // The next tick is new from whichever instance: the standby's, after a
   // failover, and then the primary's tick after it is not its tick again.
   EXPECT_FALSE(filter.IsRepeat(Header(8, 5, 9500)));
+  EXPECT_EQ(filter.switched_from(), 10u) << "the input came from instance 5 after 10";
   EXPECT_TRUE(filter.IsRepeat(Header(8, 10, 9400)));
   EXPECT_FALSE(filter.IsRepeat(Header(9, 10, 9900)));
+  EXPECT_EQ(filter.switched_from(), 5u);
+  EXPECT_FALSE(filter.IsRepeat(Header(10, 10, 10900)));
+  EXPECT_EQ(filter.switched_from(), 0u);
   // Only the upstream stage's stamps count: the others may differ.
-  msg::TickHeader h = Header(9, 10, 9900);
+  msg::TickHeader h = Header(10, 10, 10900);
   h.published_ns()[static_cast<std::size_t>(Stage::kSimulator)] = 123;
   EXPECT_TRUE(filter.IsRepeat(h));
 }

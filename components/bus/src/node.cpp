@@ -189,6 +189,13 @@ void Log(LogLevel level, const char* format, ...) {
   std::fflush(stderr);
 }
 
+void LogInputSwitch(Stage upstream, std::uint32_t from, const msg::TickHeader& header,
+                    std::int64_t taken_ns) {
+  Log(LogLevel::kInfo, "input from %s: instance %u -> %u at tick %llu, taken at %lld ns",
+      ToString(upstream), from, header.instance()[static_cast<std::size_t>(upstream)],
+      static_cast<unsigned long long>(header.tick()), static_cast<long long>(taken_ns));
+}
+
 // ---- stage report ----
 
 StageReporter::StageReporter(Bus& bus, Stage stage, const NodeOptions& options)

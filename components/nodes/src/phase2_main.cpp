@@ -34,7 +34,7 @@ class Phase2Stage {
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::uint64_t tick = in.header().tick();
-    if (!Admit(in.header(), have_problem_, problem_tick_, problem_repeats_)) return;
+    if (!Admit(in.header(), taken_ns, have_problem_, problem_tick_, problem_repeats_)) return;
     have_problem_ = false;
     problem_status_ = in.status() == 0 ? bus::FromMessage(in, problem_) : "estimator reported a bad state";
     reset_warm_start_ = reset_warm_start_ || in.contact_set_changed() != 0;
@@ -47,7 +47,7 @@ class Phase2Stage {
   void OnPhase1(const msg::ContactSolution& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::uint64_t tick = in.header().tick();
-    if (!Admit(in.header(), have_phase1_, phase1_tick_, phase1_repeats_)) return;
+    if (!Admit(in.header(), taken_ns, have_phase1_, phase1_tick_, phase1_repeats_)) return;
     phase1_header_ = in.header();
     phase1_status_ = bus::FromMessage(in, phase1_);
     phase1_tick_ = tick;
@@ -60,9 +60,10 @@ class Phase2Stage {
   // An input of either kind (mutex held): counted; false (dropped) when older
   // than the last tick solved (stale) or a re-send of the last input taken on
   // its side (repeat). One of another tick held on the same side is replaced
-  // by it (mismatched).
-  bool Admit(const msg::TickHeader& header, bool have_same_side, std::uint64_t same_side_tick,
-             bus::RepeatFilter& repeats) {
+  // by it (mismatched). An input from another upstream instance than the
+  // last one is logged (LogInputSwitch).
+  bool Admit(const msg::TickHeader& header, std::int64_t taken_ns, bool have_same_side,
+             std::uint64_t same_side_tick, bus::RepeatFilter& repeats) {
     const std::uint64_t tick = header.tick();
     auto& n = report_.counters();
     n.inputs.fetch_add(1, std::memory_order_relaxed);
@@ -73,6 +74,9 @@ class Phase2Stage {
     if (repeats.IsRepeat(header)) {
       n.repeats.fetch_add(1, std::memory_order_relaxed);
       return false;
+    }
+    if (repeats.switched_from() != 0) {
+      bus::LogInputSwitch(repeats.upstream(), repeats.switched_from(), header, taken_ns);
     }
     if (have_same_side && same_side_tick != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
     return true;

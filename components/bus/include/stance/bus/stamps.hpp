@@ -69,15 +69,22 @@ class RepeatFilter {
     if (have_ && header.tick() == tick_ && (instance != instance_ || published == published_)) {
       return true;
     }
+    switched_from_ = have_ && instance != instance_ ? instance_ : 0;
     have_ = true;
     tick_ = header.tick();
     instance_ = instance;
     published_ = published;
     return false;
   }
+  /// After IsRepeat() returned false: the instance of the upstream stage the
+  /// sample taken before this one came from, when this one came from another
+  /// (a failover, a hot swap or a flap); 0 otherwise.
+  std::uint32_t switched_from() const { return switched_from_; }
+  Stage upstream() const { return static_cast<Stage>(upstream_); }
 
  private:
   std::size_t upstream_;
+  std::uint32_t switched_from_ = 0;
   bool have_ = false;
   std::uint64_t tick_ = 0;
   std::uint32_t instance_ = 0;
