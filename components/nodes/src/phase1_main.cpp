@@ -97,7 +97,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
           return;
         }
         if (repeats.switched_from() != 0) {
-          bus::LogInputSwitch(bus::Stage::kEstimator, repeats.switched_from(), in.header(), taken_ns);
+          bus::LogInputSwitch(bus::Stage::kEstimator, repeats.switched_from(), in.header(),
+                              taken_ns);
         }
         any = true;
         last_tick = tick;
