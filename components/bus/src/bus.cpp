@@ -222,11 +222,11 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   void on_subscriber_discovery(dds::DomainParticipant*,
                                eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ReaderDiscoveryInfo;
-    if (info.status != Info::CHANGED_QOS_READER) {
-      const bool watch = info.info.m_qos.m_userData.data_vec() == kWatchMark;
-      if (watch) registry_->Set(info.info.guid(), info.status == Info::DISCOVERED_READER);
+    if (info.status == Info::CHANGED_QOS_READER) return;
+    if (info.info.m_qos.m_userData.data_vec() == kWatchMark) {
+      registry_->Set(info.info.guid(), info.status == Info::DISCOVERED_READER);
     }
-    if (info.status == Info::CHANGED_QOS_READER || !callback_) return;
+    if (!callback_) return;
     Endpoint(DiscoveryEvent::Kind::kReader, info.status == Info::DISCOVERED_READER, info.info);
   }
 

@@ -189,10 +189,13 @@ void Log(LogLevel level, const char* format, ...) {
   std::fflush(stderr);
 }
 
-void LogInputSwitch(Stage upstream, std::uint32_t from, const msg::TickHeader& header,
+void LogInputSwitch(const RepeatFilter& repeats, const msg::TickHeader& header,
                     std::int64_t taken_ns) {
+  if (repeats.switched_from() == 0) return;
+  const Stage upstream = repeats.upstream();
   Log(LogLevel::kInfo, "input from %s: instance %u -> %u at tick %llu, taken at %lld ns",
-      ToString(upstream), from, header.instance()[static_cast<std::size_t>(upstream)],
+      ToString(upstream), repeats.switched_from(),
+      header.instance()[static_cast<std::size_t>(upstream)],
       static_cast<unsigned long long>(header.tick()), static_cast<long long>(taken_ns));
 }
 

@@ -96,10 +96,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
           n.repeats.fetch_add(1, std::memory_order_relaxed);
           return;
         }
-        if (repeats.switched_from() != 0) {
-          bus::LogInputSwitch(bus::Stage::kEstimator, repeats.switched_from(), in.header(),
-                              taken_ns);
-        }
+        bus::LogInputSwitch(repeats, in.header(), taken_ns);
         any = true;
         last_tick = tick;
         n.last_tick.store(tick, std::memory_order_relaxed);

@@ -75,9 +75,7 @@ class Phase2Stage {
       n.repeats.fetch_add(1, std::memory_order_relaxed);
       return false;
     }
-    if (repeats.switched_from() != 0) {
-      bus::LogInputSwitch(repeats.upstream(), repeats.switched_from(), header, taken_ns);
-    }
+    bus::LogInputSwitch(repeats, header, taken_ns);
     if (have_same_side && same_side_tick != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
     return true;
   }

@@ -84,12 +84,13 @@ enum class LogLevel { kDebug = 0, kInfo = 1, kWarn = 2, kError = 3 };
 void SetLogIdentity(const std::string& name, LogLevel level);
 /// printf-style; one line on stderr: "12:00:01.234567 phase1#10 WARN message".
 void Log(LogLevel level, const char* format, ...) __attribute__((format(printf, 2, 3)));
-/// When a stage's input from `upstream` came from another instance than the
-/// one before it (RepeatFilter::switched_from() is `from`, not 0): one INFO
-/// line, "input from estimator: instance 10 -> 5 at tick 927, taken at T ns"
-/// (T: CLOCK_MONOTONIC), when this stage first used the new instance's output.
+/// After `repeats` took the input `header` (IsRepeat() false): when it came
+/// from another instance of the upstream stage than the one before it
+/// (RepeatFilter::switched_from()), one INFO line, "input from estimator:
+/// instance 10 -> 5 at tick 927, taken at T ns" (T: CLOCK_MONOTONIC), when
+/// this stage first used the new instance's output; nothing otherwise.
 /// deploy/bench-set --failover reads these lines.
-void LogInputSwitch(Stage upstream, std::uint32_t from, const msg::TickHeader& header,
+void LogInputSwitch(const RepeatFilter& repeats, const msg::TickHeader& header,
                     std::int64_t taken_ns);
 
 // ---- stage report ----
