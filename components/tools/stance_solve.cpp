@@ -59,7 +59,7 @@ int SolveLcpFile(const std::string& path, int repeat, int max_pivots) {
 }
 
 int SolveContactFile(const std::string& path, int repeat, contact::Phase1LcpForm form,
-                     contact::Phase2Method method) {
+                     contact::Phase1Objective objective, contact::Phase2Method method) {
   const contact::ContactProblem problem = contact::ReadContactProblemFile(path);
   contact::Phase1Workspace ws1(problem.nv(), problem.contacts());
   contact::Phase2Workspace ws2(problem.nv(), problem.contacts());
@@ -68,6 +68,7 @@ int SolveContactFile(const std::string& path, int repeat, contact::Phase1LcpForm
   contact::Phase1Parameters p1;
   p1.warm_start = false;
   p1.lcp_form = form;
+  p1.objective = objective;
   contact::Phase2Parameters p2;
   p2.warm_start = false;
   p2.method = method;
@@ -82,6 +83,7 @@ int SolveContactFile(const std::string& path, int repeat, contact::Phase1LcpForm
               {"nv", problem.nv()},
               {"contacts", problem.contacts()},
               {"phase1_lcp_form", contact::ToString(form)},
+              {"phase1_objective", contact::ToString(objective)},
               {"phase1", contact::ToJson(r1)}};
   const bool phase1_ok = r1.status == contact::PhaseStatus::kSolved;
   if (phase1_ok) out["phase2"] = contact::ToJson(r2);
@@ -112,6 +114,12 @@ int main(int argc, char** argv) {
                           "design note's 7n + 1 rows); the same optimum either way")
       ->transform(CLI::CheckedTransformer(contact::Phase1LcpFormNames(), CLI::ignore_case))
       ->default_str(contact::ToString(contact::Phase1LcpForm::kFactored));
+  contact::Phase1Objective objective = contact::Phase1Objective::kTracking;
+  contact_cmd->add_option("--objective", objective,
+                          "Phase I's objective: tracking (realize the file's base_velocity_des; "
+                          "without it the same as paper) or paper (the kinetic energy after the step)")
+      ->transform(CLI::CheckedTransformer(contact::Phase1ObjectiveNames(), CLI::ignore_case))
+      ->default_str(contact::ToString(contact::Phase1Objective::kTracking));
   contact::Phase2Method method = contact::Phase2Method::kNewton;
   contact_cmd->add_option("--phase2-method", method,
                           "Phase II's solver: newton (dual of the generator form) or lemke (the "
@@ -125,7 +133,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : kBadInput;
   }
   try {
-    return lcp_cmd->parsed() ? SolveLcpFile(path, repeat, max_pivots) : SolveContactFile(path, repeat, form, method);
+    return lcp_cmd->parsed() ? SolveLcpFile(path, repeat, max_pivots) : SolveContactFile(path, repeat, form, objective, method);
   } catch (const lcp::LcpParseError& e) {
     std::cerr << "stance-solve: " << e.what() << std::endl;
   } catch (const contact::ContactJsonError& e) {

@@ -163,6 +163,108 @@ TEST(Phase1, SlidingContactsGetFrictionOnTheConeBoundaryOpposingTheSlip) {
   EXPECT_NEAR(r.v_b_plus[3], 1.0 - robot.mu * kGravity * p.h, 1e-9) << "decelerates by μ g h";
 }
 
+/// The paper's objective is the tracking one with the zero-momentum target
+/// v_b,des⁺ = −A⁻¹ B v_q⁺ (docs/contact-qp.md, "Tracking form").
+Vector6 ZeroMomentumBaseVelocity(const ContactProblem& p) {
+  const Index nq = p.nq();
+  const VectorX vq_plus = p.v.tail(nq) + p.h * p.qdd_des;
+  return -p.M.topLeftCorner<6, 6>().llt().solve(p.M.topRightCorner(6, nq) * vq_plus);
+}
+
+TEST(ContactQpIdentities, TrackingObjectiveIsTheInertiaWeightedDeviationFromTheTarget) {
+  // ½ zᵀGz + cᵀz with c = R_bᵀ(p − v_b,des⁺) equals
+  // ½‖v_b⁺(z) − v_b,des⁺‖²_A − ½‖p − v_b,des⁺‖²_A for every z, v_b⁺ = A⁻¹R_b z + p.
+  std::mt19937 rng(31);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    ContactProblem p = testing::RandomContactProblem(rng, 3 + trial % 5, 6 + trial % 7);
+    p.base_velocity_des = Vector6::NullaryExpr([&] { return 0.1 * g(rng); });
+    const DenseQp qp = BuildPhase1Qp(p, -1.0, Phase1Objective::kTracking);
+    const Matrix6 A = p.M.topLeftCorner<6, 6>();
+    const Index nq = p.nq();
+    const Vector6 base_free =
+        p.v.head<6>() + A.llt().solve(p.h * (p.f.head<6>() - p.M.topRightCorner(6, nq) * p.qdd_des));
+    const VectorX z = VectorX::NullaryExpr(qp.variables(), [&] { return 0.01 * std::abs(g(rng)); });
+    const Vector6 v_plus = A.llt().solve(RMatrix(p).topRows(6) * z) + base_free;
+    const Vector6 e = v_plus - p.base_velocity_des, e0 = base_free - p.base_velocity_des;
+    const double expected = 0.5 * e.dot(A * e) - 0.5 * e0.dot(A * e0);
+    EXPECT_NEAR(qp.Objective(z), expected, 1e-9 * (1.0 + std::abs(expected))) << "trial " << trial;
+  }
+}
+
+TEST(Phase1, TrackingTheZeroMomentumTargetIsThePapersObjective) {
+  std::mt19937 rng(32);
+  for (int trial = 0; trial < 20; ++trial) {
+    ContactProblem p = testing::RandomContactProblem(rng, 3 + trial % 6, 3 * (1 + trial % 4));
+    Phase1Parameters paper;
+    paper.objective = Phase1Objective::kPaper;
+    paper.limit_normal_impulse = false;  // the tracking form never adds it
+    const Phase1Result a = SolvePhase1(p, nullptr, paper);
+    p.base_velocity_des = ZeroMomentumBaseVelocity(p);
+    Phase1Parameters tracking;
+    tracking.objective = Phase1Objective::kTracking;
+    const Phase1Result b = SolvePhase1(p, nullptr, tracking);
+    ASSERT_EQ(a.status, PhaseStatus::kSolved) << "trial " << trial;
+    ASSERT_EQ(b.status, PhaseStatus::kSolved) << "trial " << trial;
+    // The optimal base wrench, hence v_b⁺, is unique; so are the torques up to
+    // the nullspace, which the base velocity does not see.
+    EXPECT_LT((a.v_b_plus - b.v_b_plus).cwiseAbs().maxCoeff(), 1e-8) << "trial " << trial;
+    EXPECT_EQ(b.kappa, 0.0) << "no κ row with a base target";
+  }
+}
+
+TEST(Phase1, TrackingRealizesAnAchievableBaseMotionThatThePaperBrakes) {
+  // The base sways (v, a) over sticking feet; the legs move to keep the feet
+  // still. Tracking v_b,des⁺ = v + h a realizes it exactly; the paper's
+  // objective predicts the base braked and the feet sliding under it.
+  const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  Vector6 v_base = Vector6::Zero(), a_base = Vector6::Zero();
+  v_base[4] = 0.06;   // 6 cm/s along y
+  a_base[4] = -0.8;   // m/s², well inside μ g = 7.8 m/s²
+  a_base[2] = 0.5;    // rad/s² of yaw
+  ContactProblem p = robot.SwayingProblem(v_base, a_base);
+  p.base_velocity_des = v_base + p.h * a_base;
+  const Phase1Result tracked = SolvePhase1(p);
+  ASSERT_EQ(tracked.status, PhaseStatus::kSolved);
+  EXPECT_LT((tracked.v_b_plus - p.base_velocity_des).norm(), 1e-9);
+  Phase1Parameters paper;
+  paper.objective = Phase1Objective::kPaper;
+  const Phase1Result braked = SolvePhase1(p, nullptr, paper);
+  ASSERT_EQ(braked.status, PhaseStatus::kSolved);
+  EXPECT_GT((braked.v_b_plus - p.base_velocity_des).norm(), 0.1 * v_base.norm())
+      << "the paper's objective brakes the base";
+}
+
+TEST(Phase1, TrackingBeyondTheFrictionConePredictsSlippingOnTheCone) {
+  // Asked for 6 m/s² sideways on μ = 0.2 (μ g ≈ 2 m/s²): the loaded feet's
+  // friction saturates on the cone, the base falls short of its target, and
+  // the feet are predicted to slip against their friction (the legs move as
+  // if the base followed). Pushing down harder buys some friction at the cost
+  // of vertical tracking, so the base gets somewhat more than μ g h.
+  testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  robot.mu = 0.2;
+  Vector6 a_base = Vector6::Zero();
+  a_base[4] = 6.0;
+  ContactProblem p = robot.SwayingProblem(Vector6::Zero(), a_base);
+  p.base_velocity_des = p.h * a_base;
+  const Phase1Result r = SolvePhase1(p);
+  ASSERT_EQ(r.status, PhaseStatus::kSolved);
+  EXPECT_LE(r.max_violation, 1e-9);
+  const Index n = 4;
+  const VectorX vq_plus = p.v.tail(12) + p.h * p.qdd_des;
+  double friction_y = 0.0;
+  for (Index i = 0; i < n; ++i) {
+    const double tangential = r.z[n + i] + r.z[2 * n + i] + r.z[3 * n + i] + r.z[4 * n + i];
+    if (r.z[i] > 1e-6) EXPECT_NEAR(tangential, robot.mu * r.z[i], 1e-9) << "contact " << i << " on the cone";
+    const double slip_y = p.T.col(i).head<6>().dot(r.v_b_plus) + p.T.col(i).tail(12).dot(vq_plus);
+    EXPECT_LT(slip_y, -1e-4) << "contact " << i << " slips toward −y";
+    friction_y += r.z[3 * n + i] - r.z[4 * n + i];
+  }
+  EXPECT_GT(friction_y, 0.0) << "friction pushes the robot along +y, against the slip";
+  EXPECT_LT(r.v_b_plus[4], 0.6 * p.base_velocity_des[4]) << "the cone cannot deliver the target";
+  EXPECT_GT(r.v_b_plus[4], robot.mu * kGravity * p.h * 0.99);
+}
+
 TEST(Phase1, SatisfiesKktConditionsOnRandomFeasibleProblems) {
   std::mt19937 rng(17);
   int checked = 0;

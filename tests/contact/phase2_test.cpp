@@ -221,6 +221,28 @@ TEST_P(Phase2Methods, SymmetricStanceGetsSymmetricForcesAndAnalyticTorques) {
   }
 }
 
+TEST_P(Phase2Methods, KeepsTheTrackedBaseMotionOfPhaseOne) {
+  // With the tracking objective the optimal set is still z* + null(R_b) ∩ cone
+  // (c = R_bᵀ(p − v_b,des⁺) lies in range(R_bᵀ)): Phase II changes the
+  // distribution, not the base wrench, so the realized base motion and the
+  // no-penetration rows stay those of Phase I.
+  const testing::PointFootRobot robot = testing::PointFootRobot::Quadruped();
+  Vector6 v_base = Vector6::Zero(), a_base = Vector6::Zero();
+  v_base << 0.05, 0.0, 0.1, 0.02, 0.06, 0.0;
+  a_base << 0.5, -0.3, 0.8, 1.0, -0.8, 0.2;
+  ContactProblem p = robot.SwayingProblem(v_base, a_base);
+  p.base_velocity_des = v_base + p.h * a_base;
+  const Both b = SolveBoth(p, params());
+  ASSERT_EQ(b.phase1.status, PhaseStatus::kSolved);
+  ASSERT_EQ(b.phase2.status, PhaseStatus::kSolved);
+  MatrixX R(p.nv(), 20);
+  R << p.N, p.S, -p.S, p.T, -p.T;
+  const Vector6 wrench1 = R.topRows(6) * b.phase1.z, wrench2 = R.topRows(6) * b.phase2.z;
+  EXPECT_LT((wrench1 - wrench2).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + wrench1.cwiseAbs().maxCoeff()));
+  EXPECT_LT((b.phase1.v_b_plus - p.base_velocity_des).norm(), 1e-9);
+  EXPECT_LE(b.phase2.x.squaredNorm(), b.phase1.x.squaredNorm() * (1.0 + 1e-9));
+}
+
 TEST_P(Phase2Methods, IsDeterministicAndIndependentOfPhaseOneDistribution) {
   // Phase I's optimum is not unique; Phase II's is. Two different Phase I
   // distributions of the same problem (cold start, and warm start from a

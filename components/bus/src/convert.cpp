@@ -88,6 +88,8 @@ ConvertError ToMessage(const contact::ContactProblem& p, const std::vector<Index
   for (std::size_t i = 0; i < msg::MAX_CONTACTS; ++i) {
     out.foot()[i] = i < foot.size() ? static_cast<std::uint32_t>(foot[i]) : 0u;
   }
+  out.has_base_velocity_des(p.base_velocity_des.size() == 6 ? 1u : 0u);
+  CopyOut(p.base_velocity_des, out.base_velocity_des());
   return nullptr;
 }
 
@@ -139,6 +141,13 @@ ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem&
     for (Index j = 0; j < nq; ++j) p.effort_limit[j] = in.effort_limit()[static_cast<std::size_t>(j)];
   } else {
     Fit(p.effort_limit, 0);
+  }
+  if (in.has_base_velocity_des() != 0) {
+    if (!AllFinite(in.base_velocity_des(), 6)) return "base_velocity_des: non-finite entry";
+    Fit(p.base_velocity_des, 6);
+    for (Index r = 0; r < 6; ++r) p.base_velocity_des[r] = in.base_velocity_des()[static_cast<std::size_t>(r)];
+  } else {
+    Fit(p.base_velocity_des, 0);
   }
   return nullptr;
 }
@@ -226,6 +235,7 @@ STANCE_CAPACITY(ContactProblem, M, double, stance::msg::MAX_DOF * stance::msg::M
 STANCE_CAPACITY(ContactProblem, N, double, stance::msg::MAX_DOF * stance::msg::MAX_CONTACTS);
 STANCE_CAPACITY(ContactProblem, qdd_des, double, stance::msg::MAX_JOINTS);
 STANCE_CAPACITY(ContactProblem, mu, double, stance::msg::MAX_CONTACTS);
+STANCE_CAPACITY(ContactProblem, base_velocity_des, double, 6);
 STANCE_CAPACITY(ContactSolution, z, double, 5 * stance::msg::MAX_CONTACTS);
 STANCE_CAPACITY(ContactSolution, x, double, stance::msg::MAX_JOINTS);
 STANCE_CAPACITY(JointCommand, tau, double, stance::msg::MAX_JOINTS);

@@ -54,7 +54,9 @@ nlohmann::json ToJson(const msg::ContactProblem& p) {
           {"mu", Head(p.mu(), n)},
           {"has_effort_limit", p.has_effort_limit()},
           {"effort_limit", Head(p.effort_limit(), p.has_effort_limit() != 0 ? nq : 0)},
-          {"foot", Head(p.foot(), n)}};
+          {"foot", Head(p.foot(), n)},
+          {"has_base_velocity_des", p.has_base_velocity_des()},
+          {"base_velocity_des", Head(p.base_velocity_des(), p.has_base_velocity_des() != 0 ? 6 : 0)}};
 }
 
 nlohmann::json ToJson(const msg::ContactSolution& s) {

@@ -68,6 +68,9 @@ ContactProblem ContactProblemFromJson(const json& j, const std::string& source) 
     p.mu[i] = Number(Member(c, "mu", source, where), source, where + "mu");
   }
   if (j.contains("effort_limit")) p.effort_limit = Vector(j.at("effort_limit"), source, "effort_limit", nv - 6);
+  if (j.contains("base_velocity_des")) {
+    p.base_velocity_des = Vector(j.at("base_velocity_des"), source, "base_velocity_des", 6);
+  }
   const std::string error = Validate(p);
   if (!error.empty()) throw ContactJsonError(source + ": " + error);
   return p;
@@ -94,6 +97,7 @@ json ToJson(const ContactProblem& p) {
   }
   json j = {{"h", p.h}, {"M", M}, {"f", Array(p.f)}, {"v", Array(p.v)}, {"qdd_des", Array(p.qdd_des)}, {"contacts", contacts}};
   if (p.effort_limit.size() > 0) j["effort_limit"] = Array(p.effort_limit);
+  if (p.base_velocity_des.size() > 0) j["base_velocity_des"] = Array(p.base_velocity_des);
   return j;
 }
 

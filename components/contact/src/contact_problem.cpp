@@ -34,13 +34,17 @@ std::string Validate(const ContactProblem& p) {
   if (p.effort_limit.size() != 0 && p.effort_limit.size() != nq) {
     return SizeMismatch("effort_limit", nq, 1, p.effort_limit.size(), 1) + " (or empty)";
   }
+  if (p.base_velocity_des.size() != 0 && p.base_velocity_des.size() != 6) {
+    return SizeMismatch("base_velocity_des", 6, 1, p.base_velocity_des.size(), 1) + " (or empty)";
+  }
   const struct {
     const char* name;
     bool finite;
   } fields[] = {{"M", p.M.allFinite()},   {"f", p.f.allFinite()}, {"v", p.v.allFinite()},
                 {"qdd_des", p.qdd_des.allFinite()}, {"N", p.N.allFinite()}, {"S", p.S.allFinite()},
                 {"T", p.T.allFinite()},   {"mu", p.mu.allFinite()},
-                {"effort_limit", p.effort_limit.allFinite()}};
+                {"effort_limit", p.effort_limit.allFinite()},
+                {"base_velocity_des", p.base_velocity_des.allFinite()}};
   for (const auto& field : fields) {
     if (!field.finite) return std::string(field.name) + ": contains NaN or infinity";
   }
@@ -67,9 +71,10 @@ bool IsWellFormed(const ContactProblem& p) {
     return false;
   }
   if (p.mu.size() != n || (p.effort_limit.size() != 0 && p.effort_limit.size() != nv - 6)) return false;
+  if (p.base_velocity_des.size() != 0 && p.base_velocity_des.size() != 6) return false;
   if (!(AllFinite(p.M) && AllFinite(p.f) && AllFinite(p.v) && AllFinite(p.qdd_des) &&
         AllFinite(p.N) && AllFinite(p.S) && AllFinite(p.T) && AllFinite(p.mu) &&
-        AllFinite(p.effort_limit))) {
+        AllFinite(p.effort_limit) && AllFinite(p.base_velocity_des))) {
     return false;
   }
   return (n == 0 || p.mu.minCoeff() >= 0.0) &&

@@ -35,6 +35,25 @@ const std::map<std::string, Phase1LcpForm>& Phase1LcpFormNames() {
   return names;
 }
 
+const char* ToString(Phase1Objective objective) {
+  switch (objective) {
+    case Phase1Objective::kTracking: return "tracking";
+    case Phase1Objective::kPaper: return "paper";
+  }
+  return "unknown";
+}
+
+const std::map<std::string, Phase1Objective>& Phase1ObjectiveNames() {
+  static const std::map<std::string, Phase1Objective> names{
+      {ToString(Phase1Objective::kTracking), Phase1Objective::kTracking},
+      {ToString(Phase1Objective::kPaper), Phase1Objective::kPaper}};
+  return names;
+}
+
+bool TracksBaseTarget(const ContactProblem& problem, Phase1Objective objective) {
+  return objective == Phase1Objective::kTracking && problem.base_velocity_des.size() == 6;
+}
+
 namespace {
 
 /// Rank of the factored KKT matrix: base wrench (6) and no-penetration rows
@@ -102,7 +121,8 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   const Stopwatch clock;
   const Index nv = problem.nv(), nq = problem.nq(), n = problem.contacts();
   const Index m = 5 * n;
-  const Index size = 7 * n + (params.limit_normal_impulse && n > 0 ? 1 : 0);
+  const bool tracking = TracksBaseTarget(problem, params.objective);
+  const Index size = 7 * n + (params.limit_normal_impulse && !tracking && n > 0 ? 1 : 0);
   const double h = problem.h;
   result.lcp = lcp::LcpResult{};
   result.frictionless = lcp::LcpResult{};
@@ -144,9 +164,15 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   Vector6 Bqdd;
   Bqdd.noalias() = B * problem.qdd_des;
   const Vector6 p = v_b + llt.solve(h * (f_b - Bqdd));  // base velocity without contact
-  Vector6 Bv;
-  Bv.noalias() = B * vq_plus;
-  const Vector6 u = p + llt.solve(Bv);
+  // c = R_bᵀ u: u = p − v_b,des⁺ (tracking), p + A⁻¹ B v_q⁺ (paper).
+  Vector6 u;
+  if (tracking) {
+    u = p - problem.base_velocity_des;
+  } else {
+    Vector6 Bv;
+    Bv.noalias() = B * vq_plus;
+    u = p + llt.solve(Bv);
+  }
 
   const auto N_b = problem.N.topRows(6);
   const auto N_q = problem.N.bottomRows(nq);

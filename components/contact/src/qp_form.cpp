@@ -53,7 +53,7 @@ void TorquesFromImpulses(const ContactProblem& problem, const VectorX& z, Vector
       problem.f.tail(nq);
 }
 
-DenseQp BuildPhase1Qp(const ContactProblem& problem, double kappa) {
+DenseQp BuildPhase1Qp(const ContactProblem& problem, double kappa, Phase1Objective objective) {
   RequireValid(problem);
   const Index nq = problem.nq(), n = problem.contacts(), m = 5 * n;
   const double h = problem.h;
@@ -65,7 +65,9 @@ DenseQp BuildPhase1Qp(const ContactProblem& problem, double kappa) {
   const MatrixX R_b = R.topRows(6);
   const VectorX vq_plus = problem.v.tail(nq) + h * problem.qdd_des;
   const Vector6 p = problem.v.head<6>() + llt.solve(h * (problem.f.head<6>() - B * problem.qdd_des));
-  const Vector6 u = p + llt.solve(B * vq_plus);
+  const Vector6 u = TracksBaseTarget(problem, objective)
+                        ? Vector6(p - problem.base_velocity_des)
+                        : Vector6(p + llt.solve(B * vq_plus));
   const MatrixX Z = llt.solve(R_b);
 
   DenseQp qp;

@@ -168,7 +168,7 @@ Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 Workspace::~Workspace() = default;
 
 void Workspace::ResetContacts() {
-  for (FootState& f : feet_) f.active = false;
+  for (FootState& f : feet_) f.active = f.touching = false;
   active_.clear();
   changed_ = true;
 }
@@ -205,6 +205,7 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
   const std::size_t previous_count = workspace.active_.size();
   bool changed = false;
   workspace.active_.clear();
+  const bool planned = desired.feet.size() == workspace.feet_.size();
   for (std::size_t k = 0; k < workspace.feet_.size(); ++k) {
     const model::FootDescription& foot = d.feet[k];
     const SimTK::MobilizedBody& mobod =
@@ -215,15 +216,17 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
     fs.gap = n.dot(fs.p_WC) - params.ground.height - foot.radius;
     const SimTK::Vec3 p_BP = mobod.findStationAtGroundPoint(s, model::ToSimTK(fs.p_WP));
     fs.normal_speed = n.dot(model::ToEigen(mobod.findStationVelocityInGround(s, p_BP)));
+    fs.v_WC = model::ToEigen(mobod.findStationVelocityInGround(s, model::ToSimTK(foot.p_BC)));
     fs.R_WK = R_WK;
     const ContactDetection& cd = params.detection;
-    const bool was_active = fs.active;
-    if (was_active) {
-      fs.active = fs.gap <= cd.release_gap && fs.normal_speed <= cd.release_speed;
+    if (fs.touching) {
+      fs.touching = fs.gap <= cd.release_gap && fs.normal_speed <= cd.release_speed;
     } else {
-      fs.active = fs.gap <= cd.activate_gap && fs.normal_speed >= -cd.max_approach_speed &&
-                  fs.normal_speed <= cd.max_activate_speed;
+      fs.touching = fs.gap <= cd.activate_gap && fs.normal_speed >= -cd.max_approach_speed &&
+                    fs.normal_speed <= cd.max_activate_speed;
     }
+    const bool was_active = fs.active;
+    fs.active = fs.touching && !(planned && desired.feet[k].phase == FootPhase::kSwing);
     changed = changed || (fs.active != was_active);
     if (fs.active) workspace.active_.push_back(static_cast<Index>(k));
   }
@@ -261,29 +264,62 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
   if (problem.qdd_des.size() != nq) problem.qdd_des.resize(nq);
   problem.qdd_des = desired.qdd + params.gains.kp * (desired.q - state.q) +
                     params.gains.kd * (desired.qd - state.v.tail(nq));
-  // Base task: make q̈_des consistent with the stance.
+  // Base task: make q̈_des consistent with the stance; swing feet follow
+  // their references.
   const BaseTask& bt = params.base_task;
   workspace.base_task_active_ = bt.enabled && desired.has_base && nc >= bt.min_contacts && nc > 0;
+  Vector6 a_b = Vector6::Zero();  // base acceleration target (world frame, angular first as in v)
   if (workspace.base_task_active_) {
-    const Index m = 3 * nc;
+    Vector3 a = desired.a_WB + bt.gains.kp * (desired.p_WB - state.p_WB) +
+                bt.gains.kd * (desired.v_WB - state.v.segment<3>(3));
+    const double horizontal = (a - n.dot(a) * n).norm();
+    if (horizontal > bt.max_horizontal_acceleration) {
+      const Vector3 a_n = n.dot(a) * n;
+      a = a_n + (a - a_n) * (bt.max_horizontal_acceleration / horizontal);
+    }
+    if (a.norm() > bt.max_acceleration) a *= bt.max_acceleration / a.norm();
+    const Eigen::AngleAxisd error(desired.q_WB * state.q_WB.normalized().conjugate());
+    Vector3 alpha = desired.dw_WB + bt.gains.kp * error.angle() * error.axis() +
+                    bt.gains.kd * (desired.w_WB - state.v.head<3>());
+    if (alpha.norm() > bt.max_angular_acceleration)
+      alpha *= bt.max_angular_acceleration / alpha.norm();
+    a_b << alpha, a;
+  }
+  Index m = 0;  // task rows: 3 per stance foot (with the base task), 3 per swing foot
+  if (workspace.base_task_active_) {
+    // rhs = −J_b a_b − J v / h for the stance feet.
+    m = 3 * nc;
     auto Jc = sb.Jc.topRows(m);
     Jc.topRows(nc) = problem.S.transpose();
     Jc.middleRows(nc, nc) = problem.T.transpose();
     Jc.bottomRows(nc) = problem.N.transpose();
-    // Base acceleration target (world frame, angular first as in v).
-    Vector3 a = desired.a_WB + params.base_task.gains.kp * (desired.p_WB - state.p_WB) +
-                bt.gains.kd * (desired.v_WB - state.v.segment<3>(3));
-    if (a.norm() > bt.max_acceleration) a *= bt.max_acceleration / a.norm();
-    const Eigen::AngleAxisd error(desired.q_WB * state.q_WB.normalized().conjugate());
-    Vector3 alpha = bt.gains.kp * error.angle() * error.axis() - bt.gains.kd * state.v.head<3>();
-    if (alpha.norm() > bt.max_angular_acceleration)
-      alpha *= bt.max_angular_acceleration / alpha.norm();
-    Vector6 a_b;
-    a_b << alpha, a;
-    // rhs = −J_b a_b − J v / h − J_q q̈_pd, then the least-norm joint correction.
+    sb.rhs.head(m).noalias() = -(1.0 / params.h) * (Jc * state.v);
+  }
+  if (planned) {
+    const PdGains& sg = params.swing_task.gains;
+    for (std::size_t k = 0; k < workspace.feet_.size(); ++k) {
+      const FootReference& ref = desired.feet[k];
+      const FootState& fs = workspace.feet_[k];
+      if (ref.phase != FootPhase::kSwing || fs.active) continue;
+      const model::FootDescription& foot = d.feet[k];
+      const SimTK::MobilizedBody& mobod =
+          matter.getMobilizedBody(sb.mobods[static_cast<std::size_t>(foot.body)]);
+      const Vector3 r = fs.p_WC - ToEigen3(mobod.getBodyOriginLocation(s));
+      const auto Jb = sb.body_jacobians.middleRows(6 * foot.body, 6);
+      for (int c = 0; c < nv; ++c) {
+        sb.Jc.block<3, 1>(m, c) = Jb.block<3, 1>(3, c) + Jb.block<3, 1>(0, c).cross(r);
+      }
+      const Vector3 v_target = ref.v_WC + params.h * (ref.a_WC + sg.kp * (ref.p_WC - fs.p_WC) +
+                                                      sg.kd * (ref.v_WC - fs.v_WC));
+      sb.rhs.segment<3>(m) = (v_target - fs.v_WC) / params.h;
+      m += 3;
+    }
+  }
+  if (m > 0) {
+    // rhs −= J_b a_b + J_q q̈_pd, then the least-norm joint correction.
+    auto Jc = sb.Jc.topRows(m);
     auto rhs = sb.rhs.head(m);
-    rhs.noalias() = -Jc.leftCols<6>() * a_b;
-    rhs.noalias() -= (1.0 / params.h) * (Jc * state.v);
+    rhs.noalias() -= Jc.leftCols<6>() * a_b;
     rhs.noalias() -= Jc.rightCols(nq) * problem.qdd_des;
     auto JJt = sb.JJt.topLeftCorner(m, m);
     JJt.noalias() = Jc.rightCols(nq) * Jc.rightCols(nq).transpose();
@@ -294,6 +330,12 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
     y = rhs;
     sb.llt.solveInPlace(y);
     problem.qdd_des.noalias() += Jc.rightCols(nq).transpose() * y;
+  }
+  if (workspace.base_task_active_) {
+    if (problem.base_velocity_des.size() != 6) problem.base_velocity_des.resize(6);
+    problem.base_velocity_des = state.v.head<6>() + params.h * a_b;
+  } else if (problem.base_velocity_des.size() != 0) {
+    problem.base_velocity_des.resize(0);
   }
 
   if (sb.effort_limit.size() == 0) {

@@ -25,12 +25,14 @@ using namespace stance;
 
 /// Phase I by Ipopt on the explicit QP, checked the way Phase1Solver checks its own.
 void SolveWithIpopt(reference::IpoptQpSolver& ipopt, const contact::ContactProblem& problem,
-                    double verify_tolerance, contact::Phase1Result& result) {
+                    const contact::Phase1Parameters& params, contact::Phase1Result& result) {
+  const double verify_tolerance = params.verify_tolerance;
   const auto start = std::chrono::steady_clock::now();
   result.lcp = {};
   result.kappa = 0.0;
   try {
-    const contact::DenseQp qp = contact::BuildPhase1Qp(problem);
+    // Without the κ row (Ipopt solves no frictionless problem first).
+    const contact::DenseQp qp = contact::BuildPhase1Qp(problem, -1.0, params.objective);
     const reference::ReferenceResult r = ipopt.Solve(qp);
     result.lcp.pivots = r.iterations;
     const double scale = 1.0 + (r.x.size() > 0 ? r.x.cwiseAbs().maxCoeff() : 0.0) +
@@ -114,7 +116,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
                    static_cast<unsigned long long>(tick), bad);
         } else {
           if (use_ipopt) {
-            SolveWithIpopt(ipopt, problem, params.verify_tolerance, result);
+            SolveWithIpopt(ipopt, problem, params, result);
           } else {
             if (in.contact_set_changed() != 0) workspace.ResetWarmStart();
             contact::Phase1Solver::Solve(problem, params, workspace, result);
@@ -133,9 +135,10 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
         report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
       });
 
-  bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, solver %s (%s LCP)",
-           opt.bus.domain, opt.bus.transport.c_str(), opt.strength, solver.c_str(),
-           contact::ToString(params.lcp_form));
+  bus::Log(bus::LogLevel::kInfo,
+           "ready on domain %d (%s), strength %d, solver %s (%s LCP, %s objective)", opt.bus.domain,
+           opt.bus.transport.c_str(), opt.strength, solver.c_str(),
+           contact::ToString(params.lcp_form), contact::ToString(params.objective));
   return bus::ServeStage(signals, dds, report, [&] { return out.downstream(); }, again);
 }
 
@@ -159,6 +162,12 @@ int main(int argc, char** argv) {
                  "without the normal-impulse row, milliseconds per solve)")
       ->check(CLI::IsMember({"lemke", "ipopt"}))
       ->capture_default_str();
+  app.add_option("--objective", params.objective,
+                 "What Phase I minimizes: tracking (the deviation from the estimator's desired "
+                 "base motion, which it then realizes) or paper (the kinetic energy after the "
+                 "step, which brakes the base); docs/contact-qp.md")
+      ->transform(CLI::CheckedTransformer(contact::Phase1ObjectiveNames(), CLI::ignore_case))
+      ->default_str(contact::ToString(contact::Phase1Objective::kTracking));
   app.add_option("--lcp-form", params.lcp_form,
                  "Lemke's LCP: factored (pyramid generators, rank ≤ 14, O(n) per pivot) or dense "
                  "(the design note's 7n + 1 rows); the same optimum either way")

@@ -140,6 +140,15 @@ void ReadControl(Reader r, StandConfig& c) {
   c.gains.kp = r.Number("kp", c.gains.kp, 0.0);
   c.gains.kd = r.Number("kd", c.gains.kd, 0.0);
   c.phase2 = r.Bool("phase2", c.phase2);
+  if (r.Has("phase1_objective")) {
+    const std::string name = r.String("phase1_objective");
+    const auto& names = contact::Phase1ObjectiveNames();
+    const auto it = names.find(name);
+    if (it == names.end()) {
+      r.Fail("phase1_objective", "expected \"tracking\" or \"paper\", got \"" + name + "\"");
+    }
+    c.phase1_objective = it->second;
+  }
   if (r.Has("contact_detection")) {
     Reader d = r.Object("contact_detection");
     estimator::ContactDetection& cd = c.detection;

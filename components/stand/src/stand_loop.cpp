@@ -64,7 +64,8 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   contact::Phase2Workspace p2ws(nv, nf);
   contact::Phase1Result r1;
   contact::Phase2Result r2;
-  const contact::Phase1Parameters p1;
+  contact::Phase1Parameters p1;
+  p1.objective = c.phase1_objective;
   const contact::Phase2Parameters p2;
 
   const VectorX& limit = model.effort_limits();

@@ -45,6 +45,12 @@ struct ContactProblem {
   VectorX mu;
   /// Joint effort limits (nq), > 0, or empty when unlimited [N·m, N].
   VectorX effort_limit;
+  /// Desired base velocity after the step v_b,des⁺ (6: angular then linear, in
+  /// the layout and frame of v's first six entries) [rad/s, m/s], or empty:
+  /// no base target. Phase I's tracking objective (Phase1Objective::kTracking)
+  /// minimizes ½‖v_b⁺ − v_b,des⁺‖²_A; without a target it is the paper's
+  /// kinetic energy (docs/contact-qp.md, "Tracking form").
+  VectorX base_velocity_des;
 
   Index nv() const { return M.rows(); }
   Index nq() const { return M.rows() - 6; }
@@ -53,7 +59,8 @@ struct ContactProblem {
 
 /// Returns an empty string when `problem` is well formed, otherwise a message
 /// naming the first offending field and the sizes expected and found
-/// (e.g. "S: expected 18 x 4, got 18 x 3"). Checks sizes, finiteness, h > 0,
+/// (e.g. "S: expected 18 x 4, got 18 x 3"). Checks sizes (base_velocity_des: 6
+/// or empty), finiteness, h > 0,
 /// μ ≥ 0, effort limits > 0 and symmetry of M. Positive definiteness of the
 /// base block is checked by the solvers (it needs a factorization).
 std::string Validate(const ContactProblem& problem);

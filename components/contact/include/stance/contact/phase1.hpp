@@ -10,12 +10,29 @@
 // with A, B the base blocks of M, Z = A⁻¹ R_b and p = v_b + A⁻¹ h (f_b − B q̈_des).
 // Only the 6 × 6 base block is factorized; M⁻¹ is never formed.
 //
+// Two objectives (Phase1Parameters::objective), one QP structure: only c differs.
+//  - kPaper: the kinetic energy after the step, ½ v⁺ᵀ M v⁺, with the joint
+//    velocities prescribed: c = R_bᵀ (p + A⁻¹ B v_q⁺). Friction brakes the
+//    base's momentum, so a commanded base motion is predicted as feet sliding
+//    under a still base (docs/stand-config.md, "Results").
+//  - kTracking (default): the kinetic-energy metric of the deviation from the
+//    desired motion, ½ ‖v⁺ − v_des⁺‖²_M with v_des⁺ = [v_b,des⁺; v_q⁺]:
+//    c = R_bᵀ (p − v_b,des⁺), v_b,des⁺ = ContactProblem::base_velocity_des.
+//    The paper's objective is the special case v_b,des⁺ = −A⁻¹ B v_q⁺, and a
+//    problem without a base target is solved with it. Friction stays in the
+//    cone and contact unilateral, so a motion the cone cannot deliver is still
+//    predicted as slipping. docs/contact-qp.md, "Tracking form", derives it.
+//
 // The paper's optional row 1ᵀc_N ≤ κ, with κ the total normal impulse of the
-// frictionless problem, is used by default (Phase1Parameters::
-// limit_normal_impulse): without it, a sliding contact lets the QP buy extra
-// friction with extra normal impulse (for a body sliding at 1 m/s on μ = 0.2
-// the normal impulses came out 20× its weight), which no physical contact
-// does. The frictionless problem is one more LCP of 2n rows.
+// frictionless problem, is used by default with the paper's objective
+// (Phase1Parameters::limit_normal_impulse): without it, a sliding contact lets
+// the QP buy extra friction with extra normal impulse (for a body sliding at
+// 1 m/s on μ = 0.2 the normal impulses came out 20× its weight), which no
+// physical contact does. The frictionless problem is one more LCP of 2n rows.
+// With a base target the row is never added: the target already prices the
+// normal impulse (more of it moves the base off its desired vertical
+// velocity), and the frictionless optimum's total is no bound on what a
+// tracked motion needs (it made 316 of 10,000 sway ticks infeasible).
 //
 // The torques follow from the joint rows of the dynamics:
 //
@@ -68,12 +85,28 @@ const char* ToString(Phase1LcpForm form);
 /// Every form by its ToString() name (for command-line options).
 const std::map<std::string, Phase1LcpForm>& Phase1LcpFormNames();
 
+/// What Phase I minimizes (see the top of this file). Values travel in
+/// configs by name: never rename.
+enum class Phase1Objective : std::uint32_t {
+  kTracking = 0,  ///< ½‖v⁺ − v_des⁺‖²_M: realizes ContactProblem::base_velocity_des.
+  kPaper = 1,     ///< ½ v⁺ᵀ M v⁺: the paper's kinetic energy (brakes the base).
+};
+const char* ToString(Phase1Objective objective);
+/// Every objective by its ToString() name (for command-line options).
+const std::map<std::string, Phase1Objective>& Phase1ObjectiveNames();
+
+/// True when Phase I with `objective` tracks the problem's base target, i.e.
+/// c = R_bᵀ (p − v_b,des⁺) (and no κ row is added).
+bool TracksBaseTarget(const ContactProblem& problem, Phase1Objective objective);
+
 struct Phase1Parameters {
   lcp::LemkeParameters lemke;
+  Phase1Objective objective = Phase1Objective::kTracking;
   Phase1LcpForm lcp_form = Phase1LcpForm::kFactored;
   /// Reuse the previous tick's LCP basis (kept in the workspace).
   bool warm_start = true;
-  /// Add the row 1ᵀc_N ≤ κ (κ from the frictionless problem), see above.
+  /// Add the row 1ᵀc_N ≤ κ (κ from the frictionless problem) when the base
+  /// target is not tracked, see above.
   bool limit_normal_impulse = true;
   /// Feasibility tolerance of the final check, relative to the problem's
   /// velocity scale (for no penetration) and impulse scale (friction).
@@ -90,7 +123,8 @@ struct Phase1Result {
   VectorX z;              ///< Contact impulses [N·s] (ordering: contact_problem.hpp).
   VectorX x;              ///< Joint torques [N·m]; zero unless status == kSolved.
   Vector6 v_b_plus;       ///< Base velocity after the step [m/s, rad/s].
-  /// ½ zᵀGz + cᵀz: the kinetic energy after the step up to a constant [J].
+  /// ½ zᵀGz + cᵀz: the objective (kinetic energy after the step, or of the
+  /// deviation from the desired motion) up to a constant [J].
   double objective = 0.0;
   double max_violation = 0.0;  ///< Largest violation of the QP's constraints.
   double seconds = 0.0;   ///< Wall time of the whole phase (assembly + solve) [s].

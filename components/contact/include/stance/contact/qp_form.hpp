@@ -25,9 +25,11 @@ struct DenseQp {
 
 /// Phase I in z (5n variables, z ≥ 0; rows: n friction, n no-penetration,
 /// then, when kappa ≥ 0, the row κ − 1ᵀc_N ≥ 0 — pass Phase1Result::kappa to
-/// get the QP Phase1Solver solved with limit_normal_impulse).
+/// get the QP Phase1Solver solved with limit_normal_impulse). `objective`
+/// picks c as Phase1Solver does (phase1.hpp).
 /// Throws std::invalid_argument when Validate(problem) fails or A is not PD.
-DenseQp BuildPhase1Qp(const ContactProblem& problem, double kappa = -1.0);
+DenseQp BuildPhase1Qp(const ContactProblem& problem, double kappa = -1.0,
+                      Phase1Objective objective = Phase1Objective::kTracking);
 
 /// For contact impulses z (5n) of Phase I's QP, whoever solved it: the joint
 /// torques x(z) (nq) and the base velocity after the step v_b⁺ (6), by the

@@ -25,8 +25,22 @@
 
 namespace stance::estimator {
 
+/// What a foot is scheduled to do. A foot in kStance is in the contact
+/// problem once the estimator detects it touching; a foot in kSwing is left
+/// out of it even while it still touches (lift-off) and follows its
+/// reference.
+enum class FootPhase : std::uint8_t { kStance = 0, kSwing = 1 };
+
+/// Reference of one foot's sphere centre C, world frame. Used in kSwing only.
+struct FootReference {
+  FootPhase phase = FootPhase::kStance;
+  Vector3 p_WC = Vector3::Zero();  ///< [m]
+  Vector3 v_WC = Vector3::Zero();  ///< [m/s]
+  Vector3 a_WC = Vector3::Zero();  ///< [m/s²]
+};
+
 /// One reference sample: joints (sizes nq) and, when `has_base`, the base
-/// pose trajectory (world frame; v and a of the base origin).
+/// pose trajectory (world frame; v and a of the base origin, ω and ω̇).
 struct MotionSample {
   VectorX q;    ///< [rad, m]
   VectorX qd;   ///< [rad/s, m/s]
@@ -35,8 +49,12 @@ struct MotionSample {
   Vector3 p_WB = Vector3::Zero();  ///< [m]
   Vector3 v_WB = Vector3::Zero();  ///< [m/s]
   Vector3 a_WB = Vector3::Zero();  ///< [m/s²]
-  Eigen::Quaterniond q_WB =
-      Eigen::Quaterniond::Identity();  ///< Base orientation (angular rates 0).
+  Eigen::Quaterniond q_WB = Eigen::Quaterniond::Identity();  ///< Base orientation.
+  Vector3 w_WB = Vector3::Zero();   ///< Base angular velocity, W [rad/s].
+  Vector3 dw_WB = Vector3::Zero();  ///< Base angular acceleration, W [rad/s²].
+  /// Per foot (nf, the model's foot order), or empty: no foot plan (every
+  /// touching foot stands).
+  std::vector<FootReference> feet;
 };
 
 struct SwayParameters {

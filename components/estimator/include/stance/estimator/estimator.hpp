@@ -34,6 +34,12 @@
 //                  impulse that stops the whole robot in one tick. The base
 //                  task instead lets the legs yield, decelerating the base at
 //                  most at max_base_acceleration.
+//                  Feet the motion puts in swing add three rows each: after
+//                  the step their sphere centre moves at the reference
+//                  velocity plus a PD correction (SwingTask),
+//                      J_q q̈ = (v_ref + h(a_ref + Kp e + Kd ė) − J v)/h − J_b a_b.
+//   base_velocity_des  v_b + h a_b when the base task shaped q̈_des (Phase I's
+//                  tracking target), else empty.
 //   mu, v, h, effort limits.
 //
 // Contact i of the problem is foot Workspace::active()[i].
@@ -49,6 +55,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -94,8 +101,16 @@ struct BaseTask {
   bool enabled = true;
   PdGains gains{400.0, 40.0};               ///< On the base pose error (position and rotation).
   double max_acceleration = 20.0;           ///< [m/s²] norm of the linear part.
+  /// [m/s²] norm of the horizontal part (a motion the friction cone cannot
+  /// deliver is slowed down, not slid); +inf: only max_acceleration.
+  double max_horizontal_acceleration = std::numeric_limits<double>::infinity();
   double max_angular_acceleration = 100.0;  ///< [rad/s²]
   int min_contacts = 3;                     ///< Needs this many active feet.
+};
+
+/// Cartesian PD on the sphere centres of swinging feet (see the file comment).
+struct SwingTask {
+  PdGains gains{1600.0, 80.0};
 };
 
 struct EstimatorParameters {
@@ -104,6 +119,7 @@ struct EstimatorParameters {
   ContactDetection detection;
   PdGains gains;
   BaseTask base_task;
+  SwingTask swing_task;
   /// Effort limit written for joints whose URDF has none (ContactProblem
   /// needs finite limits when any joint is limited) [N·m].
   double unlimited_effort = 1e9;
@@ -117,10 +133,12 @@ const char* ToString(EstimateStatus status);
 
 /// What the estimator knows about one foot after Estimate().
 struct FootState {
-  bool active = false;
+  bool touching = false;               ///< Detected on the ground (ContactDetection).
+  bool active = false;                 ///< In the contact problem: touching and not in swing.
   double gap = 0.0;                    ///< φ [m]
   double normal_speed = 0.0;           ///< φ̇ [m/s], > 0 separating
   Vector3 p_WC = Vector3::Zero();      ///< Sphere centre in W [m].
+  Vector3 v_WC = Vector3::Zero();      ///< Its velocity in W [m/s].
   Vector3 p_WP = Vector3::Zero();      ///< Contact point (sphere's lowest point) in W [m].
   Matrix3 R_WK = Matrix3::Identity();  ///< Contact frame columns (ŝ, t̂, n̂) in W.
 };

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "stance/contact/phase1.hpp"
 #include "stance/estimator/desired_motion.hpp"
 #include "stance/estimator/estimator.hpp"
 #include "stance/model/robot_description.hpp"
@@ -57,6 +58,8 @@ struct StandConfig {
   estimator::PdGains gains;
   estimator::ContactDetection detection;
   bool phase2 = true;  ///< Run Phase II (else Phase I's torques are applied).
+  /// Phase I's objective (phase1.hpp): tracking realizes the base motion.
+  contact::Phase1Objective phase1_objective = contact::Phase1Objective::kTracking;
   // Simulator (h and μ are copied from above).
   sim::SimulatorParameters simulator;
   Criteria criteria;
