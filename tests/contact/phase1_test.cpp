@@ -255,7 +255,9 @@ TEST(Phase1, TrackingBeyondTheFrictionConePredictsSlippingOnTheCone) {
   double friction_y = 0.0;
   for (Index i = 0; i < n; ++i) {
     const double tangential = r.z[n + i] + r.z[2 * n + i] + r.z[3 * n + i] + r.z[4 * n + i];
-    if (r.z[i] > 1e-6) EXPECT_NEAR(tangential, robot.mu * r.z[i], 1e-9) << "contact " << i << " on the cone";
+    if (r.z[i] > 1e-6) {
+      EXPECT_NEAR(tangential, robot.mu * r.z[i], 1e-9) << "contact " << i << " on the cone";
+    }
     const double slip_y = p.T.col(i).head<6>().dot(r.v_b_plus) + p.T.col(i).tail(12).dot(vq_plus);
     EXPECT_LT(slip_y, -1e-4) << "contact " << i << " slips toward −y";
     friction_y += r.z[3 * n + i] - r.z[4 * n + i];

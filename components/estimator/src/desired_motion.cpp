@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "stance/estimator/estimator.hpp"
+#include "stance/estimator/gait.hpp"
 #include "stance/model/simbody.hpp"
 #include "stance/model/simbody_builder.hpp"
 
@@ -213,6 +215,56 @@ void DesiredMotion::Evaluate(double t, MotionSample& out) const {
             (h * h);
   out.qdd = out.qdd * (dd * dd) + out.qd * ddd;
   out.qd *= dd;
+}
+
+DesiredMotion::DesiredMotion(DesiredMotion&&) noexcept = default;
+DesiredMotion& DesiredMotion::operator=(DesiredMotion&&) noexcept = default;
+DesiredMotion::~DesiredMotion() = default;
+
+DesiredMotion DesiredMotion::Walk(const model::Model& model, const model::RobotState& nominal,
+                                  double ground_height, const GaitParameters& gait,
+                                  const MotionCommand& command, double start) {
+  DesiredMotion m = Posture(nominal);
+  const Eigen::Isometry3d X_WB = [&] {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = nominal.q_WB.normalized().toRotationMatrix();
+    X.translation() = nominal.p_WB;
+    return X;
+  }();
+  std::vector<Vector3> feet_B;
+  std::vector<double> touch;
+  const std::vector<Vector3> centres = model.FootCentres(nominal);
+  for (std::size_t k = 0; k < centres.size(); ++k) {
+    feet_B.push_back(X_WB.inverse() * centres[k]);
+    touch.push_back(ground_height + model.description().feet[k].radius);
+  }
+  m.planner_ = std::make_unique<GaitPlanner>(gait, feet_B, touch, nominal.p_WB.z(), ground_height);
+  m.scheduled_ = std::make_unique<MotionCommand>(command);
+  m.scheduled_time_ = start;
+  m.feedback_.resize(centres.size());
+  return m;
+}
+
+void DesiredMotion::Next(const model::RobotState& state, const std::vector<FootState>& feet,
+                         MotionSample& out) {
+  Evaluate(state.time, out);
+  if (!planner_) return;
+  if (scheduled_ && state.time >= scheduled_time_) {
+    planner_->SetCommand(*scheduled_);
+    scheduled_.reset();
+  }
+  for (std::size_t k = 0; k < feedback_.size() && k < feet.size(); ++k) {
+    feedback_[k].touching = feet[k].touching;
+    feedback_[k].p_WC = feet[k].p_WC;
+  }
+  planner_->Update(state.time, state.p_WB, state.q_WB, state.v.segment<3>(3), feedback_, out);
+}
+
+bool DesiredMotion::SetCommand(const MotionCommand& command) {
+  if (!planner_) return false;
+  planner_->SetCommand(command);
+  scheduled_.reset();
+  return true;
 }
 
 }  // namespace stance::estimator

@@ -32,7 +32,7 @@ stand::RobotSetup LoadRobot(const EstimatorOptions& eo) {
 }
 
 int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& signals) {
-  const stand::RobotSetup robot = LoadRobot(eo);
+  stand::RobotSetup robot = LoadRobot(eo);
   const model::Model& model = robot.model;
   const estimator::EstimatorParameters params = robot.estimator_parameters();
   const std::string name = bus::InstanceName(opt, "estimator");
@@ -73,7 +73,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
     bus::ConvertError bad = bus::FromMessage(in, model.nq(), state);
     estimator::EstimateStatus status = estimator::EstimateStatus::kBadState;
     if (bus::Ok(bad)) {
-      robot.motion.Evaluate(state.time, sample);
+      robot.motion.Next(state, workspace.feet(), sample);
       status = estimator::Estimate(model, params, state, sample, workspace, problem);
       if (status != estimator::EstimateStatus::kOk) bad = estimator::ToString(status);
     }

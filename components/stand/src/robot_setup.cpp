@@ -51,6 +51,10 @@ model::RobotState NominalState(const StandConfig& c, const model::Model& model, 
 estimator::DesiredMotion MakeMotion(const StandConfig& c, const model::Model& model,
                                     const model::RobotState& nominal) {
   if (c.motion == MotionType::kSway) return estimator::DesiredMotion::Sway(model, nominal, c.sway);
+  if (c.motion == MotionType::kCrawl || c.motion == MotionType::kTrot) {
+    return estimator::DesiredMotion::Walk(model, nominal, c.simulator.ground_height, c.gait,
+                                          c.walk, c.walk_start);
+  }
   return estimator::DesiredMotion::Posture(nominal);
 }
 
@@ -69,6 +73,15 @@ estimator::EstimatorParameters RobotSetup::estimator_parameters() const {
   ep.ground.height = config.simulator.ground_height;
   ep.detection = config.detection;
   ep.gains = config.gains;
+  if (motion.planner() != nullptr) {
+    // Walking: the base task works on any stance (a trot stands on two feet),
+    // with softer gains, and asks for no more horizontal acceleration than
+    // the friction cone can give with a margin (slow down rather than slide).
+    ep.base_task.min_contacts = 1;
+    ep.base_task.gains = config.walk_base_gains;
+    ep.base_task.max_horizontal_acceleration =
+        0.7 * config.mu * model.description().gravity.norm();
+  }
   return ep;
 }
 

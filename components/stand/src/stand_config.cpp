@@ -129,8 +129,33 @@ void ReadMotion(Reader r, StandConfig& c) {
     c.sway.frequency = r.Number("frequency", c.sway.frequency, 0.0, 100.0);
     c.sway.ramp = r.Number("ramp", c.sway.ramp, 0.0, 1e6);
     c.sway.direction = ReadVector3(r, "direction", c.sway.direction);
+  } else if (type == "crawl" || type == "trot") {
+    const bool crawl = type == "crawl";
+    c.motion = crawl ? MotionType::kCrawl : MotionType::kTrot;
+    estimator::MotionCommand& w = c.walk;
+    w.gait = crawl ? estimator::Gait::kCrawl : estimator::Gait::kTrot;
+    estimator::GaitParameters& g = c.gait;
+    w.forward_speed = r.Number("speed", crawl ? 0.1 : 0.3, -g.max_speed, g.max_speed);
+    w.lateral_speed = r.Number("lateral_speed", 0.0, -g.max_speed, g.max_speed);
+    w.yaw_rate = r.Number("yaw_rate", 0.0, -g.max_yaw_rate, g.max_yaw_rate);
+    w.base_height = r.Number("base_height", 0.0, 0.0, 10.0);
+    c.walk_start = r.Number("start", c.walk_start, 0.0, 1e6);
+    estimator::GaitTiming& timing = crawl ? g.crawl : g.trot;
+    timing.period = r.Number("period", timing.period, 0.05, 100.0);
+    timing.duty = r.Number("duty", timing.duty, crawl ? 0.76 : 0.05, 0.99);
+    g.step_height = r.Number("step_height", g.step_height, 0.0, 1.0);
+    g.max_acceleration = r.Number("max_acceleration", g.max_acceleration, 1e-3, 100.0);
+    g.max_lead = r.Number("max_lead", g.max_lead, 1e-4, 1.0);
+    g.placement_gain = r.Number("placement_gain", g.placement_gain, 0.0, 10.0);
+    g.crawl_shift = r.Number("crawl_shift", g.crawl_shift, 0.0, 1.0);
+    c.walk_base_gains.kp = r.Number("base_kp", c.walk_base_gains.kp, 0.0);
+    c.walk_base_gains.kd = r.Number("base_kd", c.walk_base_gains.kd, 0.0);
+    // A walking robot's stance criteria (the "criteria" object overrides).
+    c.criteria.tilt_deg = 5.0;
+    c.criteria.slip = 0.005;
+    c.criteria.height = 0.02;
   } else {
-    r.Fail("type", "expected \"stand\" or \"sway\", got \"" + type + "\"");
+    r.Fail("type", "expected \"stand\", \"sway\", \"crawl\" or \"trot\", got \"" + type + "\"");
   }
   r.Done();
 }
@@ -183,6 +208,8 @@ void ReadCriteria(Reader r, StandConfig& c) {
   k.settle = r.Number("settle", k.settle, 0.0);
   k.fall_height = r.Number("fall_height", k.fall_height, 0.0);
   k.fall_tilt_deg = r.Number("fall_tilt_deg", k.fall_tilt_deg, 0.0, 180.0);
+  k.speed_tolerance = r.Number("speed_tolerance", k.speed_tolerance, 0.0);
+  k.heading_drift_deg = r.Number("heading_drift_deg", k.heading_drift_deg, 0.0, 180.0);
   r.Done();
 }
 
@@ -194,6 +221,10 @@ const char* ToString(MotionType type) {
       return "stand";
     case MotionType::kSway:
       return "sway";
+    case MotionType::kCrawl:
+      return "crawl";
+    case MotionType::kTrot:
+      return "trot";
   }
   return "unknown";
 }

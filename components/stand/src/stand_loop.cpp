@@ -18,6 +18,7 @@
 namespace stance::stand {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
@@ -51,12 +52,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   initial.p_WB.z() += c.drop_height;
   simulator.Reset(initial);
 
-  estimator::EstimatorParameters ep;
-  ep.h = c.h;
-  ep.ground.mu = c.mu;
-  ep.ground.height = c.simulator.ground_height;
-  ep.detection = c.detection;
-  ep.gains = c.gains;
+  const estimator::EstimatorParameters ep = estimator_parameters();
   estimator::Workspace ews(model);
   contact::ContactProblem problem;
   estimator::MotionSample sample = motion.MakeSample();
@@ -80,14 +76,24 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   controller_us.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
   double sq_err = 0.0, sq_total = 0.0;
   long n_err = 0, n_total = 0;
+  const estimator::GaitPlanner* planner = motion.planner();
+  rep.walking = planner != nullptr;
+  if (rep.walking) {
+    const estimator::GaitTiming& timing =
+        c.walk.gait == estimator::Gait::kCrawl ? c.gait.crawl : c.gait.trot;
+    const double speed = std::hypot(c.walk.forward_speed, c.walk.lateral_speed);
+    rep.commanded_speed = c.walk.forward_speed;
+    rep.walk_window_start = c.walk_start + speed / c.gait.max_acceleration + timing.period;
+  }
+  double forward_sum = 0.0, lateral_sum = 0.0;
+  long walk_samples = 0;
 
   for (long k = 0; k < ticks; ++k) {
     const model::RobotState& state = simulator.state();
-    const double t = state.time;
 
     // --- controller ---
     const Stopwatch ctrl;
-    motion.Evaluate(t, sample);
+    motion.Next(state, ews.feet(), sample);
     const estimator::EstimateStatus es =
         estimator::Estimate(model, ep, state, sample, ews, problem);
     bool solved = false;
@@ -168,6 +174,16 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
     if (mismatch) ++rep.contact_set_mismatch;
     if (!monitor.Update(now, truth)) break;  // fell
     const double tilt = monitor.tilt_deg();
+    if (rep.walking && now.time >= rep.walk_window_start) {
+      const Vector3 x_axis = now.q_WB.normalized().toRotationMatrix().col(0);
+      const double yaw = std::atan2(x_axis.y(), x_axis.x());
+      const Vector2 v = now.v.segment<2>(3);
+      forward_sum += v.x() * std::cos(yaw) + v.y() * std::sin(yaw);
+      lateral_sum += -v.x() * std::sin(yaw) + v.y() * std::cos(yaw);
+      ++walk_samples;
+      const double drift = std::remainder(yaw - planner->desired_yaw(), 2.0 * kPi);
+      rep.max_heading_drift_deg = std::max(rep.max_heading_drift_deg, std::abs(drift) * 180.0 / kPi);
+    }
     if (monitor.in_window()) {
       rep.max_torque_fraction = std::max(rep.max_torque_fraction, fraction);
       rep.max_base_offset = std::max(rep.max_base_offset, (now.p_WB - sample.p_WB).norm());
@@ -225,10 +241,30 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   rep.max_tilt_deg = monitor.max_tilt_deg();
   rep.max_foot_slip = monitor.max_foot_slip();
   rep.max_foot_slide = monitor.max_foot_slide();
+  rep.stances = monitor.stances();
+  if (rep.walking) {
+    rep.achieved_speed = walk_samples > 0 ? forward_sum / static_cast<double>(walk_samples) : 0.0;
+    rep.achieved_lateral_speed =
+        walk_samples > 0 ? lateral_sum / static_cast<double>(walk_samples) : 0.0;
+    rep.swings = planner->swings();
+    rep.early_touchdowns = planner->early_touchdowns();
+    rep.late_touchdowns = planner->late_touchdowns();
+  }
   if (rep.verdict == Verdict::kDiverged) return rep;
   std::string extra;
   if (rep.max_torque_fraction > 1.0) extra += "torque above its limit; ";
   if (rep.safe_ticks > 0) extra += "ticks without a solution; ";
+  if (rep.walking) {
+    if (walk_samples == 0) {
+      extra += "the run ended before the walk window began; ";
+    } else {
+      if (std::abs(rep.achieved_speed - rep.commanded_speed) >
+          c.criteria.speed_tolerance * std::abs(rep.commanded_speed) + 1e-3) {
+        extra += "speed; ";
+      }
+      if (rep.max_heading_drift_deg > c.criteria.heading_drift_deg) extra += "heading drift; ";
+    }
+  }
   rep.verdict = monitor.Finish(extra, &rep.reason);
   return rep;
 }
@@ -248,6 +284,17 @@ std::string ToJson(const StandReport& r) {
   j["base_path_error_m"] = r.max_base_offset;
   j["base_path_amplitude_m"] = r.max_reference_offset;
   j["torque_fraction_of_limit"] = r.max_torque_fraction;
+  j["stances"] = r.stances;
+  if (r.walking) {
+    j["walk"] = {{"window_start_s", r.walk_window_start},
+                 {"commanded_speed_m_s", r.commanded_speed},
+                 {"achieved_speed_m_s", r.achieved_speed},
+                 {"achieved_lateral_speed_m_s", r.achieved_lateral_speed},
+                 {"heading_drift_deg", r.max_heading_drift_deg},
+                 {"swings", r.swings},
+                 {"early_touchdowns", r.early_touchdowns},
+                 {"late_touchdowns", r.late_touchdowns}};
+  }
   j["peak_torque_fraction_of_limit"] = r.peak_torque_fraction;
   j["saturated_ticks"] = r.saturated_ticks;
   j["ticks"] = r.ticks;

@@ -32,7 +32,8 @@ StandMonitor::StandMonitor(const Criteria& criteria, double nominal_height, Inde
     : criteria_(criteria),
       nominal_height_(nominal_height),
       p0_(static_cast<std::size_t>(num_feet), Vector3::Zero()),
-      slide0_(static_cast<std::size_t>(num_feet), 0.0) {}
+      slide0_(static_cast<std::size_t>(num_feet), 0.0),
+      was_touching_(static_cast<std::size_t>(num_feet), false) {}
 
 bool StandMonitor::Update(const model::RobotState& now,
                           const std::vector<sim::FootContact>& truth) {
@@ -64,10 +65,16 @@ bool StandMonitor::Update(const model::RobotState& now,
     max_tilt_deg_ = std::max(max_tilt_deg_, tilt_deg_);
     for (std::size_t f = 0; f < feet; ++f) {
       if (!truth[f].touching) continue;
+      if (!was_touching_[f]) {  // a new stance: slip is measured from its touchdown
+        p0_[f] = truth[f].p_WP;
+        slide0_[f] = truth[f].slide;
+        ++stances_;
+      }
       max_foot_slip_ = std::max(max_foot_slip_, (truth[f].p_WP - p0_[f]).head<2>().norm());
       max_foot_slide_ = std::max(max_foot_slide_, truth[f].slide - slide0_[f]);
     }
   }
+  for (std::size_t f = 0; f < feet; ++f) was_touching_[f] = truth[f].touching;
   return true;
 }
 

@@ -12,6 +12,7 @@ namespace stance {
 using Index = Eigen::Index;
 using VectorX = Eigen::VectorXd;
 using MatrixX = Eigen::MatrixXd;
+using Vector2 = Eigen::Vector2d;
 using Vector3 = Eigen::Vector3d;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 using Matrix3 = Eigen::Matrix3d;

@@ -12,12 +12,18 @@
 //    at `samples` offsets in [−A, A], together with dq/dd; Evaluate()
 //    interpolates that table with cubic Hermite polynomials, so
 //        q_ref = q(d), q̇_ref = q'(d) ḋ, q̈_ref = q''(d) ḋ² + q'(d) d̈.
-//    (Later: gaits, through the same MotionSample interface.)
+//  - Gait: a GaitPlanner (gait.hpp) turns a MotionCommand into the base
+//    trajectory and the feet's schedule and swing references; the joints
+//    hold the standing angles as the estimator's regularizer (its base and
+//    swing tasks set the legs' accelerations). Stateful: Next() feeds it the
+//    state and the estimator's feet every tick.
 //
 // Construction allocates and may throw (std::invalid_argument, or
-// model::ModelError when the IK does not converge); Evaluate() does neither.
+// model::ModelError when the IK does not converge); Evaluate() and Next() do
+// neither.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "stance/core/types.hpp"
@@ -65,6 +71,12 @@ struct SwayParameters {
   int samples = 41;                      ///< IK table size (odd, ≥ 3).
 };
 
+struct FootState;
+struct FootFeedback;
+class GaitPlanner;
+struct GaitParameters;
+struct MotionCommand;
+
 class DesiredMotion {
  public:
   /// Hold `q_stand` (nq); no base reference.
@@ -75,6 +87,26 @@ class DesiredMotion {
   /// feet's nominal positions are those of this state).
   static DesiredMotion Sway(const model::Model& model, const model::RobotState& nominal,
                             const SwayParameters& sway);
+  /// Walk: a gait planner started at `nominal` (its base pose and posture),
+  /// on flat ground at world z `ground_height`, standing until time `start`
+  /// [s], then running `command` (unless SetCommand() came first).
+  static DesiredMotion Walk(const model::Model& model, const model::RobotState& nominal,
+                            double ground_height, const GaitParameters& gait,
+                            const MotionCommand& command, double start);
+
+  DesiredMotion(DesiredMotion&&) noexcept;
+  DesiredMotion& operator=(DesiredMotion&&) noexcept;
+  ~DesiredMotion();
+
+  /// The sample for this tick: Evaluate(state.time) for posture and sway; the
+  /// planner's step, fed the state and the estimator's feet of the last
+  /// Estimate() (nf), for a walk.
+  void Next(const model::RobotState& state, const std::vector<FootState>& feet, MotionSample& out);
+  /// A walk takes the command from the next Next() on; false (ignored) for
+  /// posture and sway.
+  bool SetCommand(const MotionCommand& command);
+  /// The walk's planner, or nullptr.
+  const GaitPlanner* planner() const { return planner_.get(); }
 
   Index nq() const { return q_stand_.size(); }
   /// Base offset d(t) along the sway direction [m] and the direction (world).
@@ -101,6 +133,11 @@ class DesiredMotion {
   MatrixX table_q_;   // (nq × samples)
   MatrixX table_dq_;  // (nq × samples) dq/dd
   double step_ = 0.0;
+  // Walk.
+  std::unique_ptr<GaitPlanner> planner_;
+  std::vector<FootFeedback> feedback_;
+  std::unique_ptr<MotionCommand> scheduled_;  // applied at scheduled_time_
+  double scheduled_time_ = 0.0;
 };
 
 /// Solves the legs' inverse kinematics: joint angles (nq) that put the feet

@@ -13,6 +13,7 @@
 #include "stance/contact/phase1.hpp"
 #include "stance/estimator/desired_motion.hpp"
 #include "stance/estimator/estimator.hpp"
+#include "stance/estimator/gait.hpp"
 #include "stance/model/robot_description.hpp"
 #include "stance/sim/simulator.hpp"
 
@@ -24,7 +25,7 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class MotionType { kStand = 0, kSway = 1 };
+enum class MotionType { kStand = 0, kSway = 1, kCrawl = 2, kTrot = 3 };
 const char* ToString(MotionType type);
 
 /// What counts as standing, measured from `settle` seconds after every foot
@@ -37,6 +38,10 @@ struct Criteria {
   /// Beyond these the robot has fallen and the run stops early.
   double fall_height = 0.05;    ///< [m]
   double fall_tilt_deg = 20.0;  ///< [deg]
+  /// Walking only: |achieved − commanded speed| ≤ speed_tolerance × commanded,
+  /// and |yaw − planned yaw| ≤ heading_drift_deg, over the walk window.
+  double speed_tolerance = 0.1;
+  double heading_drift_deg = 5.0;
 };
 
 struct StandConfig {
@@ -53,6 +58,12 @@ struct StandConfig {
   double drop_height = 0.0;  ///< Start this much above the nominal height [m].
   MotionType motion = MotionType::kStand;
   estimator::SwayParameters sway;
+  /// Crawl and trot: the planner's settings, the command it runs from
+  /// `walk_start` [s] on (standing before), and the base task's gains.
+  estimator::GaitParameters gait;
+  estimator::MotionCommand walk;
+  double walk_start = 1.0;
+  estimator::PdGains walk_base_gains{100.0, 20.0};
   // Controller.
   double h = 0.001;  ///< Control period [s].
   estimator::PdGains gains;

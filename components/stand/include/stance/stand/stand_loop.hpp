@@ -57,6 +57,16 @@ struct StandReport {
   double max_base_offset = 0.0;       ///< Largest |p_WB − p_ref| (the desired base path) [m].
   double max_reference_offset = 0.0;  ///< Largest |p_ref − nominal| (the sway asked for) [m].
   double max_torque_fraction = 0.0;   ///< max |τ_k| / limit_k of the requested torques.
+  long stances = 0;                   ///< Touchdowns in the window (walking).
+  // Walking (crawl, trot), over the walk window: from the end of the speed
+  // ramp plus one gait period to the end of the run.
+  bool walking = false;
+  double walk_window_start = 0.0;  ///< [s]
+  double commanded_speed = 0.0;    ///< Forward speed asked for [m/s].
+  double achieved_speed = 0.0;     ///< Mean forward speed in the base's heading frame [m/s].
+  double achieved_lateral_speed = 0.0;  ///< Mean leftward speed in that frame [m/s].
+  double max_heading_drift_deg = 0.0;   ///< Largest |yaw − planned yaw| [deg].
+  long swings = 0, early_touchdowns = 0, late_touchdowns = 0;
   // Over the whole run (a landing's first ticks included):
   double peak_torque_fraction = 0.0;
   long saturated_ticks = 0;  ///< Ticks where a torque had to be clamped.

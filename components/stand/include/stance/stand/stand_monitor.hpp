@@ -7,7 +7,8 @@
 //   window      from `criteria.settle` seconds after landing to the end: the
 //               largest base height error |z − z_nominal|, tilt (angle of the
 //               base z axis from the vertical), horizontal motion of each
-//               touching foot's contact point since the window began (slip)
+//               touching foot's contact point within one stance (slip: since
+//               the window began, or since the foot last touched down in it)
 //               and friction-anchor drag (slide) are kept;
 //   fall        height error beyond criteria.fall_height or tilt beyond
 //               criteria.fall_tilt_deg at any tick: the run should stop.
@@ -63,6 +64,8 @@ class StandMonitor {
   double max_tilt_deg() const { return max_tilt_deg_; }
   double max_foot_slip() const { return max_foot_slip_; }
   double max_foot_slide() const { return max_foot_slide_; }
+  /// Touchdowns within the window (a walking robot's stances).
+  long stances() const { return stances_; }
 
   /// The verdict at the end of a run that did not diverge: kFell when it fell
   /// or the window never began, else kStood unless a criterion (height, tilt,
@@ -76,6 +79,8 @@ class StandMonitor {
   double nominal_height_;
   std::vector<Vector3> p0_;
   std::vector<double> slide0_;
+  std::vector<bool> was_touching_;
+  long stances_ = 0;
   double t_touch_ = -1.0;
   bool window_ = false;
   double window_start_ = 0.0;
