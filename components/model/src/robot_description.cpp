@@ -5,8 +5,10 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -49,6 +51,76 @@ bool Finite(const urdf::Vector3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
+/// Four significant digits (std::to_string prints 1e-6 as 0.000001, 1e-8 as 0).
+std::string Num(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", x);
+  return text;
+}
+
+std::string Percent(double fraction) { return Num(100.0 * fraction) + " %"; }
+
+/// What makes the rotational inertia I (about the COM) non-physical, or ""
+/// when it is positive semidefinite and obeys the triangle inequality (0.1 %
+/// slack). `moments` gets the principal moments, ascending [kg·m²].
+std::string InertiaDefect(const Matrix3& I, Vector3* moments) {
+  const Eigen::SelfAdjointEigenSolver<Matrix3> eig(I);
+  const Vector3 ev = eig.eigenvalues();  // ascending
+  *moments = ev;
+  const double scale = std::max(ev.cwiseAbs().maxCoeff(), 1e-12);
+  if (ev(0) < -1e-9 * scale) {
+    return "inertia is not positive semidefinite (principal moments " + Num(ev(0)) + ", " +
+           Num(ev(1)) + ", " + Num(ev(2)) + " kg·m²)";
+  }
+  if (ev(0) + ev(1) < ev(2) * (1.0 - 1e-3) - 1e-12) {
+    return "inertia violates the triangle inequality (principal moments " + Num(ev(0)) + ", " +
+           Num(ev(1)) + ", " + Num(ev(2)) + " kg·m²)";
+  }
+  return "";
+}
+
+/// The principal moments nearest to `lambda` (Euclidean) with every moment
+/// >= floor and every λ_i + λ_j >= λ_k: the projection onto a convex
+/// polyhedral cone, found by trying every set of active constraints (6
+/// constraints, 64 sets) and keeping the closest feasible point.
+Vector3 NearestValidMoments(const Vector3& lambda, double floor) {
+  // Rows a of the constraints a·x >= b.
+  Eigen::Matrix<double, 6, 3> A;
+  A << 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, -1, 1, -1, 1, -1, 1, 1;
+  Eigen::Matrix<double, 6, 1> b;
+  b << floor, floor, floor, 0, 0, 0;
+  const double tol = 1e-12 * std::max(lambda.cwiseAbs().maxCoeff(), floor);
+  Vector3 best = Vector3::Constant(floor + lambda.cwiseAbs().maxCoeff());  // feasible fallback
+  double best_distance = kInf;
+  for (int set = 0; set < 64; ++set) {
+    std::vector<int> rows;
+    for (int r = 0; r < 6; ++r) {
+      if ((set >> r) & 1) rows.push_back(r);
+    }
+    Vector3 x = lambda;
+    if (!rows.empty()) {
+      const int n = static_cast<int>(rows.size());
+      Eigen::MatrixXd As(n, 3);
+      Eigen::VectorXd bs(n);
+      for (int i = 0; i < n; ++i) {
+        As.row(i) = A.row(rows[static_cast<std::size_t>(i)]);
+        bs(i) = b(rows[static_cast<std::size_t>(i)]);
+      }
+      const Eigen::MatrixXd G = As * As.transpose();
+      const Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
+      if (lu.rank() < n) continue;  // dependent constraints: another set covers it
+      x = lambda - As.transpose() * lu.solve(As * lambda - bs);
+    }
+    if (((A * x - b).array() < -tol).any()) continue;
+    const double distance = (x - lambda).squaredNorm();
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = x;
+    }
+  }
+  return best;
+}
+
 class Builder {
  public:
   Builder(const urdf::ModelInterface& urdf, const std::string& source, const LoadOptions& options)
@@ -69,6 +141,16 @@ class Builder {
   }
 
  private:
+  /// One link's mass properties in its body's frame B.
+  struct LinkMass {
+    std::string link;
+    Index body = 0;
+    double m = 0.0;                    // [kg] > 0
+    Vector3 c = Vector3::Zero();       // COM in B [m]
+    Matrix3 I_B = Matrix3::Zero();     // about the link's COM, in B [kg·m²]
+    bool physical = true;              // its own inertia passes InertiaDefect
+  };
+
   struct MassSum {
     double m = 0.0;
     Vector3 first_moment = Vector3::Zero();    // Σ m c [kg·m]
@@ -124,6 +206,8 @@ class Builder {
     sums_.emplace_back();
   }
 
+  /// Checks one link's <inertial> (finite, mass >= 0) and keeps its mass
+  /// properties in body coordinates; the inertia is checked on the body.
   void AddInertial(const urdf::Link& link, Index body, const Isometry3& X_BL) {
     const std::string element = "link '" + link.name + "'";
     if (!link.inertial) return;
@@ -140,26 +224,18 @@ class Builder {
       }
       return;
     }
-    const Eigen::SelfAdjointEigenSolver<Matrix3> eig(I);
-    const Vector3 ev = eig.eigenvalues();  // ascending
-    const double scale = std::max(ev.cwiseAbs().maxCoeff(), 1e-12);
-    if (ev(0) < -1e-9 * scale) {
-      Fail(element, "inertia is not positive semidefinite (smallest eigenvalue " +
-                        std::to_string(ev(0)) + " kg·m²)");
-    }
-    if (ev(0) + ev(1) < ev(2) * (1.0 - 1e-3) - 1e-12) {
-      Fail(element, "inertia violates the triangle inequality (principal moments " +
-                        std::to_string(ev(0)) + ", " + std::to_string(ev(1)) + ", " +
-                        std::to_string(ev(2)) + " kg·m²)");
-    }
     const Isometry3 X_BI = X_BL * ToIsometry(in.origin, element + " <inertial>");
-    const Vector3 c = X_BI.translation();
+    LinkMass part;
+    part.link = link.name;
+    part.body = body;
+    part.m = in.mass;
+    // Evaluated as a new matrix, as before the body checks: the same bits.
     const Matrix3 I_B = X_BI.linear() * I * X_BI.linear().transpose();
-    MassSum& sum = sums_[static_cast<std::size_t>(body)];
-    sum.m += in.mass;
-    sum.first_moment += in.mass * c;
-    sum.inertia_origin +=
-        I_B + in.mass * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
+    part.c = X_BI.translation();
+    part.I_B = I_B;
+    Vector3 moments;
+    part.physical = InertiaDefect(I, &moments).empty();
+    parts_.push_back(part);
   }
 
   void Visit(const urdf::LinkConstSharedPtr& link, Index body, const Isometry3& X_BL) {
@@ -255,7 +331,32 @@ class Builder {
     out_.joints.push_back(j);
   }
 
+  /// Sums the links of each body (light links as point masses), then checks
+  /// and, by the policy, repairs each body's inertia.
   void FinishMasses() {
+    double robot_mass = 0.0;
+    std::vector<double> body_mass(out_.bodies.size(), 0.0);
+    for (const LinkMass& part : parts_) {
+      robot_mass += part.m;
+      body_mass[static_cast<std::size_t>(part.body)] += part.m;
+    }
+    const double light = options_.point_mass_fraction * robot_mass;
+    std::vector<std::vector<const LinkMass*>> dropped(out_.bodies.size());
+    for (const LinkMass& part : parts_) {
+      const std::size_t b = static_cast<std::size_t>(part.body);
+      const bool point = part.m < light && body_mass[b] >= light;
+      const Vector3& c = part.c;
+      MassSum& sum = sums_[b];
+      sum.m += part.m;
+      sum.first_moment += part.m * c;
+      if (point) {
+        sum.inertia_origin += part.m * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
+        dropped[b].push_back(&part);
+      } else {
+        sum.inertia_origin +=
+            part.I_B + part.m * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
+      }
+    }
     for (std::size_t b = 0; b < out_.bodies.size(); ++b) {
       BodyDescription& body = out_.bodies[b];
       const MassSum& sum = sums_[b];
@@ -266,6 +367,8 @@ class Builder {
         body.inertia_com_B = sum.inertia_origin -
                              sum.m * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
         body.inertia_com_B = 0.5 * (body.inertia_com_B + body.inertia_com_B.transpose()).eval();
+        ReportPointMasses(body, dropped[b], light);
+        CheckInertia(body, body_mass[b] < light);
       } else {
         body.mass = options_.massless_mass;
         body.com_B.setZero();
@@ -280,6 +383,83 @@ class Builder {
                                 std::to_string(options_.massless_mass) + " kg");
       }
     }
+  }
+
+  void AddRepair(const ModelRepair& repair) {
+    out_.repairs.push_back(repair);
+    out_.warnings.push_back(ToString(repair));
+  }
+
+  /// One ModelRepair per light link whose rotational inertia was left out of `body`.
+  void ReportPointMasses(const BodyDescription& body, const std::vector<const LinkMass*>& parts,
+                         double light) {
+    Matrix3 before = body.inertia_com_B;
+    for (const LinkMass* part : parts) before += part->I_B;
+    const double norm = std::max(before.norm(), std::numeric_limits<double>::min());
+    for (const LinkMass* part : parts) {
+      ModelRepair repair;
+      repair.kind = RepairKind::kPointMass;
+      repair.link = part->link;
+      repair.body = body.link;
+      repair.delta_inertia_B = -part->I_B;
+      repair.relative_change = part->I_B.norm() / norm;
+      repair.what = "near-massless (" + Num(part->m) + " kg < " + Num(light) +
+                    " kg): a point mass of body '" + body.link +
+                    "', its rotational inertia dropped (changes the body's by " +
+                    Percent(repair.relative_change) + ")";
+      AddRepair(repair);
+    }
+  }
+
+  /// Links of the body of `link` whose own inertia is not physical, for messages.
+  std::string Culprits(const std::string& body_link, Index body) const {
+    std::string names;
+    for (const LinkMass& part : parts_) {
+      if (part.body != body || part.physical || part.link == body_link) continue;
+      names += std::string(names.empty() ? "" : ", ") + "link '" + part.link + "'";
+    }
+    return names.empty() ? "" : " (lumped with " + names + ")";
+  }
+
+  /// Applies the inertia policy to a body whose mass is > 0.
+  void CheckInertia(BodyDescription& body, bool light_body) {
+    Vector3 moments;
+    const std::string defect = InertiaDefect(body.inertia_com_B, &moments);
+    if (defect.empty()) return;
+    const Index index = static_cast<Index>(&body - out_.bodies.data());
+    const std::string element = "link '" + body.link + "'";
+    const std::string culprits = Culprits(body.link, index);
+    if (options_.inertia_policy == InertiaPolicy::kStrict) {
+      Fail(element, defect + culprits + "; inertia policy 'strict' (policy 'repair' would fix it)");
+    }
+    const Eigen::SelfAdjointEigenSolver<Matrix3> eig(body.inertia_com_B);
+    const Matrix3 V = eig.eigenvectors();
+    const double largest = moments.cwiseAbs().maxCoeff();
+    const double floor = moments(2) > 0.0 ? 1e-6 * moments(2)
+                                          : 0.4 * body.mass * options_.massless_radius *
+                                                options_.massless_radius;
+    const Vector3 repaired = NearestValidMoments(moments, floor);
+    Matrix3 I = V * repaired.asDiagonal() * V.transpose();
+    I = 0.5 * (I + I.transpose()).eval();
+    ModelRepair repair;
+    repair.kind = RepairKind::kInertia;
+    repair.link = body.link;
+    repair.body = body.link;
+    repair.delta_inertia_B = I - body.inertia_com_B;
+    repair.relative_change = repair.delta_inertia_B.norm() /
+                             std::max(body.inertia_com_B.norm(), std::numeric_limits<double>::min());
+    repair.moment_change =
+        (repaired - moments).cwiseAbs().maxCoeff() / std::max(largest, floor);
+    if (!light_body && repair.relative_change > options_.max_repair_change) {
+      Fail(element, defect + culprits + "; the nearest valid inertia differs by " +
+                        Percent(repair.relative_change) + ", more than the repair bound (" +
+                        Percent(options_.max_repair_change) + "): fix the file");
+    }
+    repair.what = defect + culprits + ": replaced by the nearest valid inertia (moments " +
+                  Num(repaired(0)) + ", " + Num(repaired(1)) + ", " + Num(repaired(2)) +
+                  " kg·m², principal axes kept), changed by " + Percent(repair.relative_change);
+    body.inertia_com_B = I;
+    AddRepair(repair);
   }
 
   /// First collision sphere of `link`: centre in the link frame and radius.
@@ -300,9 +480,11 @@ class Builder {
     Isometry3 X_LS = Isometry3::Identity();
     double radius = 0.0;
     const bool has_sphere = FirstSphere(link, &X_LS, &radius);
-    if (named && options_.feet.radius > 0.0) radius = options_.feet.radius;
+    if (options_.feet.radius > 0.0) radius = options_.feet.radius;
     if (named && !has_sphere && options_.feet.radius <= 0.0) {
-      Fail(element, "foot link has no collision sphere; give the foot radius in the config");
+      Fail(element,
+           "foot link has no collision sphere; give the foot radius (feet.radius in the "
+           "config, stance-stand --foot-radius)");
     }
     if (!std::isfinite(radius) || radius <= 0.0) {
       Fail(element, "foot sphere radius must be > 0, got " + std::to_string(radius));
@@ -327,19 +509,30 @@ class Builder {
     std::vector<bool> terminal(out_.bodies.size(), true);
     for (const JointDescription& j : out_.joints)
       terminal[static_cast<std::size_t>(j.parent_body)] = false;
+    std::vector<const LinkFrame*> leaves;  // leaf links of terminal bodies
     for (const LinkFrame& frame : out_.frames) {
+      if (!terminal[static_cast<std::size_t>(frame.body)] || frame.body == 0) continue;
       Isometry3 X;
       double r = 0.0;
-      if (terminal[static_cast<std::size_t>(frame.body)] && frame.body != 0 &&
-          FirstSphere(*links_.at(frame.link), &X, &r)) {
-        AddFoot(frame, false);
-      }
+      const urdf::Link& link = *links_.at(frame.link);
+      if (FirstSphere(link, &X, &r)) AddFoot(frame, false);
+      if (link.child_joints.empty()) leaves.push_back(&frame);
     }
-    if (out_.feet.empty()) {
-      Fail("",
-           "no foot contacts: no collision spheres on the links of terminal bodies; name the "
-           "foot links (and radius) in the config");
+    if (!out_.feet.empty()) return;
+    if (options_.feet.radius > 0.0 && !leaves.empty()) {
+      for (const LinkFrame* frame : leaves) AddFoot(*frame, false);
+      return;
     }
+    std::string names;
+    for (const LinkFrame* frame : leaves) {
+      names += std::string(names.empty() ? "" : ", ") + "'" + frame->link + "'";
+    }
+    Fail("",
+         "no foot contacts: no collision spheres on the links of the terminal bodies" +
+             (names.empty() ? std::string(" (the model has none)")
+                            : " (their leaf links: " + names + ")") +
+             "; give the feet's radius (feet.radius in the config, stance-stand --foot-radius) "
+             "to put a sphere at each leaf link's origin, or name the foot links (feet.links)");
   }
 
   const urdf::ModelInterface& urdf_;
@@ -347,6 +540,7 @@ class Builder {
   const LoadOptions& options_;
   RobotDescription out_;
   std::vector<MassSum> sums_;
+  std::vector<LinkMass> parts_;  // every link with mass, in visit order
   std::map<std::string, urdf::LinkConstSharedPtr> links_;
 };
 
@@ -366,6 +560,40 @@ const char* ToString(JointType type) {
       return "prismatic";
   }
   return "unknown";
+}
+
+const char* ToString(InertiaPolicy policy) {
+  switch (policy) {
+    case InertiaPolicy::kRepair:
+      return "repair";
+    case InertiaPolicy::kStrict:
+      return "strict";
+  }
+  return "unknown";
+}
+
+bool ParseInertiaPolicy(const std::string& text, InertiaPolicy* policy) {
+  for (const InertiaPolicy p : {InertiaPolicy::kRepair, InertiaPolicy::kStrict}) {
+    if (text == ToString(p)) {
+      *policy = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* ToString(RepairKind kind) {
+  switch (kind) {
+    case RepairKind::kPointMass:
+      return "point_mass";
+    case RepairKind::kInertia:
+      return "inertia";
+  }
+  return "unknown";
+}
+
+std::string ToString(const ModelRepair& repair) {
+  return "link '" + repair.link + "': " + repair.what;
 }
 
 Index RobotDescription::FindJoint(const std::string& joint_name) const {
@@ -392,6 +620,12 @@ RobotDescription ParseUrdfString(const std::string& xml, const std::string& sour
                                  const LoadOptions& options) {
   if (!(options.massless_mass > 0.0) || !(options.massless_radius > 0.0)) {
     throw ModelError(source, "", "LoadOptions: massless_mass and massless_radius must be > 0");
+  }
+  if (!(options.point_mass_fraction >= 0.0 && options.point_mass_fraction < 1.0) ||
+      !(options.max_repair_change >= 0.0)) {
+    throw ModelError(source, "",
+                     "LoadOptions: point_mass_fraction must be in [0, 1) and "
+                     "max_repair_change >= 0");
   }
   urdf::ModelInterfaceSharedPtr urdf;
   CaptureOutput capture;

@@ -20,12 +20,24 @@
 //    properties of a solid sphere of LoadOptions::massless_mass [kg] and
 //    radius LoadOptions::massless_radius [m] centred at its frame origin, is
 //    listed in RobotDescription::regularized_bodies and warned about.
+//  - Inertias are checked on the bodies (after lumping), not on each link:
+//    finite values and a non-negative mass per link (else ModelError naming
+//    the link); positive semidefinite and the triangle inequality per body.
+//    Links lighter than LoadOptions::point_mass_fraction × the robot's mass
+//    (placeholder roots, sensor frames) count as point masses of their body:
+//    their rotational inertia, often non-physical, is dropped (mass and COM
+//    kept). A body that fails the checks is, under InertiaPolicy::kRepair,
+//    given the nearest valid inertia (Frobenius norm, principal axes kept);
+//    beyond LoadOptions::max_repair_change it is a ModelError. Every point
+//    mass and repair is listed in RobotDescription::repairs (and warnings).
+//    docs/model.md has the rules and the bound.
 //  - A root link named "world" (no mass) joined to the base by a floating
 //    joint is dropped: the base floats. Fixing the robot to the world, planar
 //    joints and floating joints elsewhere are unsupported (ModelError).
 //  - Foot contacts are spheres: either named in LoadOptions::feet (link names,
 //    optional radius) or, when none are named, found automatically as the
-//    collision spheres on links of terminal bodies (bodies with no children).
+//    collision spheres on links of terminal bodies (bodies with no children),
+//    or, given only a radius, at the leaf links of the terminal bodies.
 //
 // Everything else in the file (visuals, meshes that do not exist, materials,
 // <gazebo>, <transmission>, <sensor> frames) is ignored. Mimic joints are
@@ -97,16 +109,57 @@ struct FootDescription {
 };
 
 /// Which links are feet. Empty `links`: every collision sphere on a link of a
-/// terminal body. Named links use their first collision sphere (centre and
-/// radius), or, when `radius` > 0, a sphere of that radius (centred at the
-/// collision sphere's centre if there is one, else at the link origin).
+/// terminal body; when there is none and `radius` > 0, a sphere at the origin
+/// of every leaf link (no child joint) of the terminal bodies. Named links use
+/// their first collision sphere (centre and radius). `radius` > 0 replaces
+/// every foot's radius (the centre stays the collision sphere's, else the
+/// link origin).
 struct FootOptions {
   std::vector<std::string> links;
   double radius = 0.0;  ///< [m]; 0 = from the collision spheres.
 };
 
+/// What the import does with a body whose lumped inertia is not physical.
+enum class InertiaPolicy {
+  kRepair = 0,  ///< Nearest valid inertia, reported; ModelError beyond the bound.
+  kStrict = 1,  ///< ModelError naming the body's link.
+};
+const char* ToString(InertiaPolicy policy);
+/// "repair" or "strict" → *policy; false (and *policy untouched) otherwise.
+bool ParseInertiaPolicy(const std::string& text, InertiaPolicy* policy);
+
+enum class RepairKind {
+  kPointMass = 0,  ///< A near-massless link's rotational inertia dropped.
+  kInertia = 1,    ///< A body's non-physical inertia replaced by the nearest valid one.
+};
+const char* ToString(RepairKind kind);
+
+/// One change the import made to the mass properties of the file.
+struct ModelRepair {
+  RepairKind kind = RepairKind::kInertia;
+  std::string link;  ///< kPointMass: the light link; kInertia: the body's link.
+  std::string body;  ///< Link of the body it belongs to (BodyDescription::link).
+  std::string what;  ///< One line for people: what was wrong, what was done.
+  /// ‖ΔI‖_F / ‖I‖_F of the body's inertia about its COM (I before the change).
+  double relative_change = 0.0;
+  /// max_i |Δλ_i| / max_i |λ_i|: principal moments λ before (kInertia; 0 otherwise).
+  double moment_change = 0.0;
+  /// ΔI: the body's inertia about its COM, in B, after minus before [kg·m²].
+  Matrix3 delta_inertia_B = Matrix3::Zero();
+};
+
+/// "link 'L': what": the line in RobotDescription::warnings (and stance-stand's).
+std::string ToString(const ModelRepair& repair);
+
 struct LoadOptions {
   FootOptions feet;
+  InertiaPolicy inertia_policy = InertiaPolicy::kRepair;
+  /// A link with 0 < mass < point_mass_fraction × (the robot's total mass) is
+  /// a point mass of its body, unless the whole body is that light.
+  double point_mass_fraction = 1e-3;
+  /// Bound on a repair's ModelRepair::relative_change for a body heavier than
+  /// the point-mass threshold; a larger one is a ModelError.
+  double max_repair_change = 0.25;
   double massless_mass = 1e-3;                 ///< [kg] given to a body with no mass at all.
   double massless_radius = 0.01;               ///< [m] radius of that body's solid-sphere inertia.
   Vector3 gravity = Vector3(0.0, 0.0, -9.81);  ///< In the world frame [m/s²].
@@ -120,6 +173,7 @@ struct RobotDescription {
   std::vector<LinkFrame> frames;         ///< Every URDF link (except a dropped "world").
   std::vector<FootDescription> feet;     ///< Foot spheres, in the order of options or found.
   std::vector<std::string> regularized_bodies;  ///< Links of bodies given the tiny sphere.
+  std::vector<ModelRepair> repairs;  ///< Point masses and inertia repairs, in body order.
   std::vector<std::string> warnings;           ///< Human-readable notes (the library never prints).
   Vector3 gravity = Vector3(0.0, 0.0, -9.81);  ///< [m/s²], world frame.
 
