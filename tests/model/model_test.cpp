@@ -163,5 +163,30 @@ TEST(Model, ForeignStyleRobotBuilds) {
   EXPECT_NEAR(model.total_mass(), 21.801, 1e-9);
 }
 
+TEST(Model, SimbodyAcceptsRepairedInertias) {
+  // Each test robot of tests/data/import with repairs: Simbody's own inertia
+  // checks (its MassProperties) pass, and M stays symmetric positive definite.
+  std::mt19937 rng(15);
+  for (const char* name : {"placeholder_root", "sensor_frames", "non_pd_link", "triangle_miss"}) {
+    const Model model =
+        Model::FromUrdfFile(testing::SourcePath("tests/data/import/" + std::string(name) + ".urdf"));
+    EXPECT_FALSE(model.description().repairs.empty()) << name;
+    for (int trial = 0; trial < 10; ++trial) {
+      const MatrixX M = MassMatrix(model, RandomState(model, rng));
+      EXPECT_LT((M - M.transpose()).norm(), 1e-12 * M.norm()) << name;
+      EXPECT_EQ(Eigen::LLT<MatrixX>(M).info(), Eigen::Success) << name;
+      const Matrix3 linear = M.block<3, 3>(3, 3);
+      EXPECT_TRUE(linear.isApprox(model.total_mass() * Matrix3::Identity(), 1e-12));
+    }
+  }
+  // The light rotor repaired without bound builds too.
+  LoadOptions options;
+  options.max_repair_change = 0.5;
+  const Model loose = Model::FromUrdfFile(
+      testing::SourcePath("tests/data/import/beyond_bound.urdf"), options);
+  EXPECT_EQ(Eigen::LLT<MatrixX>(MassMatrix(loose, RandomState(loose, rng))).info(),
+            Eigen::Success);
+}
+
 }  // namespace
 }  // namespace stance::model

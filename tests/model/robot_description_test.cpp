@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <fstream>
+#include <iterator>
+#include <random>
 #include <string>
 
 #include "robot_fixtures.hpp"
@@ -265,6 +269,247 @@ TEST(RobotDescriptionErrors, NoFeetAtAll) {
   const std::string xml = R"(<robot name="nofeet"><link name="base">
     <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>)";
   ExpectError(xml, {"no foot contacts"});
+}
+
+// --- Robots as published (issue 15): tests/data/import, one defect each ---
+
+std::string ImportUrdf(const std::string& name) {
+  return testing::SourcePath("tests/data/import/" + name + ".urdf");
+}
+
+/// Σ of the <mass> values of the file's links [kg]: what the description must keep.
+double FileMass(const std::string& path) {
+  std::ifstream file(path);
+  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  double m = 0.0;
+  for (std::size_t at = text.find("<mass value=\""); at != std::string::npos;
+       at = text.find("<mass value=\"", at + 1)) {
+    m += std::stod(text.substr(at + 13));
+  }
+  return m;
+}
+
+const ModelRepair* FindRepair(const RobotDescription& d, const std::string& link) {
+  for (const ModelRepair& r : d.repairs) {
+    if (r.link == link) return &r;
+  }
+  return nullptr;
+}
+
+bool Physical(const Matrix3& I) {
+  const Vector3 ev = Eigen::SelfAdjointEigenSolver<Matrix3>(I).eigenvalues();
+  return ev(0) > 0.0 && ev(0) + ev(1) >= ev(2) * (1.0 - 1e-12);
+}
+
+/// Total mass kept to the last bit of the file's sum, every body physical,
+/// and the whole-body inertia about the COM within 1 % of the file's.
+void ExpectRepairsArePhysicalAndSmall(const RobotDescription& d, const std::string& path) {
+  EXPECT_NEAR(d.TotalMass(), FileMass(path), 1e-12);
+  for (const BodyDescription& b : d.bodies) EXPECT_TRUE(Physical(b.inertia_com_B)) << b.link;
+  const Matrix3 before = testing::WholeBodyInertia(testing::Unrepaired(d));
+  const Matrix3 after = testing::WholeBodyInertia(d);
+  EXPECT_LT((after - before).norm(), 0.01 * before.norm());
+  for (const ModelRepair& r : d.repairs) {
+    EXPECT_GE(r.relative_change, 0.0);
+    EXPECT_FALSE(r.what.empty());
+  }
+}
+
+TEST(RobotDescriptionImport, PlaceholderRootBecomesAPointMassOfTheTrunk) {
+  const std::string path = ImportUrdf("placeholder_root");
+  const RobotDescription d = ParseUrdfFile(path);
+  // The 1e-6 kg root is the body's frame; the trunk's inertia is the body's.
+  EXPECT_EQ(d.bodies[0].link, "base");
+  ASSERT_EQ(d.repairs.size(), 1u);
+  EXPECT_EQ(d.repairs[0].kind, RepairKind::kPointMass);
+  EXPECT_EQ(d.repairs[0].link, "base");
+  // 1e-6 in all six entries, dropped: the body's inertia is the trunk's box.
+  EXPECT_TRUE(d.repairs[0].delta_inertia_B.isApprox(-1e-6 * Matrix3::Ones(), 1e-12));
+  const Matrix3 trunk = Vector3(0.05625, 0.13625, 0.17).asDiagonal();
+  EXPECT_TRUE(d.bodies[0].inertia_com_B.isApprox(trunk, 1e-12)) << d.bodies[0].inertia_com_B;
+  EXPECT_FALSE(d.warnings.empty());
+  ExpectRepairsArePhysicalAndSmall(d, path);
+}
+
+TEST(RobotDescriptionImport, LightSensorFramesArePointMassesAndMasslessOnesFrames) {
+  const std::string path = ImportUrdf("sensor_frames");
+  const RobotDescription d = ParseUrdfFile(path);
+  // The 4 g camera (not positive definite) and the 1 g lidar (1e-6 everywhere).
+  ASSERT_EQ(d.repairs.size(), 2u);
+  EXPECT_NE(FindRepair(d, "camera_link"), nullptr);
+  EXPECT_NE(FindRepair(d, "lidar_link"), nullptr);
+  for (const ModelRepair& r : d.repairs) {
+    EXPECT_EQ(r.kind, RepairKind::kPointMass);
+    EXPECT_EQ(r.body, "trunk");
+    EXPECT_LT(r.relative_change, 1e-4);
+  }
+  EXPECT_EQ(d.FindLink("camera_optical_frame")->body, 0);
+  EXPECT_EQ(d.FindLink("imu_link")->body, 0);
+  EXPECT_TRUE(d.regularized_bodies.empty());
+  ExpectRepairsArePhysicalAndSmall(d, path);
+}
+
+TEST(RobotDescriptionImport, NonPositiveDefiniteThighIsReplacedByTheNearestValidInertia) {
+  const std::string path = ImportUrdf("non_pd_link");
+  const RobotDescription d = ParseUrdfFile(path);
+  ASSERT_EQ(d.repairs.size(), 4u);  // one per thigh
+  const ModelRepair* r = FindRepair(d, "LF_thigh");
+  ASSERT_NE(r, nullptr);
+  EXPECT_EQ(r->kind, RepairKind::kInertia);
+  EXPECT_NE(r->what.find("positive semidefinite"), std::string::npos) << r->what;
+  // The file's inertia: Ixx = Iyy = 4.8e-4, Ixy = 5e-4 (moments -2e-5, 9.8e-4), Izz = 1e-3.
+  const BodyDescription& thigh = d.bodies[static_cast<std::size_t>(d.FindJoint("LF_HFE") + 1)];
+  Matrix3 file;
+  file << 4.8e-4, 5e-4, 0, 5e-4, 4.8e-4, 0, 0, 0, 1e-3;
+  EXPECT_TRUE((thigh.inertia_com_B - r->delta_inertia_B).isApprox(file, 1e-12));
+  // Nearest valid: no valid inertia with the same axes is closer (sampled).
+  const Eigen::SelfAdjointEigenSolver<Matrix3> eig(file);
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> u(0.0, 1.2e-3);
+  for (int i = 0; i < 2000; ++i) {
+    const Vector3 lambda(u(rng), u(rng), u(rng));
+    const Matrix3 candidate = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+    if (!Physical(candidate)) continue;
+    EXPECT_GE((candidate - file).norm(), r->delta_inertia_B.norm() * (1.0 - 1e-9));
+  }
+  EXPECT_NEAR(r->relative_change, r->delta_inertia_B.norm() / file.norm(), 1e-12);
+  EXPECT_LT(r->relative_change, 0.03);
+  ExpectRepairsArePhysicalAndSmall(d, path);
+}
+
+TEST(RobotDescriptionImport, TriangleMissOfFourPercentIsRepairedWithAxesKept) {
+  const std::string path = ImportUrdf("triangle_miss");
+  const RobotDescription d = ParseUrdfFile(path);
+  ASSERT_EQ(d.repairs.size(), 4u);
+  const ModelRepair* r = FindRepair(d, "RH_thigh");
+  ASSERT_NE(r, nullptr);
+  EXPECT_NE(r->what.find("triangle"), std::string::npos) << r->what;
+  const BodyDescription& thigh = d.bodies[static_cast<std::size_t>(d.FindJoint("RH_HFE") + 1)];
+  // Diagonal in the file, so the repaired one stays diagonal (axes kept);
+  // the 4e-5 kg·m² miss is shared equally: each moment moves by a third.
+  const Matrix3& I = thigh.inertia_com_B;
+  EXPECT_NEAR(I(0, 1), 0.0, 1e-15);
+  EXPECT_NEAR(I(0, 2), 0.0, 1e-15);
+  EXPECT_NEAR(I(1, 2), 0.0, 1e-15);
+  EXPECT_NEAR(I(0, 0), 1.0e-3 - 4e-5 / 3, 1e-15);
+  EXPECT_NEAR(I(1, 1), 5.6e-4 + 4e-5 / 3, 1e-15);
+  EXPECT_NEAR(I(2, 2), 4.0e-4 + 4e-5 / 3, 1e-15);
+  EXPECT_NEAR(I(1, 1) + I(2, 2), I(0, 0), 1e-15);
+  EXPECT_NEAR(r->moment_change, (4e-5 / 3) / 1e-3, 1e-9);
+  ExpectRepairsArePhysicalAndSmall(d, path);
+}
+
+TEST(RobotDescriptionImport, NonPhysicalLinkInsideAValidBodyIsAcceptedUnchanged) {
+  // A non-positive-definite 0.2 kg cover welded to the 2 kg base: the body is
+  // physical, so nothing is repaired and the sum is the file's.
+  const std::string xml = TinyUrdf(R"(
+  <joint name="f" type="fixed"><parent link="base"/><child link="cover"/></joint>
+  <link name="cover"><inertial><mass value="0.2"/><inertia ixx="1e-4" ixy="2e-4" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>)");
+  const RobotDescription d = ParseUrdfString(xml, "cover.urdf");
+  EXPECT_TRUE(d.repairs.empty());
+  Matrix3 expected = 0.01 * Matrix3::Identity();
+  expected(0, 0) += 1e-4;
+  expected(1, 1) += 1e-4;
+  expected(2, 2) += 1e-4;
+  expected(0, 1) = expected(1, 0) = 2e-4;
+  EXPECT_TRUE(d.bodies[0].inertia_com_B.isApprox(expected, 1e-12));
+}
+
+TEST(RobotDescriptionImport, ContinuousJointsWithoutLimitsLoad) {
+  const RobotDescription d = ParseUrdfFile(ImportUrdf("continuous_knees"));
+  const JointDescription& knee = d.joints[static_cast<std::size_t>(d.FindJoint("LF_KFE"))];
+  EXPECT_EQ(knee.type, JointType::kContinuous);
+  EXPECT_TRUE(std::isinf(knee.lower) && std::isinf(knee.upper));
+  EXPECT_TRUE(std::isinf(knee.effort_limit) && std::isinf(knee.velocity_limit));
+  EXPECT_TRUE(d.repairs.empty());
+}
+
+TEST(RobotDescriptionImport, MeshFeetNeedARadiusAndTheErrorSaysSo) {
+  try {
+    ParseUrdfFile(ImportUrdf("mesh_feet"));
+    FAIL();
+  } catch (const ModelError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("mesh_feet.urdf"), std::string::npos) << what;
+    EXPECT_NE(what.find("no foot contacts"), std::string::npos) << what;
+    EXPECT_NE(what.find("'LF_foot'"), std::string::npos) << what;
+    EXPECT_NE(what.find("feet.radius"), std::string::npos) << what;
+    EXPECT_NE(what.find("--foot-radius"), std::string::npos) << what;
+  }
+  // With the radius: a sphere at each leaf link's origin, the foot links.
+  LoadOptions options;
+  options.feet.radius = 0.02;
+  const RobotDescription d = ParseUrdfFile(ImportUrdf("mesh_feet"), options);
+  ASSERT_EQ(d.feet.size(), 4u);
+  for (const FootDescription& f : d.feet) {
+    EXPECT_NE(f.link.find("_foot"), std::string::npos) << f.link;
+    EXPECT_TRUE(f.p_BC.isApprox(Vector3(0, 0, -0.2)));
+    EXPECT_DOUBLE_EQ(f.radius, 0.02);
+  }
+}
+
+TEST(RobotDescriptionImport, RepairBeyondTheBoundIsAnErrorNamingTheLink) {
+  // Moments 1e-4, 1e-4, 1e-3: the nearest valid inertia is 46 % away.
+  try {
+    ParseUrdfFile(ImportUrdf("beyond_bound"));
+    FAIL();
+  } catch (const ModelError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("beyond_bound.urdf"), std::string::npos) << what;
+    EXPECT_EQ(e.element().find("_thigh'"), e.element().size() - 7) << e.element();
+    EXPECT_NE(what.find("triangle"), std::string::npos) << what;
+    EXPECT_NE(what.find("repair bound"), std::string::npos) << what;
+  }
+  // A looser bound repairs it.
+  LoadOptions options;
+  options.max_repair_change = 0.5;
+  const RobotDescription d = ParseUrdfFile(ImportUrdf("beyond_bound"), options);
+  ASSERT_EQ(d.repairs.size(), 4u);
+  EXPECT_NEAR(d.repairs[0].relative_change, 0.457, 1e-3);
+}
+
+TEST(RobotDescriptionImport, StrictPolicyRefusesWhatRepairWouldFix) {
+  LoadOptions options;
+  options.inertia_policy = InertiaPolicy::kStrict;
+  for (const char* name : {"non_pd_link", "triangle_miss"}) {
+    try {
+      ParseUrdfFile(ImportUrdf(name), options);
+      FAIL() << name;
+    } catch (const ModelError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(std::string(name) + ".urdf"), std::string::npos) << what;
+      EXPECT_NE(what.find("_thigh'"), std::string::npos) << what;
+      EXPECT_NE(what.find("strict"), std::string::npos) << what;
+    }
+  }
+  // Point masses are import rules, not repairs: strict loads these.
+  EXPECT_EQ(ParseUrdfFile(ImportUrdf("placeholder_root"), options).repairs.size(), 1u);
+  EXPECT_EQ(ParseUrdfFile(ImportUrdf("sensor_frames"), options).repairs.size(), 2u);
+}
+
+TEST(RobotDescriptionImport, LightBodyOnItsOwnJointKeepsItsInertiaRepairedWithoutBound) {
+  // A 1e-6 kg rotor with 1e-6 in all six entries on a continuous joint: the
+  // body itself is light, so its inertia is kept (a point mass would leave its
+  // axis without inertia) and repaired however far that is.
+  const std::string xml = TinyUrdf(R"(
+  <joint name="spin" type="continuous"><parent link="base"/><child link="rotor"/><axis xyz="0 0 1"/></joint>
+  <link name="rotor"><inertial><mass value="1e-6"/><inertia ixx="1e-6" ixy="1e-6" ixz="1e-6" iyy="1e-6" iyz="1e-6" izz="1e-6"/></inertial></link>)");
+  const RobotDescription d = ParseUrdfString(xml, "rotor.urdf");
+  ASSERT_EQ(d.repairs.size(), 1u);
+  EXPECT_EQ(d.repairs[0].kind, RepairKind::kInertia);
+  EXPECT_GT(d.repairs[0].relative_change, 0.25);
+  const BodyDescription& rotor = d.bodies[static_cast<std::size_t>(d.FindJoint("spin") + 1)];
+  EXPECT_TRUE(Physical(rotor.inertia_com_B));
+  EXPECT_DOUBLE_EQ(rotor.mass, 1e-6);
+}
+
+TEST(RobotDescriptionImport, InertiaPolicyNamesRoundTrip) {
+  InertiaPolicy p = InertiaPolicy::kRepair;
+  EXPECT_TRUE(ParseInertiaPolicy("strict", &p));
+  EXPECT_EQ(p, InertiaPolicy::kStrict);
+  EXPECT_STREQ(ToString(p), "strict");
+  EXPECT_FALSE(ParseInertiaPolicy("lenient", &p));
+  EXPECT_EQ(p, InertiaPolicy::kStrict);
 }
 
 }  // namespace
