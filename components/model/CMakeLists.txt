@@ -2,14 +2,17 @@
 find_package(Simbody REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+# TinyXML (v1): urdfdom's own XML parser (liburdfdom-dev depends on it), for the SRDF.
+pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 
 add_library(stance_model
   src/robot_description.cpp
+  src/srdf.cpp
   src/simbody_builder.cpp
   src/model.cpp
 )
 target_include_directories(stance_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stance_model
   PUBLIC stance_core SimTKsimbody SimTKmath SimTKcommon
-  PRIVATE PkgConfig::URDFDOM
+  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML
 )

@@ -1,2 +1,3 @@
 stance_add_test(robot_description_test SOURCES robot_description_test.cpp LIBS stance_model stance_test_robots)
 stance_add_test(model_test SOURCES model_test.cpp LIBS stance_model stance_test_robots)
+stance_add_test(srdf_test SOURCES srdf_test.cpp LIBS stance_model stance_test_robots)
