@@ -82,6 +82,42 @@ TEST(StandConfig, ErrorsNameTheKey) {
               "control.contact_detection.gap: unknown key");
 }
 
+TEST(StandConfig, ModelImportAndSrdfKeysAreRead) {
+  const StandConfig c = ParseStandConfig(R"({
+    "model": "r.urdf",
+    "model_import": {"inertia_policy": "strict", "max_repair_change": 0.1},
+    "standing": {"srdf": "r.srdf", "group_state": "crouch", "joint_angles": {"j1": 0.5}}
+  })",
+                                         "c.json", "/robots");
+  EXPECT_EQ(c.inertia_policy, model::InertiaPolicy::kStrict);
+  EXPECT_DOUBLE_EQ(c.max_repair_change, 0.1);
+  EXPECT_EQ(c.srdf_path, "/robots/r.srdf");  // relative to the config, like the model
+  EXPECT_EQ(c.group_state, "crouch");
+  EXPECT_DOUBLE_EQ(c.joint_angles.at("j1"), 0.5);
+  const StandConfig d = ParseStandConfig(R"({"model": "r.urdf"})", "c.json", "/robots");
+  EXPECT_EQ(d.inertia_policy, model::InertiaPolicy::kRepair);
+  EXPECT_TRUE(d.srdf_path.empty());
+  EXPECT_EQ(d.group_state, "standing");
+  ExpectError(R"({"model": "r", "model_import": {"inertia_policy": "lenient"}})",
+              "model_import.inertia_policy: expected \"repair\" or \"strict\"");
+  ExpectError(R"({"model": "r", "model_import": {"policy": "strict"}})",
+              "model_import.policy: unknown key");
+  ExpectError(R"({"model": "r", "standing": {"srdf": 1}})", "standing.srdf: expected a string");
+}
+
+TEST(StandConfig, DefaultConfigOfAUrdfHasEveryDefault) {
+  const StandConfig c = DefaultStandConfig("robots/dog.urdf");
+  const StandConfig reference = ParseStandConfig(R"({"model": "robots/dog.urdf"})", "x", "");
+  EXPECT_EQ(c.model_path, "robots/dog.urdf");
+  EXPECT_NE(c.source.find("robots/dog.urdf"), std::string::npos);
+  EXPECT_TRUE(c.joint_angles.empty());
+  EXPECT_TRUE(c.feet.links.empty());
+  EXPECT_FALSE(c.base_height.has_value());
+  EXPECT_DOUBLE_EQ(c.duration, reference.duration);
+  EXPECT_DOUBLE_EQ(c.simulator.h, c.h);
+  EXPECT_DOUBLE_EQ(c.simulator.contact.mu, c.mu);
+}
+
 TEST(StandConfig, MissingFileIsAConfigError) {
   EXPECT_THROW(LoadStandConfigFile("/nonexistent/stand.json"), ConfigError);
 }

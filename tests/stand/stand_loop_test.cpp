@@ -6,7 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
 
 namespace stance::stand {
 namespace {
@@ -143,6 +148,97 @@ TEST(StandLoop, BadJointNameInTheConfigIsAConfigError) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("LF_KNEE"), std::string::npos) << e.what();
+  }
+}
+
+// --- Robots as published (issue 15): tests/data/import ---
+
+std::string ImportFile(const std::string& name) { return kSource + "/tests/data/import/" + name; }
+
+/// What `stance-stand --urdf FILE --srdf standing.srdf` runs.
+StandConfig ImportConfig(const std::string& robot, double duration) {
+  StandConfig config = DefaultStandConfig(ImportFile(robot + ".urdf"));
+  config.srdf_path = ImportFile("standing.srdf");
+  config.duration = duration;
+  return config;
+}
+
+TEST(StandLoop, RobotsWithPublishedDefectsStandOnTheirSrdfPosture) {
+  for (const char* robot : {"placeholder_root", "sensor_frames", "non_pd_link", "triangle_miss",
+                            "continuous_knees", "mesh_feet"}) {
+    SCOPED_TRACE(robot);
+    StandConfig config = ImportConfig(robot, 5.0);
+    if (std::string(robot) == "mesh_feet") config.feet.radius = 0.02;
+    StandLoop loop(config);
+    // The SRDF's posture (HFE 0.7, KFE -1.4) and its base height (feet touching).
+    const model::Model& m = loop.model();
+    EXPECT_DOUBLE_EQ(loop.nominal_state().q[m.JointIndex("LH_HFE")], 0.7);
+    EXPECT_DOUBLE_EQ(loop.nominal_state().q[m.JointIndex("LH_KFE")], -1.4);
+    EXPECT_NEAR(loop.nominal_height(), 0.4 * std::cos(0.7) + 0.02, 1e-6);
+    EXPECT_TRUE(loop.warnings().empty());
+    const StandReport r = loop.Run();
+    Print(robot, r);
+    ExpectStood(r, 5.0);
+    EXPECT_EQ(r.model_repairs.size(), m.description().repairs.size());
+    EXPECT_NE(ToJson(r).find("\"model_repairs\":["), std::string::npos);
+  }
+}
+
+TEST(StandLoop, ZeroConfigRobotStandsInItsZeroPoseKeptInsideTheLimits) {
+  // No posture at all: the knees' limits [-2.7, -0.3] exclude 0, so they
+  // stand 10 % of the range inside -0.3; the feet just touch.
+  StandConfig config = DefaultStandConfig(ImportFile("placeholder_root.urdf"));
+  config.duration = 3.0;
+  StandLoop loop(config);
+  const model::Model& m = loop.model();
+  EXPECT_NEAR(loop.nominal_state().q[m.JointIndex("RF_KFE")], -0.3 - 0.24, 1e-12);
+  EXPECT_DOUBLE_EQ(loop.nominal_state().q[m.JointIndex("RF_HFE")], 0.0);
+  const StandReport r = loop.Run();
+  Print("placeholder_root, zero config, 3 s", r);
+  ExpectStood(r, 3.0);
+  ASSERT_EQ(r.model_repairs.size(), 1u);
+  EXPECT_EQ(r.model_repairs[0].link, "base");
+}
+
+TEST(StandLoop, ConfigAnglesOverrideTheSrdfAndAFarSrdfHeightIsNotUsed) {
+  StandConfig config = ImportConfig("triangle_miss", 0.0);
+  config.joint_angles["LF_KFE"] = -1.2;
+  StandLoop loop(config);
+  EXPECT_DOUBLE_EQ(loop.nominal_state().q[loop.model().JointIndex("LF_KFE")], -1.2);
+  EXPECT_DOUBLE_EQ(loop.nominal_state().q[loop.model().JointIndex("RF_KFE")], -1.4);
+  // An SRDF height 2 cm below touching (another tool's feet): stand at touching, warned.
+  const std::string srdf = ::testing::TempDir() + "high.srdf";
+  std::ofstream(srdf) << R"(<robot name="r"><group_state name="standing" group="all">
+      <joint name="root_joint" value="0 0 0.37 0 0 0 1"/><joint name="LF_HFE" value="0.7"/>
+      <joint name="LF_KFE" value="-1.4"/></group_state></robot>)";
+  StandConfig high = ImportConfig("triangle_miss", 0.0);
+  high.srdf_path = srdf;
+  StandLoop far(high);
+  ASSERT_EQ(far.warnings().size(), 1u);
+  EXPECT_NE(far.warnings()[0].find("high.srdf"), std::string::npos) << far.warnings()[0];
+  // The lowest foot (the unlisted legs stand at 0, knees -0.54) touches.
+  const std::vector<Vector3> feet = far.model().FootCentres(far.nominal_state());
+  double lowest = 1e9;
+  for (const Vector3& p : feet) lowest = std::min(lowest, p.z() - 0.02);
+  EXPECT_NEAR(lowest, 0.0, 1e-12);
+  // An explicit base height wins over the SRDF's.
+  high.base_height = 0.5;
+  EXPECT_DOUBLE_EQ(StandLoop(high).nominal_height(), 0.5);
+}
+
+TEST(StandLoop, UnknownSrdfJointIsAModelErrorNamingTheSrdf) {
+  const std::string srdf = ::testing::TempDir() + "unknown.srdf";
+  std::ofstream(srdf) << R"(<robot name="r"><group_state name="standing" group="all">
+      <joint name="LF_KNEE" value="-1.4"/></group_state></robot>)";
+  StandConfig config = ImportConfig("placeholder_root", 0.0);
+  config.srdf_path = srdf;
+  try {
+    StandLoop loop(config);
+    FAIL();
+  } catch (const model::ModelError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("unknown.srdf"), std::string::npos) << what;
+    EXPECT_NE(what.find("joint 'LF_KNEE'"), std::string::npos) << what;
   }
 }
 

@@ -1,9 +1,15 @@
 #include "stance/stand/robot_setup.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <map>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "stance/model/srdf.hpp"
 
 namespace stance::stand {
 namespace {
@@ -11,21 +17,54 @@ namespace {
 model::Model LoadModel(const StandConfig& c) {
   model::LoadOptions options;
   options.feet = c.feet;
+  options.inertia_policy = c.inertia_policy;
+  options.max_repair_change = c.max_repair_change;
   return model::Model::FromUrdfFile(c.model_path, options);
 }
 
-/// Standing posture from the config, at the nominal base height.
-model::RobotState NominalState(const StandConfig& c, const model::Model& model, double* height) {
-  model::RobotState s = model.MakeRobotState();
+/// The SRDF's group state (when the config names one), then the config's own
+/// joint angles over it. Sets *base_height from the SRDF when it gives one.
+std::map<std::string, std::pair<double, std::string>> StandingAngles(
+    const StandConfig& c, const model::Model& model, std::optional<double>* base_height,
+    std::vector<std::string>* warnings) {
+  std::map<std::string, std::pair<double, std::string>> angles;  // joint → angle, where from
+  if (!c.srdf_path.empty()) {
+    const model::StandingPose pose = model::StandingPoseFromSrdf(
+        model::ParseSrdfFile(c.srdf_path), c.group_state, model.description());
+    const std::string from = c.srdf_path + ": group_state '" + c.group_state + "': joint ";
+    for (const auto& [name, angle] : pose.joint_angles) angles[name] = {angle, from + name};
+    *base_height = pose.base_height;
+    warnings->insert(warnings->end(), pose.warnings.begin(), pose.warnings.end());
+  }
   for (const auto& [name, angle] : c.joint_angles) {
-    const Index k = model.JointIndex(name);
-    if (k < 0) {
+    if (model.JointIndex(name) < 0) {
       throw ConfigError(c.source + ": standing.joint_angles: joint '" + name + "' is not in " +
                         c.model_path);
     }
+    angles[name] = {angle, c.source + ": standing.joint_angles." + name};
+  }
+  return angles;
+}
+
+/// Standing posture from the config, at the nominal base height.
+model::RobotState NominalState(const StandConfig& c, const model::Model& model, double* height,
+                               std::vector<std::string>* warnings) {
+  model::RobotState s = model.MakeRobotState();
+  std::optional<double> srdf_height;
+  const auto angles = StandingAngles(c, model, &srdf_height, warnings);
+  // Joints without an angle stand at 0, or, when 0 is outside their limits,
+  // 10 % of their range inside the nearer limit.
+  for (Index k = 0; k < model.nq(); ++k) {
+    const double lower = model.lower_limits()[k], upper = model.upper_limits()[k];
+    if (lower > 0.0) s.q[k] = lower + 0.1 * (upper - lower);
+    if (upper < 0.0) s.q[k] = upper - 0.1 * (upper - lower);
+  }
+  for (const auto& [name, entry] : angles) {
+    const Index k = model.JointIndex(name);
+    const double angle = entry.first;
     if (angle < model.lower_limits()[k] || angle > model.upper_limits()[k]) {
-      throw ConfigError(c.source + ": standing.joint_angles." + name + ": " +
-                        std::to_string(angle) + " is outside the joint's limits [" +
+      throw ConfigError(entry.second + ": " + std::to_string(angle) +
+                        " is outside the joint's limits [" +
                         std::to_string(model.lower_limits()[k]) + ", " +
                         std::to_string(model.upper_limits()[k]) + "]");
     }
@@ -38,9 +77,22 @@ model::RobotState NominalState(const StandConfig& c, const model::Model& model, 
     lowest = std::min(lowest, feet[k].z() - model.description().feet[k].radius);
   }
   const double touching = -lowest;
-  *height = c.base_height.value_or(touching);
+  // An SRDF's base height is for its tool's feet (often points at the foot
+  // frames, not spheres): used when within 5 mm of touching, else reported.
+  if (srdf_height && !c.base_height && std::abs(*srdf_height - touching) > 0.005) {
+    warnings->push_back(c.srdf_path + ": group_state '" + c.group_state + "': base height " +
+                        std::to_string(*srdf_height) + " m is " +
+                        std::to_string(1e3 * (*srdf_height - touching)) +
+                        " mm from the height at which the feet touch; standing at " +
+                        std::to_string(touching) + " m (standing.base_height overrides)");
+    srdf_height.reset();
+  }
+  *height = c.base_height.value_or(srdf_height.value_or(touching));
   if (*height < touching - 0.005) {
-    throw ConfigError(c.source + ": standing.base_height " + std::to_string(*height) +
+    const std::string from = c.base_height ? c.source + ": standing.base_height "
+                                           : c.srdf_path + ": group_state '" + c.group_state +
+                                                 "': base height ";
+    throw ConfigError(from + std::to_string(*height) +
                       " m puts a foot " + std::to_string(1e3 * (touching - *height)) +
                       " mm into the ground (the feet touch at " + std::to_string(touching) + " m)");
   }
@@ -59,7 +111,7 @@ estimator::DesiredMotion MakeMotion(const StandConfig& c, const model::Model& mo
 RobotSetup::RobotSetup(const StandConfig& c)
     : config(c),
       model(LoadModel(c)),
-      nominal(NominalState(c, model, &height)),
+      nominal(NominalState(c, model, &height, &warnings)),
       motion(MakeMotion(c, model, nominal)) {}
 
 estimator::EstimatorParameters RobotSetup::estimator_parameters() const {

@@ -2,13 +2,15 @@
 // Phase I → Phase II → actuation) for the robot a config describes.
 //
 // Reads:  --config FILE (JSON, docs/stand-config.md; default deploy/robots/quadruped.json)
-// Writes: a progress line per simulated second on stderr, and one JSON
-//         summary line on stdout.
+//         or --urdf FILE alone (every other value defaulted), [--srdf FILE]
+// Writes: one line per model repair, then a progress line per simulated
+//         second on stderr, and one JSON summary line on stdout.
 // Exit:   0 the robot stood (every criterion held), 1 it did not (fell, out of
 //         bounds, diverged), 2 bad input (flags, config, URDF).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <set>
 #include <string>
 
 #include "stance/model/robot_description.hpp"
@@ -21,7 +23,19 @@ int main(int argc, char** argv) {
   double duration = -1.0;
   bool quiet = false;
   std::string motion;
-  app.add_option("--config", config_path, "Stand config (JSON)")->capture_default_str();
+  std::string urdf, srdf, group_state, policy;
+  double foot_radius = 0.0;
+  CLI::Option* config_option =
+      app.add_option("--config", config_path, "Stand config (JSON)")->capture_default_str();
+  app.add_option("--urdf", urdf,
+                 "Robot URDF; without --config every other value is defaulted (feet: collision "
+                 "spheres of the terminal links, base height: feet just touching)");
+  app.add_option("--srdf", srdf, "SRDF whose group state is the standing posture");
+  app.add_option("--group-state", group_state, "The SRDF's group state (default: standing)");
+  app.add_option("--inertia-policy", policy, "Non-physical inertias: repair them or refuse the URDF")
+      ->check(CLI::IsMember({"repair", "strict"}));
+  app.add_option("--foot-radius", foot_radius, "Foot sphere radius [m] (feet.radius)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--duration", duration, "Override the config's duration [s]");
   app.add_option("--motion", motion, "Override the config's desired motion")
       ->check(CLI::IsMember({"stand", "sway"}));
@@ -37,12 +51,30 @@ int main(int argc, char** argv) {
 
   stance::stand::StandReport report;
   try {
-    stance::stand::StandConfig config = stance::stand::LoadStandConfigFile(config_path);
+    stance::stand::StandConfig config = !urdf.empty() && config_option->count() == 0
+                                            ? stance::stand::DefaultStandConfig(urdf)
+                                            : stance::stand::LoadStandConfigFile(config_path);
+    if (!urdf.empty()) config.model_path = urdf;
+    if (!srdf.empty()) config.srdf_path = srdf;
+    if (!group_state.empty()) config.group_state = group_state;
+    if (!policy.empty()) stance::model::ParseInertiaPolicy(policy, &config.inertia_policy);
+    if (foot_radius > 0.0) config.feet.radius = foot_radius;
     if (duration >= 0.0) config.duration = duration;
     if (motion == "stand") config.motion = stance::stand::MotionType::kStand;
     if (motion == "sway") config.motion = stance::stand::MotionType::kSway;
     stance::stand::StandLoop loop(config);
-    for (const std::string& w : loop.model().description().warnings) {
+    const stance::model::RobotDescription& description = loop.model().description();
+    std::set<std::string> repair_lines;
+    for (const stance::model::ModelRepair& r : description.repairs) {
+      repair_lines.insert(stance::model::ToString(r));
+    }
+    for (const std::string& w : description.warnings) {
+      if (repair_lines.count(w) == 0) std::fprintf(stderr, "stance-stand: warning: %s\n", w.c_str());
+    }
+    for (const stance::model::ModelRepair& r : description.repairs) {
+      std::fprintf(stderr, "stance-stand: model repair: %s\n", stance::model::ToString(r).c_str());
+    }
+    for (const std::string& w : loop.warnings()) {
       std::fprintf(stderr, "stance-stand: warning: %s\n", w.c_str());
     }
     std::fprintf(stderr, "stance-stand: %s, %ld joints, %ld feet, %.2f kg, nominal height %.4f m\n",
@@ -58,6 +90,13 @@ int main(int argc, char** argv) {
                    100.0 * p.max_torque_fraction, p.solver_failures);
     };
     report = loop.Run(print);
+    if (report.verdict != stance::stand::Verdict::kStood && config.joint_angles.empty() &&
+        config.srdf_path.empty()) {
+      std::fprintf(stderr,
+                   "stance-stand: hint: no standing posture was given, so the robot stood in its "
+                   "URDF zero pose (joints at 0, or just inside their limits); give one: --srdf "
+                   "FILE, or standing.srdf or standing.joint_angles in a --config\n");
+    }
   } catch (const stance::stand::ConfigError& e) {
     std::fprintf(stderr, "stance-stand: %s\n", e.what());
     return 2;

@@ -106,7 +106,12 @@ void ReadFeet(Reader r, StandConfig& c) {
   r.Done();
 }
 
-void ReadStanding(Reader r, StandConfig& c) {
+/// `path` against the config's directory, unless it is absolute.
+std::string Resolve(const std::string& path, const std::string& base_dir) {
+  return (!path.empty() && path[0] == '/') || base_dir.empty() ? path : base_dir + "/" + path;
+}
+
+void ReadStanding(Reader r, StandConfig& c, const std::string& base_dir) {
   if (r.Has("joint_angles")) {
     Reader angles = r.Object("joint_angles");
     const Json& j = r.Get("joint_angles");
@@ -116,6 +121,19 @@ void ReadStanding(Reader r, StandConfig& c) {
     angles.Done();
   }
   if (r.Has("base_height")) c.base_height = r.Number("base_height", 0.0, 0.0, 100.0);
+  if (r.Has("srdf")) c.srdf_path = Resolve(r.String("srdf"), base_dir);
+  if (r.Has("group_state")) c.group_state = r.String("group_state");
+  r.Done();
+}
+
+void ReadModelImport(Reader r, StandConfig& c) {
+  if (r.Has("inertia_policy")) {
+    const std::string policy = r.String("inertia_policy");
+    if (!model::ParseInertiaPolicy(policy, &c.inertia_policy)) {
+      r.Fail("inertia_policy", "expected \"repair\" or \"strict\", got \"" + policy + "\"");
+    }
+  }
+  c.max_repair_change = r.Number("max_repair_change", c.max_repair_change, 0.0);
   r.Done();
 }
 
@@ -201,10 +219,10 @@ StandConfig ParseStandConfig(const std::string& json_text, const std::string& so
   c.source = source;
   Reader r(json, "", source);
   const std::string model = r.String("model");
-  c.model_path =
-      (!model.empty() && model[0] == '/') || base_dir.empty() ? model : base_dir + "/" + model;
+  c.model_path = Resolve(model, base_dir);
+  if (r.Has("model_import")) ReadModelImport(r.Object("model_import"), c);
   if (r.Has("feet")) ReadFeet(r.Object("feet"), c);
-  if (r.Has("standing")) ReadStanding(r.Object("standing"), c);
+  if (r.Has("standing")) ReadStanding(r.Object("standing"), c, base_dir);
   if (r.Has("ground")) {
     Reader g = r.Object("ground");
     c.mu = g.Number("friction", c.mu, 0.0, 10.0);
@@ -230,6 +248,12 @@ StandConfig LoadStandConfigFile(const std::string& path) {
   const std::size_t slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
   return ParseStandConfig(text.str(), path, dir);
+}
+
+StandConfig DefaultStandConfig(const std::string& urdf_path) {
+  StandConfig c = ParseStandConfig(Json{{"model", urdf_path}}.dump(), urdf_path, "");
+  c.source = "defaults for " + urdf_path;
+  return c;
 }
 
 std::string DefaultConfigPath() { return STANCE_DEFAULT_CONFIG; }

@@ -34,6 +34,7 @@ StandLoop::~StandLoop() = default;
 const model::Model& StandLoop::model() const { return impl_->model; }
 const model::RobotState& StandLoop::nominal_state() const { return impl_->nominal; }
 double StandLoop::nominal_height() const { return impl_->height; }
+const std::vector<std::string>& StandLoop::warnings() const { return impl_->warnings; }
 StandReport StandLoop::Run(const ProgressCallback& progress) { return impl_->Run(progress); }
 
 StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
@@ -43,6 +44,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   const std::size_t feet = static_cast<std::size_t>(nf);
   StandReport rep;
   rep.robot = model.name();
+  rep.model_repairs = model.description().repairs;
   rep.nominal_height = height;
   rep.weight = model.total_mass() * model.description().gravity.norm();
 
@@ -237,6 +239,13 @@ std::string ToJson(const StandReport& r) {
   j["verdict"] = ToString(r.verdict);
   j["reason"] = r.reason;
   j["robot"] = r.robot;
+  j["model_repairs"] = nlohmann::json::array();
+  for (const model::ModelRepair& m : r.model_repairs) {
+    j["model_repairs"].push_back({{"link", m.link},
+                                  {"kind", model::ToString(m.kind)},
+                                  {"what", m.what},
+                                  {"relative_change", m.relative_change}});
+  }
   j["simulated_s"] = r.simulated;
   j["window_start_s"] = r.window_start;
   j["nominal_height_m"] = r.nominal_height;

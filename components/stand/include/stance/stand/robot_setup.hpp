@@ -5,6 +5,9 @@
 // the robot the same way.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "stance/estimator/desired_motion.hpp"
 #include "stance/estimator/estimator.hpp"
 #include "stance/model/model.hpp"
@@ -21,6 +24,7 @@ struct RobotSetup {
   StandConfig config;
   model::Model model;
   double height = 0.0;         ///< Nominal base height [m].
+  std::vector<std::string> warnings;  ///< About the posture (e.g. an SRDF base height not used).
   model::RobotState nominal;   ///< Standing posture at `height`, at rest.
   estimator::DesiredMotion motion;  ///< config.motion about `nominal`.
 

@@ -44,9 +44,16 @@ struct StandConfig {
   model::FootOptions feet;
   /// Standing joint angles by joint name [rad, m]; joints not listed stand at 0.
   std::map<std::string, double> joint_angles;
-  /// Nominal height of the base origin [m]; absent: the height at which the
-  /// lowest foot sphere just touches the ground in the standing posture.
+  /// Nominal height of the base origin [m]; absent: the SRDF's, else the height
+  /// at which the lowest foot sphere just touches the ground in the posture.
   std::optional<double> base_height;
+  /// SRDF whose group state gives the standing posture (resolved against the
+  /// config's directory; empty: none). joint_angles override its entries.
+  std::string srdf_path;
+  std::string group_state = "standing";
+  /// What the URDF import does with non-physical inertias (docs/model.md).
+  model::InertiaPolicy inertia_policy = model::InertiaPolicy::kRepair;
+  double max_repair_change = 0.25;  ///< model::LoadOptions::max_repair_change.
   double mu = 0.8;           ///< Ground friction (simulator and controller).
   double duration = 10.0;    ///< Simulated time [s].
   double drop_height = 0.0;  ///< Start this much above the nominal height [m].
@@ -70,6 +77,11 @@ StandConfig ParseStandConfig(const std::string& json_text, const std::string& so
 /// Reads and parses a config file (the library's one file read besides the
 /// URDF). Throws ConfigError.
 StandConfig LoadStandConfigFile(const std::string& path);
+
+/// The config of a robot known only by its URDF: every value defaulted (what
+/// `stance-stand --urdf FILE` runs). Relative paths stay relative to the
+/// working directory.
+StandConfig DefaultStandConfig(const std::string& urdf_path);
 
 /// The robot every program uses by default: deploy/robots/quadruped.json.
 std::string DefaultConfigPath();

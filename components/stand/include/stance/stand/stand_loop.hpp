@@ -21,6 +21,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "stance/core/order_stats.hpp"
 #include "stance/model/model.hpp"
@@ -46,6 +47,8 @@ struct StandReport {
   Verdict verdict = Verdict::kFell;
   std::string reason;  ///< Which criterion failed, when one did.
   std::string robot;
+  /// What the import changed in the URDF's mass properties (docs/model.md).
+  std::vector<model::ModelRepair> model_repairs;
   double simulated = 0.0;       ///< [s]
   double window_start = 0.0;    ///< Evaluation window start [s] (landing + settle).
   double nominal_height = 0.0;  ///< [m]
@@ -106,6 +109,8 @@ class StandLoop {
   /// The standing posture at the nominal height (before any drop).
   const model::RobotState& nominal_state() const;
   double nominal_height() const;
+  /// About the posture (RobotSetup::warnings); the model's are in model().description().
+  const std::vector<std::string>& warnings() const;
 
   /// Runs config.duration seconds (or until the robot falls).
   StandReport Run(const ProgressCallback& progress = {});
