@@ -49,6 +49,13 @@ want="X=/tmp/L /opt/b/stance-estimator --domain 7 --transport shm --name estimat
 ip netns exec nsp /opt/b/stance-sim --domain 7 --transport shm --name sim --robot $tmp/r.json --timing lockstep --duration 3.0 --motion sway --summary /tmp/L/summary.json --telemetry /tmp/L/telemetry.csv"
 if [ "$out" = "$want" ]; then echo "ok    --dry-run commands"; else
   echo "FAIL: --dry-run printed:"; echo "$out"; echo "want:"; echo "$want"; fails=$((fails + 1)); fi
+# --robot CONFIG replaces the set's robot for the sim, the estimator and actuation.
+printf '%s\n' '{}' > "$tmp/other robot.json"
+out=$("$PY" "$launch" "$tmp/set.json" --bin /opt/b --logs /tmp/L --dry-run --robot "$tmp/other robot.json" 2>/dev/null)
+n=$(grep -c -- "--robot '$tmp/other robot.json'" <<<"$out")
+if [ "$n" -eq 2 ] && ! grep -q -- "--robot $tmp/r.json" <<<"$out"; then echo "ok    --robot overrides the set's robot"
+else echo "FAIL: --robot: $out"; fails=$((fails + 1)); fi
+expect 2 "--robot nope\.json: no such file" '{"stages": [{"name": "sim"}]}' --robot nope.json
 for f in "$repo"/deploy/sets/*.json; do
   if "$PY" "$launch" "$f" --dry-run --bin /opt/b --logs /tmp/L >/dev/null 2>&1; then echo "ok    $(basename "$f") is valid"
   else echo "FAIL: $f: $("$PY" "$launch" "$f" --dry-run --bin /opt/b --logs /tmp/L 2>&1 >/dev/null)"; fails=$((fails + 1)); fi
