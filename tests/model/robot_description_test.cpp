@@ -448,6 +448,23 @@ TEST(RobotDescriptionImport, MeshFeetNeedARadiusAndTheErrorSaysSo) {
   }
 }
 
+TEST(RobotDescriptionImport, FootCentreOptionPlacesTheSphereInTheFootLinkFrame) {
+  // Box-shank feet (the foot is the shank's far end, not its origin).
+  LoadOptions options;
+  options.feet.links = {"LF_shank", "RF_shank"};
+  options.feet.radius = 0.015;
+  options.feet.centre = Vector3(0.0, 0.0, -0.2);
+  const RobotDescription d = ParseUrdfFile(ImportUrdf("mesh_feet"), options);
+  ASSERT_EQ(d.feet.size(), 2u);
+  EXPECT_TRUE(d.feet[0].p_BC.isApprox(Vector3(0, 0, -0.2)));
+  EXPECT_DOUBLE_EQ(d.feet[1].radius, 0.015);
+  // Same sphere as the foot link's origin gives.
+  LoadOptions at_foot;
+  at_foot.feet.links = {"LF_foot"};
+  at_foot.feet.radius = 0.015;
+  EXPECT_TRUE(ParseUrdfFile(ImportUrdf("mesh_feet"), at_foot).feet[0].p_BC.isApprox(d.feet[0].p_BC));
+}
+
 TEST(RobotDescriptionImport, RepairBeyondTheBoundIsAnErrorNamingTheLink) {
   // Moments 1e-4, 1e-4, 1e-3: the nearest valid inertia is 46 % away.
   try {

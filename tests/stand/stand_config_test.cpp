@@ -86,7 +86,8 @@ TEST(StandConfig, ModelImportAndSrdfKeysAreRead) {
   const StandConfig c = ParseStandConfig(R"({
     "model": "r.urdf",
     "model_import": {"inertia_policy": "strict", "max_repair_change": 0.1},
-    "standing": {"srdf": "r.srdf", "group_state": "crouch", "joint_angles": {"j1": 0.5}}
+    "standing": {"srdf": "r.srdf", "group_state": "crouch", "joint_angles": {"j1": 0.5}},
+    "feet": {"links": ["shank"], "radius": 0.01, "centre": [0, 0, 0.22]}
   })",
                                          "c.json", "/robots");
   EXPECT_EQ(c.inertia_policy, model::InertiaPolicy::kStrict);
@@ -94,10 +95,13 @@ TEST(StandConfig, ModelImportAndSrdfKeysAreRead) {
   EXPECT_EQ(c.srdf_path, "/robots/r.srdf");  // relative to the config, like the model
   EXPECT_EQ(c.group_state, "crouch");
   EXPECT_DOUBLE_EQ(c.joint_angles.at("j1"), 0.5);
+  ASSERT_TRUE(c.feet.centre.has_value());
+  EXPECT_TRUE(c.feet.centre->isApprox(Vector3(0, 0, 0.22)));
   const StandConfig d = ParseStandConfig(R"({"model": "r.urdf"})", "c.json", "/robots");
   EXPECT_EQ(d.inertia_policy, model::InertiaPolicy::kRepair);
   EXPECT_TRUE(d.srdf_path.empty());
   EXPECT_EQ(d.group_state, "standing");
+  EXPECT_FALSE(d.feet.centre.has_value());
   ExpectError(R"({"model": "r", "model_import": {"inertia_policy": "lenient"}})",
               "model_import.inertia_policy: expected \"repair\" or \"strict\"");
   ExpectError(R"({"model": "r", "model_import": {"policy": "strict"}})",

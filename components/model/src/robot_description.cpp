@@ -492,7 +492,7 @@ class Builder {
     FootDescription foot;
     foot.link = frame.link;
     foot.body = frame.body;
-    foot.p_BC = frame.X_BL * X_LS.translation();
+    foot.p_BC = frame.X_BL * options_.feet.centre.value_or(X_LS.translation());
     foot.radius = radius;
     out_.feet.push_back(foot);
   }

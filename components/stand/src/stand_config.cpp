@@ -103,6 +103,7 @@ void ReadFeet(Reader r, StandConfig& c) {
     }
   }
   c.feet.radius = r.Number("radius", 0.0, 0.0, 1.0);
+  if (r.Has("centre")) c.feet.centre = ReadVector3(r, "centre", Vector3::Zero());
   r.Done();
 }
 

@@ -45,6 +45,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -117,6 +118,9 @@ struct FootDescription {
 struct FootOptions {
   std::vector<std::string> links;
   double radius = 0.0;  ///< [m]; 0 = from the collision spheres.
+  /// Sphere centre in each foot link's frame [m], replacing the collision
+  /// sphere's (for feet whose link origin is not the foot, e.g. box shanks).
+  std::optional<Vector3> centre;
 };
 
 /// What the import does with a body whose lumped inertia is not physical.
