@@ -7,6 +7,7 @@ pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 
 add_library(stance_model
   src/robot_description.cpp
+  src/inertia.cpp
   src/srdf.cpp
   src/simbody_builder.cpp
   src/model.cpp

@@ -168,8 +168,8 @@ TEST(Model, SimbodyAcceptsRepairedInertias) {
   // checks (its MassProperties) pass, and M stays symmetric positive definite.
   std::mt19937 rng(15);
   for (const char* name : {"placeholder_root", "sensor_frames", "non_pd_link", "triangle_miss"}) {
-    const Model model =
-        Model::FromUrdfFile(testing::SourcePath("tests/data/import/" + std::string(name) + ".urdf"));
+    const Model model = Model::FromUrdfFile(
+        testing::SourcePath("tests/data/import/" + std::string(name) + ".urdf"));
     EXPECT_FALSE(model.description().repairs.empty()) << name;
     for (int trial = 0; trial < 10; ++trial) {
       const MatrixX M = MassMatrix(model, RandomState(model, rng));
@@ -179,13 +179,12 @@ TEST(Model, SimbodyAcceptsRepairedInertias) {
       EXPECT_TRUE(linear.isApprox(model.total_mass() * Matrix3::Identity(), 1e-12));
     }
   }
-  // The light rotor repaired without bound builds too.
+  // The far-off thighs, repaired under a looser bound, build too.
   LoadOptions options;
   options.max_repair_change = 0.5;
-  const Model loose = Model::FromUrdfFile(
-      testing::SourcePath("tests/data/import/beyond_bound.urdf"), options);
-  EXPECT_EQ(Eigen::LLT<MatrixX>(MassMatrix(loose, RandomState(loose, rng))).info(),
-            Eigen::Success);
+  const Model loose =
+      Model::FromUrdfFile(testing::SourcePath("tests/data/import/beyond_bound.urdf"), options);
+  EXPECT_EQ(Eigen::LLT<MatrixX>(MassMatrix(loose, RandomState(loose, rng))).info(), Eigen::Success);
 }
 
 }  // namespace

@@ -368,7 +368,8 @@ TEST(RobotDescriptionImport, NonPositiveDefiniteThighIsReplacedByTheNearestValid
   std::uniform_real_distribution<double> u(0.0, 1.2e-3);
   for (int i = 0; i < 2000; ++i) {
     const Vector3 lambda(u(rng), u(rng), u(rng));
-    const Matrix3 candidate = eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
+    const Matrix3 candidate =
+        eig.eigenvectors() * lambda.asDiagonal() * eig.eigenvectors().transpose();
     if (!Physical(candidate)) continue;
     EXPECT_GE((candidate - file).norm(), r->delta_inertia_B.norm() * (1.0 - 1e-9));
   }
@@ -462,7 +463,8 @@ TEST(RobotDescriptionImport, FootCentreOptionPlacesTheSphereInTheFootLinkFrame) 
   LoadOptions at_foot;
   at_foot.feet.links = {"LF_foot"};
   at_foot.feet.radius = 0.015;
-  EXPECT_TRUE(ParseUrdfFile(ImportUrdf("mesh_feet"), at_foot).feet[0].p_BC.isApprox(d.feet[0].p_BC));
+  EXPECT_TRUE(
+      ParseUrdfFile(ImportUrdf("mesh_feet"), at_foot).feet[0].p_BC.isApprox(d.feet[0].p_BC));
 }
 
 TEST(RobotDescriptionImport, RepairBeyondTheBoundIsAnErrorNamingTheLink) {

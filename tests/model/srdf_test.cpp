@@ -80,7 +80,8 @@ TEST(Srdf, UnknownJointNamesTheFileAndTheJoint) {
 TEST(Srdf, TiltedBaseOrientationIsIgnoredWithAWarning) {
   const SrdfDescription srdf = ParseSrdfString(R"(<robot name="r">
       <group_state name="standing" group="all"><joint name="root_joint" value="0 0 0.3 0 0.1 0 0.995"/>
-      </group_state></robot>)", "tilt.srdf");
+      </group_state></robot>)",
+                                               "tilt.srdf");
   const StandingPose pose = StandingPoseFromSrdf(srdf, "standing", ImportRobot());
   EXPECT_DOUBLE_EQ(*pose.base_height, 0.3);
   ASSERT_EQ(pose.warnings.size(), 1u);
@@ -90,12 +91,15 @@ TEST(Srdf, TiltedBaseOrientationIsIgnoredWithAWarning) {
 TEST(SrdfErrors, MalformedInputNamesTheElement) {
   ExpectError("<robot name='r'><group_state name=", "standing", {"not valid XML"});
   ExpectError("<srdf/>", "standing", {"<robot>"});
-  ExpectError(R"(<robot name="r"><group_state name="standing"><joint name="LF_HFE" value="fast"/></group_state></robot>)",
-              "standing", {"joint 'LF_HFE'", "fast"});
-  ExpectError(R"(<robot name="r"><group_state name="standing"><joint name="LF_HFE" value="1 2"/></group_state></robot>)",
-              "standing", {"joint 'LF_HFE'", "got 2"});
-  ExpectError(R"(<robot name="r"><group_state name="standing"><joint value="1"/></group_state></robot>)",
-              "standing", {"group_state 'standing'", "name"});
+  ExpectError(
+      R"(<robot name="r"><group_state name="standing"><joint name="LF_HFE" value="fast"/></group_state></robot>)",
+      "standing", {"joint 'LF_HFE'", "fast"});
+  ExpectError(
+      R"(<robot name="r"><group_state name="standing"><joint name="LF_HFE" value="1 2"/></group_state></robot>)",
+      "standing", {"joint 'LF_HFE'", "got 2"});
+  ExpectError(
+      R"(<robot name="r"><group_state name="standing"><joint value="1"/></group_state></robot>)",
+      "standing", {"group_state 'standing'", "name"});
   ExpectError(R"(<robot name="r"/>)", "standing", {"no group_state"});
   try {
     ParseSrdfFile("/nonexistent/robot.srdf");

@@ -81,9 +81,9 @@ TEST(StanceStand, UrdfAloneStandsAndReportsTheRepairs) {
 
 TEST(StanceStand, RepairsArePrintedOneLinePerRepairBeforeTheRun) {
   const std::string err = ::testing::TempDir() + "stand_err.txt";
-  const Outcome run = stance::testing::Execute(
-      kBinary, "--urdf " + Import("sensor_frames.urdf") + " --srdf " + Import("standing.srdf") +
-                   " --duration 1 2>" + err + " #");
+  const Outcome run = stance::testing::Execute(kBinary, "--urdf " + Import("sensor_frames.urdf") +
+                                                            " --srdf " + Import("standing.srdf") +
+                                                            " --duration 1 2>" + err + " #");
   EXPECT_EQ(run.code, 0) << run.out;
   std::ifstream file(err);
   std::string line, first_progress;
@@ -125,9 +125,9 @@ TEST(StanceStand, ZeroConfigErrorsSayWhatToAdd) {
 }
 
 TEST(StanceStand, ConfigKeyChoosesTheInertiaPolicy) {
-  const std::string strict = WriteConfig(
-      "strict.json", "{\"model\": \"" + Import("non_pd_link.urdf") +
-                         "\", \"model_import\": {\"inertia_policy\": \"strict\"}}");
+  const std::string strict =
+      WriteConfig("strict.json", "{\"model\": \"" + Import("non_pd_link.urdf") +
+                                     "\", \"model_import\": {\"inertia_policy\": \"strict\"}}");
   EXPECT_EQ(Execute("--config " + strict + " --duration 0.5").code, 2);
   EXPECT_EQ(Execute("--config " + strict + " --inertia-policy repair --duration 0.5").code, 0);
 }

@@ -5,15 +5,15 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
+
+#include "inertia.hpp"
 
 namespace stance::model {
 namespace {
@@ -51,76 +51,6 @@ bool Finite(const urdf::Vector3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
-/// Four significant digits (std::to_string prints 1e-6 as 0.000001, 1e-8 as 0).
-std::string Num(double x) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g", x);
-  return text;
-}
-
-std::string Percent(double fraction) { return Num(100.0 * fraction) + " %"; }
-
-/// What makes the rotational inertia I (about the COM) non-physical, or ""
-/// when it is positive semidefinite and obeys the triangle inequality (0.1 %
-/// slack). `moments` gets the principal moments, ascending [kg·m²].
-std::string InertiaDefect(const Matrix3& I, Vector3* moments) {
-  const Eigen::SelfAdjointEigenSolver<Matrix3> eig(I);
-  const Vector3 ev = eig.eigenvalues();  // ascending
-  *moments = ev;
-  const double scale = std::max(ev.cwiseAbs().maxCoeff(), 1e-12);
-  if (ev(0) < -1e-9 * scale) {
-    return "inertia is not positive semidefinite (principal moments " + Num(ev(0)) + ", " +
-           Num(ev(1)) + ", " + Num(ev(2)) + " kg·m²)";
-  }
-  if (ev(0) + ev(1) < ev(2) * (1.0 - 1e-3) - 1e-12) {
-    return "inertia violates the triangle inequality (principal moments " + Num(ev(0)) + ", " +
-           Num(ev(1)) + ", " + Num(ev(2)) + " kg·m²)";
-  }
-  return "";
-}
-
-/// The principal moments nearest to `lambda` (Euclidean) with every moment
-/// >= floor and every λ_i + λ_j >= λ_k: the projection onto a convex
-/// polyhedral cone, found by trying every set of active constraints (6
-/// constraints, 64 sets) and keeping the closest feasible point.
-Vector3 NearestValidMoments(const Vector3& lambda, double floor) {
-  // Rows a of the constraints a·x >= b.
-  Eigen::Matrix<double, 6, 3> A;
-  A << 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, -1, 1, -1, 1, -1, 1, 1;
-  Eigen::Matrix<double, 6, 1> b;
-  b << floor, floor, floor, 0, 0, 0;
-  const double tol = 1e-12 * std::max(lambda.cwiseAbs().maxCoeff(), floor);
-  Vector3 best = Vector3::Constant(floor + lambda.cwiseAbs().maxCoeff());  // feasible fallback
-  double best_distance = kInf;
-  for (int set = 0; set < 64; ++set) {
-    std::vector<int> rows;
-    for (int r = 0; r < 6; ++r) {
-      if ((set >> r) & 1) rows.push_back(r);
-    }
-    Vector3 x = lambda;
-    if (!rows.empty()) {
-      const int n = static_cast<int>(rows.size());
-      Eigen::MatrixXd As(n, 3);
-      Eigen::VectorXd bs(n);
-      for (int i = 0; i < n; ++i) {
-        As.row(i) = A.row(rows[static_cast<std::size_t>(i)]);
-        bs(i) = b(rows[static_cast<std::size_t>(i)]);
-      }
-      const Eigen::MatrixXd G = As * As.transpose();
-      const Eigen::FullPivLU<Eigen::MatrixXd> lu(G);
-      if (lu.rank() < n) continue;  // dependent constraints: another set covers it
-      x = lambda - As.transpose() * lu.solve(As * lambda - bs);
-    }
-    if (((A * x - b).array() < -tol).any()) continue;
-    const double distance = (x - lambda).squaredNorm();
-    if (distance < best_distance) {
-      best_distance = distance;
-      best = x;
-    }
-  }
-  return best;
-}
-
 class Builder {
  public:
   Builder(const urdf::ModelInterface& urdf, const std::string& source, const LoadOptions& options)
@@ -145,10 +75,10 @@ class Builder {
   struct LinkMass {
     std::string link;
     Index body = 0;
-    double m = 0.0;                    // [kg] > 0
-    Vector3 c = Vector3::Zero();       // COM in B [m]
-    Matrix3 I_B = Matrix3::Zero();     // about the link's COM, in B [kg·m²]
-    bool physical = true;              // its own inertia passes InertiaDefect
+    double m = 0.0;                 // [kg] > 0
+    Vector3 c = Vector3::Zero();    // COM in B [m]
+    Matrix3 I_B = Matrix3::Zero();  // about the link's COM, in B [kg·m²]
+    bool physical = true;           // its own inertia passes InertiaDefect
   };
 
   struct MassSum {
@@ -435,9 +365,9 @@ class Builder {
     const Eigen::SelfAdjointEigenSolver<Matrix3> eig(body.inertia_com_B);
     const Matrix3 V = eig.eigenvectors();
     const double largest = moments.cwiseAbs().maxCoeff();
-    const double floor = moments(2) > 0.0 ? 1e-6 * moments(2)
-                                          : 0.4 * body.mass * options_.massless_radius *
-                                                options_.massless_radius;
+    const double floor =
+        moments(2) > 0.0 ? 1e-6 * moments(2)
+                         : 0.4 * body.mass * options_.massless_radius * options_.massless_radius;
     const Vector3 repaired = NearestValidMoments(moments, floor);
     Matrix3 I = V * repaired.asDiagonal() * V.transpose();
     I = 0.5 * (I + I.transpose()).eval();
@@ -446,10 +376,10 @@ class Builder {
     repair.link = body.link;
     repair.body = body.link;
     repair.delta_inertia_B = I - body.inertia_com_B;
-    repair.relative_change = repair.delta_inertia_B.norm() /
-                             std::max(body.inertia_com_B.norm(), std::numeric_limits<double>::min());
-    repair.moment_change =
-        (repaired - moments).cwiseAbs().maxCoeff() / std::max(largest, floor);
+    repair.relative_change =
+        repair.delta_inertia_B.norm() /
+        std::max(body.inertia_com_B.norm(), std::numeric_limits<double>::min());
+    repair.moment_change = (repaired - moments).cwiseAbs().maxCoeff() / std::max(largest, floor);
     if (!light_body && repair.relative_change > options_.max_repair_change) {
       Fail(element, defect + culprits + "; the nearest valid inertia differs by " +
                         Percent(repair.relative_change) + ", more than the repair bound (" +
@@ -527,12 +457,11 @@ class Builder {
     for (const LinkFrame* frame : leaves) {
       names += std::string(names.empty() ? "" : ", ") + "'" + frame->link + "'";
     }
-    Fail("",
-         "no foot contacts: no collision spheres on the links of the terminal bodies" +
-             (names.empty() ? std::string(" (the model has none)")
-                            : " (their leaf links: " + names + ")") +
-             "; give the feet's radius (feet.radius in the config, stance-stand --foot-radius) "
-             "to put a sphere at each leaf link's origin, or name the foot links (feet.links)");
+    Fail("", "no foot contacts: no collision spheres on the links of the terminal bodies" +
+                 (names.empty() ? std::string(" (the model has none)")
+                                : " (their leaf links: " + names + ")") +
+                 "; give the feet's radius (feet.radius in the config, stance-stand --foot-radius) "
+                 "to put a sphere at each leaf link's origin, or name the foot links (feet.links)");
   }
 
   const urdf::ModelInterface& urdf_;

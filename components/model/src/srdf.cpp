@@ -50,9 +50,9 @@ GroupState ReadGroupState(const TiXmlElement& element, const std::string& source
     const std::string element_name = where + ": joint '" + std::string(joint_name) + "'";
     std::vector<double> values;
     if (value == nullptr || !ParseValues(value, &values)) {
-      throw ModelError(source, element_name, "value must be finite numbers, got \"" +
-                                                 std::string(value != nullptr ? value : "") +
-                                                 "\"");
+      throw ModelError(source, element_name,
+                       "value must be finite numbers, got \"" +
+                           std::string(value != nullptr ? value : "") + "\"");
     }
     if (values.size() != 1 && values.size() != 7) {
       throw ModelError(source, element_name,
@@ -114,9 +114,8 @@ StandingPose StandingPoseFromSrdf(const SrdfDescription& srdf, const std::string
       names += std::string(names.empty() ? "" : ", ") + "'" + s.name + "'";
     }
     throw ModelError(srdf.source, "group_state '" + name + "'",
-                     "not in the file; " +
-                         (names.empty() ? std::string("it has no group_state")
-                                        : "its group states: " + names));
+                     "not in the file; " + (names.empty() ? std::string("it has no group_state")
+                                                          : "its group states: " + names));
   }
   StandingPose pose;
   const std::string where = "group_state '" + name + "'";
@@ -135,9 +134,9 @@ StandingPose StandingPoseFromSrdf(const SrdfDescription& srdf, const std::string
       continue;
     }
     if (robot.FindJoint(joint) < 0) {
-      throw ModelError(srdf.source, element,
-                       "is not a moving joint of " + robot.source + " (robot '" + robot.name +
-                           "')");
+      throw ModelError(
+          srdf.source, element,
+          "is not a moving joint of " + robot.source + " (robot '" + robot.name + "')");
     }
     pose.joint_angles[joint] = values[0];
   }

@@ -89,11 +89,11 @@ model::RobotState NominalState(const StandConfig& c, const model::Model& model, 
   }
   *height = c.base_height.value_or(srdf_height.value_or(touching));
   if (*height < touching - 0.005) {
-    const std::string from = c.base_height ? c.source + ": standing.base_height "
-                                           : c.srdf_path + ": group_state '" + c.group_state +
-                                                 "': base height ";
-    throw ConfigError(from + std::to_string(*height) +
-                      " m puts a foot " + std::to_string(1e3 * (touching - *height)) +
+    const std::string from =
+        c.base_height ? c.source + ": standing.base_height "
+                      : c.srdf_path + ": group_state '" + c.group_state + "': base height ";
+    throw ConfigError(from + std::to_string(*height) + " m puts a foot " +
+                      std::to_string(1e3 * (touching - *height)) +
                       " mm into the ground (the feet touch at " + std::to_string(touching) + " m)");
   }
   s.p_WB.z() = *height;

@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
                  "spheres of the terminal links, base height: feet just touching)");
   app.add_option("--srdf", srdf, "SRDF whose group state is the standing posture");
   app.add_option("--group-state", group_state, "The SRDF's group state (default: standing)");
-  app.add_option("--inertia-policy", policy, "Non-physical inertias: repair them or refuse the URDF")
+  app.add_option("--inertia-policy", policy,
+                 "Non-physical inertias: repair them or refuse the URDF")
       ->check(CLI::IsMember({"repair", "strict"}));
   app.add_option("--foot-radius", foot_radius, "Foot sphere radius [m] (feet.radius)")
       ->check(CLI::PositiveNumber);
@@ -69,7 +70,8 @@ int main(int argc, char** argv) {
       repair_lines.insert(stance::model::ToString(r));
     }
     for (const std::string& w : description.warnings) {
-      if (repair_lines.count(w) == 0) std::fprintf(stderr, "stance-stand: warning: %s\n", w.c_str());
+      if (repair_lines.count(w) == 0)
+        std::fprintf(stderr, "stance-stand: warning: %s\n", w.c_str());
     }
     for (const stance::model::ModelRepair& r : description.repairs) {
       std::fprintf(stderr, "stance-stand: model repair: %s\n", stance::model::ToString(r).c_str());

@@ -177,7 +177,7 @@ struct RobotDescription {
   std::vector<LinkFrame> frames;         ///< Every URDF link (except a dropped "world").
   std::vector<FootDescription> feet;     ///< Foot spheres, in the order of options or found.
   std::vector<std::string> regularized_bodies;  ///< Links of bodies given the tiny sphere.
-  std::vector<ModelRepair> repairs;  ///< Point masses and inertia repairs, in body order.
+  std::vector<ModelRepair> repairs;            ///< Point masses and inertia repairs, in body order.
   std::vector<std::string> warnings;           ///< Human-readable notes (the library never prints).
   Vector3 gravity = Vector3(0.0, 0.0, -9.81);  ///< [m/s²], world frame.
 
