@@ -80,6 +80,7 @@ TEST(StanceStand, UrdfAloneStandsAndReportsTheRepairs) {
 }
 
 TEST(StanceStand, RepairsArePrintedOneLinePerRepairBeforeTheRun) {
+  // stderr to a file; the trailing '#' comments out Execute's own 2>/dev/null.
   const std::string err = ::testing::TempDir() + "stand_err.txt";
   const Outcome run = stance::testing::Execute(kBinary, "--urdf " + Import("sensor_frames.urdf") +
                                                             " --srdf " + Import("standing.srdf") +
