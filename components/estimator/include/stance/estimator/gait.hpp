@@ -78,7 +78,7 @@ struct GaitParameters {
   double max_height_rate = 0.05;       ///< of the commanded height [m/s]
   double max_lead = 0.03;              ///< desired base ahead of the measured one, at most [m]
   double placement_gain = 0.05;        ///< Raibert velocity feedback [s]
-  double touchdown_depth = 0.002;      ///< foothold below the touching height [m]
+  double touchdown_depth = 0.0;        ///< foothold below the touching height [m]
   double early_touchdown = 0.6;        ///< fraction of the swing after which a touch lands
   double late_touchdown_speed = 0.05;  ///< descent after the swing's end [m/s]
   double crawl_shift = 0.35;           ///< of the way to the support triangle's centroid
