@@ -12,6 +12,7 @@
 
 #include "stance/core/allocation_counter.hpp"
 #include "contact_fixtures.hpp"
+#include "stance/contact/contact_json.hpp"
 #include "stance/contact/qp_form.hpp"
 #include "stance/synthetic/generators.hpp"
 
@@ -265,6 +266,35 @@ TEST(Phase1, TrackingBeyondTheFrictionConePredictsSlippingOnTheCone) {
   EXPECT_GT(friction_y, 0.0) << "friction pushes the robot along +y, against the slip";
   EXPECT_LT(r.v_b_plus[4], 0.6 * p.base_velocity_des[4]) << "the cone cannot deliver the target";
   EXPECT_GT(r.v_b_plus[4], robot.mu * kGravity * p.h * 0.99);
+}
+
+TEST(Phase1, FallsBackToTheDenseFormWhereTheFactoredPivotsFail) {
+  // A tick of our quadruped trotting at 0.2 m/s while turning at 0.2 rad/s
+  // (stance-stand, 17 significant digits): the factored form's pivots lose
+  // accuracy (numerical failure); the dense form solves the same QP.
+  const ContactProblem p = ReadContactProblemFile(std::string(STANCE_SOURCE_DIR) +
+                                                  "/tests/data/contact/trot_turn_factored_failure.json");
+  Phase1Parameters no_fallback;
+  no_fallback.dense_fallback = false;
+  no_fallback.warm_start = false;
+  const Phase1Result factored = SolvePhase1(p, nullptr, no_fallback);
+  Phase1Parameters dense = no_fallback;
+  dense.lcp_form = Phase1LcpForm::kDense;
+  const Phase1Result reference = SolvePhase1(p, nullptr, dense);
+  ASSERT_EQ(reference.status, PhaseStatus::kSolved);
+  Phase1Parameters with_fallback = no_fallback;
+  with_fallback.dense_fallback = true;
+  const Phase1Result r = SolvePhase1(p, nullptr, with_fallback);
+  ASSERT_EQ(r.status, PhaseStatus::kSolved);
+  if (factored.status == PhaseStatus::kSolved) {
+    EXPECT_EQ(r.lcp_form, Phase1LcpForm::kFactored);
+  } else {
+    EXPECT_EQ(r.lcp_form, Phase1LcpForm::kDense);
+    EXPECT_EQ(r.factored_failure, factored.lcp.status);
+  }
+  EXPECT_LT((r.v_b_plus - reference.v_b_plus).cwiseAbs().maxCoeff(), 1e-9);
+  // Record what this build's factored pivots do on that tick.
+  std::printf("factored alone: %s (%s)\n", ToString(factored.status), lcp::ToString(factored.lcp.status));
 }
 
 TEST(Phase1, SatisfiesKktConditionsOnRandomFeasibleProblems) {

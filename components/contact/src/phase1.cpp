@@ -68,7 +68,8 @@ std::size_t Phase1Doubles(Index nv, Index n) {
   const Index factored_size = 5 * n + 1;
   const Index factored = 2 * factored_size * kFactoredRank + 2 * factored_size + 12 * 4 * n +
                          6 * n + 2 * (2 * n) * (kFactoredRank - 2) + 3 * 2 * n;
-  return static_cast<std::size_t>(nv * m + 2 * nv + 2 * n + n + std::max(dense, factored));
+  // Both: the dense form is the factored one's fallback within one tick.
+  return static_cast<std::size_t>(nv * m + 2 * nv + 2 * n + n + dense + factored);
 }
 
 }  // namespace
@@ -125,6 +126,7 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   const Index size = 7 * n + (params.limit_normal_impulse && !tracking && n > 0 ? 1 : 0);
   const double h = problem.h;
   result.lcp = lcp::LcpResult{};
+  result.factored_failure = lcp::LcpStatus::kSolved;
   result.frictionless = lcp::LcpResult{};
   result.kappa = 0.0;
   result.objective = 0.0;
@@ -182,6 +184,8 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   // Base wrench ξ = R_b z of the solution; v_b⁺ = p + A⁻¹ ξ.
   Vector6 xi = Vector6::Zero();
 
+  bool solved = false;
+  result.lcp_form = params.lcp_form;
   if (params.lcp_form == Phase1LcpForm::kFactored) {
     // β ordering: edge k (n̂+μŝ, n̂−μŝ, n̂+μt̂, n̂−μt̂) of contact i at k n + i.
     const Index g = 4 * n;
@@ -226,13 +230,24 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     if (!params.warm_start) ws.factored_basis_.Clear();
     result.lcp = lcp::LowRankLemkeSolver::Solve(U, V, qf, params.lemke, ws.factored_lcp_, solution,
                                                 &ws.factored_basis_);
-    if (!lcp::IsSolved(result.lcp.status)) return fail(PhaseStatus::kSolverFailure);
-    // z from β, opposite tangential components netted: R z = Γ β exactly.
-    const auto beta = solution.head(g);
-    result.z.resize(m);
-    internal::ImpulsesFromEdgeWeights(problem, beta, result.z);
-    xi.noalias() = Gamma * beta;
-  } else {
+    if (lcp::IsSolved(result.lcp.status)) {
+      // z from β, opposite tangential components netted: R z = Γ β exactly.
+      const auto beta = solution.head(g);
+      result.z.resize(m);
+      internal::ImpulsesFromEdgeWeights(problem, beta, result.z);
+      xi.noalias() = Gamma * beta;
+      solved = true;
+    } else if (!params.dense_fallback) {
+      return fail(PhaseStatus::kSolverFailure);
+    } else {
+      // The same QP in the dense form (tests/contact: a trot's turning ticks
+      // where the factored pivots lost accuracy and the dense form solved).
+      result.factored_failure = result.lcp.status;
+      result.lcp_form = Phase1LcpForm::kDense;
+      ws.factored_basis_.Clear();
+    }
+  }
+  if (!solved) {
     MatrixMap R = arena.Matrix(nv, m);
     internal::AssembleR(problem, R);
     const auto R_b = R.topRows(6);
@@ -284,7 +299,9 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     }
     VectorMap solution = arena.Vector(size);
     if (!params.warm_start) ws.basis_.Clear();
+    const int pivots_before = result.lcp.pivots;
     result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
+    if (result.lcp_form != params.lcp_form) result.lcp.pivots += pivots_before;
     if (!lcp::IsSolved(result.lcp.status)) return fail(PhaseStatus::kSolverFailure);
 
     result.z = solution.head(m);

@@ -121,6 +121,10 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
             if (in.contact_set_changed() != 0) workspace.ResetWarmStart();
             contact::Phase1Solver::Solve(problem, params, workspace, result);
           }
+          if (result.lcp_form != params.lcp_form && !use_ipopt) {
+            bus::Log(bus::LogLevel::kInfo, "tick %llu: factored LCP %s, solved in the dense form",
+                     static_cast<unsigned long long>(tick), lcp::ToString(result.factored_failure));
+          }
           if (result.status != contact::PhaseStatus::kSolved) {
             n.failures.fetch_add(1, std::memory_order_relaxed);
             bus::Log(bus::LogLevel::kWarn, "tick %llu: Phase I %s (LCP %s, %d pivots)",

@@ -38,8 +38,15 @@ int main(int argc, char** argv) {
   app.add_option("--foot-radius", foot_radius, "Foot sphere radius [m] (feet.radius)")
       ->check(CLI::PositiveNumber);
   app.add_option("--duration", duration, "Override the config's duration [s]");
-  app.add_option("--motion", motion, "Override the config's desired motion")
-      ->check(CLI::IsMember({"stand", "sway"}));
+  app.add_option("--motion", motion,
+                 "Override the config's desired motion: stand, sway, crawl or trot")
+      ->check(CLI::IsMember(stance::stand::MotionTypeNames()));
+  double speed = 0.0, lateral = 0.0, yaw_rate = 0.0;
+  CLI::Option* speed_option =
+      app.add_option("--speed", speed, "Walk: forward speed [m/s] (crawl 0.1, trot 0.3)");
+  CLI::Option* lateral_option =
+      app.add_option("--lateral-speed", lateral, "Walk: leftward speed [m/s] (0)");
+  CLI::Option* yaw_option = app.add_option("--yaw-rate", yaw_rate, "Walk: yaw rate [rad/s] (0)");
   app.add_flag("--quiet", quiet, "No progress lines");
   try {
     app.parse(argc, argv);
@@ -61,8 +68,18 @@ int main(int argc, char** argv) {
     if (!policy.empty()) stance::model::ParseInertiaPolicy(policy, &config.inertia_policy);
     if (foot_radius > 0.0) config.feet.radius = foot_radius;
     if (duration >= 0.0) config.duration = duration;
-    if (motion == "stand") config.motion = stance::stand::MotionType::kStand;
-    if (motion == "sway") config.motion = stance::stand::MotionType::kSway;
+    if (!motion.empty()) {
+      stance::stand::SetMotionType(stance::stand::MotionTypeNames().at(motion), config);
+    }
+    const bool walking = config.motion == stance::stand::MotionType::kCrawl ||
+                         config.motion == stance::stand::MotionType::kTrot;
+    if ((speed_option->count() + lateral_option->count() + yaw_option->count()) > 0 && !walking) {
+      throw stance::stand::ConfigError(
+          "--speed, --lateral-speed and --yaw-rate need a walking motion (--motion crawl|trot)");
+    }
+    if (speed_option->count() > 0) config.walk.forward_speed = speed;
+    if (lateral_option->count() > 0) config.walk.lateral_speed = lateral;
+    if (yaw_option->count() > 0) config.walk.yaw_rate = yaw_rate;
     stance::stand::StandLoop loop(config);
     const stance::model::RobotDescription& description = loop.model().description();
     std::set<std::string> repair_lines;
@@ -87,9 +104,9 @@ int main(int argc, char** argv) {
       if (quiet) return;
       std::fprintf(stderr,
                    "t %6.2f s  height error %+8.5f m  tilt %6.3f deg  feet %d/%d  "
-                   "max torque %5.1f%%  failures %ld\n",
+                   "max torque %5.1f%%  failures %ld  x %+7.3f m  v %+6.3f m/s\n",
                    p.time, p.base_height_error, p.tilt_deg, p.contacts_predicted, p.contacts_true,
-                   100.0 * p.max_torque_fraction, p.solver_failures);
+                   100.0 * p.max_torque_fraction, p.solver_failures, p.base_x, p.forward_speed);
     };
     report = loop.Run(print);
     if (report.verdict != stance::stand::Verdict::kStood && config.joint_angles.empty() &&

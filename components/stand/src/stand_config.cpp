@@ -150,11 +150,10 @@ void ReadMotion(Reader r, StandConfig& c) {
     c.sway.direction = ReadVector3(r, "direction", c.sway.direction);
   } else if (type == "crawl" || type == "trot") {
     const bool crawl = type == "crawl";
-    c.motion = crawl ? MotionType::kCrawl : MotionType::kTrot;
+    SetMotionType(crawl ? MotionType::kCrawl : MotionType::kTrot, c);
     estimator::MotionCommand& w = c.walk;
-    w.gait = crawl ? estimator::Gait::kCrawl : estimator::Gait::kTrot;
     estimator::GaitParameters& g = c.gait;
-    w.forward_speed = r.Number("speed", crawl ? 0.1 : 0.3, -g.max_speed, g.max_speed);
+    w.forward_speed = r.Number("speed", w.forward_speed, -g.max_speed, g.max_speed);
     w.lateral_speed = r.Number("lateral_speed", 0.0, -g.max_speed, g.max_speed);
     w.yaw_rate = r.Number("yaw_rate", 0.0, -g.max_yaw_rate, g.max_yaw_rate);
     w.base_height = r.Number("base_height", 0.0, 0.0, 10.0);
@@ -169,10 +168,6 @@ void ReadMotion(Reader r, StandConfig& c) {
     g.crawl_shift = r.Number("crawl_shift", g.crawl_shift, 0.0, 1.0);
     c.walk_base_gains.kp = r.Number("base_kp", c.walk_base_gains.kp, 0.0);
     c.walk_base_gains.kd = r.Number("base_kd", c.walk_base_gains.kd, 0.0);
-    // A walking robot's stance criteria (the "criteria" object overrides).
-    c.criteria.tilt_deg = 5.0;
-    c.criteria.slip = 0.005;
-    c.criteria.height = 0.02;
   } else {
     r.Fail("type", "expected \"stand\", \"sway\", \"crawl\" or \"trot\", got \"" + type + "\"");
   }
@@ -233,6 +228,29 @@ void ReadCriteria(Reader r, StandConfig& c) {
 }
 
 }  // namespace
+
+void SetMotionType(MotionType type, StandConfig& c) {
+  const bool was_walking = c.motion == MotionType::kCrawl || c.motion == MotionType::kTrot;
+  c.motion = type;
+  if (type != MotionType::kCrawl && type != MotionType::kTrot) return;
+  const bool crawl = type == MotionType::kCrawl;
+  c.walk.gait = crawl ? estimator::Gait::kCrawl : estimator::Gait::kTrot;
+  if (!was_walking) {
+    c.walk.forward_speed = crawl ? 0.1 : 0.3;
+    // A walking robot's stance criteria (a later "criteria" object overrides).
+    c.criteria.tilt_deg = 5.0;
+    c.criteria.slip = 0.005;
+    c.criteria.height = 0.02;
+  }
+}
+
+const std::map<std::string, MotionType>& MotionTypeNames() {
+  static const std::map<std::string, MotionType> names{{"stand", MotionType::kStand},
+                                                       {"sway", MotionType::kSway},
+                                                       {"crawl", MotionType::kCrawl},
+                                                       {"trot", MotionType::kTrot}};
+  return names;
+}
 
 const char* ToString(MotionType type) {
   switch (type) {

@@ -106,6 +106,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
       }
       contact::Phase1Solver::Solve(problem, p1, p1ws, r1);
       rep.phase1_max_seconds = std::max(rep.phase1_max_seconds, r1.seconds);
+      if (r1.lcp_form != p1.lcp_form) ++rep.phase1_dense_fallbacks;
       if (r1.status == contact::PhaseStatus::kSolved) {
         solved = true;
         if (c.phase2 && problem.contacts() > 0) {
@@ -230,6 +231,9 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
       p.contacts_true = monitor.touching();
       p.max_torque_fraction = rep.peak_torque_fraction;
       p.solver_failures = rep.phase1_failures;
+      p.base_x = now.p_WB.x();
+      const Vector3 heading = now.q_WB.normalized().toRotationMatrix().col(0);
+      p.forward_speed = now.v.segment<3>(3).dot(Vector3(heading.x(), heading.y(), 0.0).normalized());
       progress(p);
     }
   }
@@ -309,6 +313,7 @@ std::string ToJson(const StandReport& r) {
   j["ticks"] = r.ticks;
   j["phase1_failures"] = r.phase1_failures;
   j["phase2_fallbacks"] = r.phase2_fallbacks;
+  j["phase1_dense_fallbacks"] = r.phase1_dense_fallbacks;
   j["safe_ticks"] = r.safe_ticks;
   j["contact_set_mismatch_ticks"] = r.contact_set_mismatch;
   j["contact_force_error"] = {

@@ -105,6 +105,10 @@ struct Phase1Parameters {
   Phase1LcpForm lcp_form = Phase1LcpForm::kFactored;
   /// Reuse the previous tick's LCP basis (kept in the workspace).
   bool warm_start = true;
+  /// When the factored LCP fails (numerical failure, pivot cap), solve the
+  /// same QP in the dense form in the same tick (Phase1Result::lcp_form says
+  /// which form answered).
+  bool dense_fallback = true;
   /// Add the row 1ᵀc_N ≤ κ (κ from the frictionless problem) when the base
   /// target is not tracked, see above.
   bool limit_normal_impulse = true;
@@ -116,7 +120,12 @@ struct Phase1Parameters {
 /// Solution of one Phase I solve. Sizes: z (5n), x (nq), v_b_plus (6).
 struct Phase1Result {
   PhaseStatus status = PhaseStatus::kBadInput;
-  lcp::LcpResult lcp;     ///< Status, pivots, residual of the Lemke solve.
+  lcp::LcpResult lcp;     ///< Status, pivots, residual of the Lemke solve (pivots of both
+                          ///< forms after a fallback).
+  /// The form whose solve is in `lcp`: the parameters' form, or kDense after
+  /// the factored form failed with `factored_failure`.
+  Phase1LcpForm lcp_form = Phase1LcpForm::kFactored;
+  lcp::LcpStatus factored_failure = lcp::LcpStatus::kSolved;
   /// The frictionless solve that gives κ (when limit_normal_impulse).
   lcp::LcpResult frictionless;
   double kappa = 0.0;     ///< κ: bound on the total normal impulse [N·s] (0 when unused).

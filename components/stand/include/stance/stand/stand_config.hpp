@@ -27,6 +27,8 @@ class ConfigError : public std::runtime_error {
 
 enum class MotionType { kStand = 0, kSway = 1, kCrawl = 2, kTrot = 3 };
 const char* ToString(MotionType type);
+/// Every motion type by its ToString() name (config and command line).
+const std::map<std::string, MotionType>& MotionTypeNames();
 
 /// What counts as standing, measured from `settle` seconds after every foot
 /// first touched the ground until the end.
@@ -82,6 +84,11 @@ struct StandConfig {
   sim::SimulatorParameters simulator;
   Criteria criteria;
 };
+
+/// Sets the motion type; switching to crawl or trot from another type also
+/// sets the walk's gait, its default speed (0.1 or 0.3 m/s forward) and the
+/// walking criteria (tilt 5°, slip 5 mm per stance, height 2 cm).
+void SetMotionType(MotionType type, StandConfig& c);
 
 /// Parses JSON text. `source` names it in messages; relative model paths are
 /// resolved against `base_dir`. Throws ConfigError.

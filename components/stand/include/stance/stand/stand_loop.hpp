@@ -40,6 +40,8 @@ struct Progress {
   int contacts_true = 0;             ///< Touching feet in the simulator.
   double max_torque_fraction = 0.0;  ///< So far, whole run.
   long solver_failures = 0;          ///< Phase I failures so far.
+  double base_x = 0.0;               ///< Base origin's world x now [m].
+  double forward_speed = 0.0;        ///< Base speed along its heading now [m/s].
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 
@@ -76,6 +78,7 @@ struct StandReport {
   long ticks = 0;
   long phase1_failures = 0;
   long phase2_fallbacks = 0;
+  long phase1_dense_fallbacks = 0;  ///< Phase I ticks the dense form answered (the factored failed).
   long safe_ticks = 0;  ///< Previous torques held (Phase I failed).
   long contact_set_mismatch =
       0;  ///< Ticks where estimator and simulator disagree on touching feet.
