@@ -80,6 +80,38 @@ TEST(StandConfig, ErrorsNameTheKey) {
               "motion.direction");
   ExpectError(R"({"model": "r", "control": {"contact_detection": {"gap": 1}}})",
               "control.contact_detection.gap: unknown key");
+  ExpectError(R"({"model": "r", "control": {"phase1_objective": "fast"}})",
+              "control.phase1_objective: expected \"tracking\" or \"paper\"");
+  ExpectError(R"({"model": "r", "motion": {"type": "trot", "speed": 9}})", "motion.speed: must be in");
+  ExpectError(R"({"model": "r", "motion": {"type": "crawl", "duty": 0.5}})", "motion.duty: must be in");
+  ExpectError(R"({"model": "r", "motion": {"type": "trot", "gait": "pace"}})",
+              "motion.gait: unknown key");
+}
+
+TEST(StandConfig, WalkKeysAreReadAndWalkingCriteriaDefaulted) {
+  const StandConfig c = ParseStandConfig(
+      R"({"model": "r.urdf", "motion": {"type": "trot", "speed": 0.25, "lateral_speed": 0.05,
+          "yaw_rate": 0.1, "start": 2, "period": 0.5, "duty": 0.6, "step_height": 0.04},
+          "control": {"phase1_objective": "paper"}})",
+      "t.json", "/cfg");
+  EXPECT_EQ(c.motion, MotionType::kTrot);
+  EXPECT_EQ(c.walk.gait, estimator::Gait::kTrot);
+  EXPECT_DOUBLE_EQ(c.walk.forward_speed, 0.25);
+  EXPECT_DOUBLE_EQ(c.walk.lateral_speed, 0.05);
+  EXPECT_DOUBLE_EQ(c.walk.yaw_rate, 0.1);
+  EXPECT_DOUBLE_EQ(c.walk_start, 2.0);
+  EXPECT_DOUBLE_EQ(c.gait.trot.period, 0.5);
+  EXPECT_DOUBLE_EQ(c.gait.trot.duty, 0.6);
+  EXPECT_DOUBLE_EQ(c.gait.step_height, 0.04);
+  EXPECT_EQ(c.phase1_objective, contact::Phase1Objective::kPaper);
+  EXPECT_DOUBLE_EQ(c.criteria.tilt_deg, 5.0);  // walking criteria
+  EXPECT_DOUBLE_EQ(c.criteria.slip, 0.005);
+  // A criteria object still wins, whatever its place in the file.
+  const StandConfig d = ParseStandConfig(
+      R"({"model": "r.urdf", "criteria": {"tilt_deg": 3}, "motion": {"type": "crawl"}})", "t.json",
+      "/cfg");
+  EXPECT_DOUBLE_EQ(d.criteria.tilt_deg, 3.0);
+  EXPECT_DOUBLE_EQ(d.walk.forward_speed, 0.1);
 }
 
 TEST(StandConfig, ModelImportAndSrdfKeysAreRead) {

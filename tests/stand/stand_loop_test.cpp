@@ -140,6 +140,101 @@ TEST(StandLoop, LowFrictionSwayWithPhaseTwoIsReported) {
   }
 }
 
+/// Our quadruped walking: `type` crawl or trot at `speed` for `duration` s.
+StandConfig Walking(MotionType type, double speed, double duration) {
+  StandConfig config = LoadStandConfigFile(DefaultConfigPath());
+  SetMotionType(type, config);
+  config.walk.forward_speed = speed;
+  config.duration = duration;
+  return config;
+}
+
+void PrintWalk(const char* name, const StandReport& r) {
+  Print(name, r);
+  std::printf("    walk: %.4f m/s of %.4f asked (lateral %.4f), heading drift %.3f deg, %ld swings "
+              "(%ld early, %ld late touchdowns), %ld stances in the window\n",
+              r.achieved_speed, r.commanded_speed, r.achieved_lateral_speed,
+              r.max_heading_drift_deg, r.swings, r.early_touchdowns, r.late_touchdowns, r.stances);
+}
+
+/// Walked: the verdict (walking criteria), speed within ±10 %, heading within
+/// 5°, no solver failure, torques within the limits.
+void ExpectWalked(const StandReport& r, double speed) {
+  EXPECT_EQ(r.verdict, Verdict::kStood) << r.reason;
+  ASSERT_TRUE(r.walking);
+  EXPECT_NEAR(r.achieved_speed, speed, 0.1 * speed);
+  EXPECT_LE(r.max_heading_drift_deg, 5.0);
+  EXPECT_LE(r.max_foot_slip, 0.005) << "per stance";
+  EXPECT_LE(r.max_torque_fraction, 1.0);
+  EXPECT_EQ(r.phase1_failures, 0);
+  EXPECT_EQ(r.safe_ticks, 0);
+  EXPECT_GT(r.stances, 8);
+}
+
+TEST(StandLoop, OwnQuadrupedTrotsAtTheCommandedSpeed) {
+  StandLoop loop(Walking(MotionType::kTrot, 0.3, 6.0));
+  const StandReport r = loop.Run();
+  PrintWalk("own quadruped, trot 0.3 m/s, 6 s", r);
+  ExpectWalked(r, 0.3);
+  EXPECT_GT(r.swings, 40);  // 5 s at T = 0.4 s, four legs
+}
+
+TEST(StandLoop, OwnQuadrupedCrawlsOneLegAtATime) {
+  StandLoop loop(Walking(MotionType::kCrawl, 0.1, 13.0));
+  const StandReport r = loop.Run();
+  PrintWalk("own quadruped, crawl 0.1 m/s, 13 s", r);
+  ExpectWalked(r, 0.1);
+}
+
+TEST(StandLoop, HeavierQuadrupedTrotsWithOnlyItsConfigChanged) {
+  StandConfig config = LoadStandConfigFile(kSource + "/tests/data/quadruped_large.json");
+  SetMotionType(MotionType::kTrot, config);
+  config.duration = 6.0;
+  StandLoop loop(config);
+  const StandReport r = loop.Run();
+  PrintWalk("large quadruped, trot 0.3 m/s, 6 s", r);
+  ExpectWalked(r, 0.3);
+}
+
+TEST(StandLoop, TrotOnLowFrictionStaysUpAndSlipsOnThePredictedCone) {
+  // μ = 0.3: the base task asks for at most 0.7 μ g horizontally, so the
+  // robot walks (or slows); any foot the simulator shows slipping should be
+  // one the controller predicted on the friction cone.
+  StandConfig config = Walking(MotionType::kTrot, 0.3, 6.0);
+  config.mu = 0.3;
+  config.simulator.contact.mu = 0.3;
+  config.criteria.speed_tolerance = 1.0;  // slowing down is allowed
+  StandLoop loop(config);
+  const StandReport r = loop.Run();
+  PrintWalk("own quadruped, trot 0.3 m/s on mu = 0.3, 6 s", r);
+  EXPECT_NE(r.verdict, Verdict::kFell) << r.reason;
+  EXPECT_NE(r.verdict, Verdict::kDiverged) << r.reason;
+  EXPECT_EQ(r.phase1_failures, 0);
+  EXPECT_GT(r.achieved_speed, 0.0);
+  if (r.slip_samples > 0) {
+    EXPECT_GE(static_cast<double>(r.slip_on_cone) / r.slip_samples, 0.9);
+  }
+}
+
+TEST(StandLoop, TrackingObjectiveRealizesTheSwayThePapersBrakes) {
+  // The 2 cm, 0.5 Hz sway of docs/stand-config.md: Phase I's tracking form
+  // realizes it (target: base path error ≤ 20 % of the amplitude); the
+  // paper's objective predicts the feet sliding under a still base.
+  StandConfig config = LoadStandConfigFile(DefaultConfigPath());
+  SetMotionType(MotionType::kSway, config);
+  config.duration = 5.0;
+  StandLoop tracking(config);
+  const StandReport a = tracking.Run();
+  Print("sway 2 cm, tracking objective, 5 s", a);
+  config.phase1_objective = contact::Phase1Objective::kPaper;
+  StandLoop paper(config);
+  const StandReport b = paper.Run();
+  Print("sway 2 cm, paper's objective, 5 s", b);
+  EXPECT_EQ(a.verdict, Verdict::kStood) << a.reason;
+  EXPECT_LE(a.max_base_offset, 0.2 * a.max_reference_offset);
+  EXPECT_GE(b.max_base_offset, 0.9 * b.max_reference_offset);
+}
+
 TEST(StandLoop, BadJointNameInTheConfigIsAConfigError) {
   StandConfig config = LoadStandConfigFile(DefaultConfigPath());
   config.joint_angles["LF_KNEE"] = -1.0;

@@ -94,15 +94,13 @@ GaitPlanner::GaitPlanner(const GaitParameters& params, const std::vector<Vector3
         "GaitPlanner: expected one foot in each quadrant of the base frame (front/hind x, "
         "left/right y) at the standing posture");
   }
-  Vector2 centre = Vector2::Zero();
-  for (const Leg& leg : legs_) centre += 0.25 * leg.neutral_B;
-  for (const Leg& leg : legs_) shift_.push_back(params_.crawl_shift * (centre - leg.neutral_B) / 3.0);
 }
 
 void GaitPlanner::SetCommand(const MotionCommand& command) {
   command_ = command;
-  Vector2 v(command.forward_speed, command.lateral_speed);
-  if (!v.allFinite()) v.setZero();
+  // A non-finite entry is taken as 0 (and the rest of the command kept).
+  const auto finite = [](double x) { return std::isfinite(x) ? x : 0.0; };
+  Vector2 v(finite(command.forward_speed), finite(command.lateral_speed));
   if (v.norm() > params_.max_speed) v *= params_.max_speed / v.norm();
   command_.forward_speed = v.x();
   command_.lateral_speed = v.y();
@@ -128,39 +126,43 @@ void GaitPlanner::SetOffsets(Gait gait) {
   }
 }
 
-void GaitPlanner::CrawlShift(double u, Vector2* s, Vector2* ds, Vector2* dds) const {
-  s->setZero();
-  ds->setZero();
-  dds->setZero();
+void GaitPlanner::CrawlShift(double u, const Vector2* feet, const Vector2& v_W, const Vector2& a_W,
+                             Vector2* s, Vector2* ds, Vector2* dds) const {
   const double T = params_.crawl.period;
   const double swing = 1.0 - params_.crawl.duty, gap = 0.25 - swing;
-  // The leg whose swing slot (of four, a quarter cycle each) holds u.
-  const auto leg_at = [&](double offset) {
+  // Shift while leg k swings: toward the centroid c_k of the other three,
+  // s_k = κ (c_k − p_des), so ṡ_k = −κ v and s̈_k = −κ a (c_k stands still).
+  const double kappa = params_.crawl_shift;
+  const auto shift_for = [&](double offset) {
+    Vector2 centroid = Vector2::Zero();
     for (std::size_t k = 0; k < legs_.size(); ++k) {
-      if (std::abs(legs_[k].offset - offset) < 1e-9) return k;
+      if (std::abs(legs_[k].offset - offset) > 1e-9) centroid += feet[k] / 3.0;
     }
-    return std::size_t{0};
+    return Vector2(kappa * (centroid - p_des_.head<2>()));
   };
-  double from_offset = 0.0;
   Vector2 from = Vector2::Zero(), to = Vector2::Zero();
+  Vector2 d_from = Vector2::Zero(), dd_from = Vector2::Zero();
   double x = 1.0;
-  if (u < 0.0) {  // lead-in: shift toward the first swing's triangle
-    to = shift_[leg_at(0.0)];
+  if (u < 0.0) {  // lead-in: from the path toward the first swing's triangle
+    to = shift_for(0.0);
     x = (u + gap) / gap;
   } else {
     const double phi = Fraction(u);
     const int slot = std::min(3, static_cast<int>(std::floor(phi / 0.25)));
-    from_offset = 0.25 * slot;
-    from = shift_[leg_at(from_offset)];
-    to = shift_[leg_at(0.25 * ((slot + 1) % 4))];
-    const double in_slot = phi - from_offset;
+    from = shift_for(0.25 * slot);
+    to = shift_for(0.25 * ((slot + 1) % 4));
+    d_from = -kappa * v_W;
+    dd_from = -kappa * a_W;
+    const double in_slot = phi - 0.25 * slot;
     x = in_slot < swing ? 0.0 : (in_slot - swing) / gap;
   }
   double b, db, ddb;
   MinimumJerk(x, &b, &db, &ddb);
+  const Vector2 d_to = -kappa * v_W, dd_to = -kappa * a_W;
   *s = from + (to - from) * b;
-  *ds = (to - from) * (db / (gap * T));
-  *dds = (to - from) * (ddb / (gap * T * gap * T));
+  *ds = d_from + (d_to - d_from) * b + (to - from) * (db / (gap * T));
+  *dds = dd_from + (dd_to - dd_from) * b + 2.0 * (d_to - d_from) * (db / (gap * T)) +
+         (to - from) * (ddb / (gap * T * gap * T));
 }
 
 void GaitPlanner::StartSwing(Leg& leg, double t, double duration, const Vector3& p_WC,
@@ -224,8 +226,7 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
   if (command_.gait != running_) {
     if (running_ != Gait::kStand) {
       if (running_ == Gait::kCrawl) {
-        Vector2 ds, dds;
-        CrawlShift((t - clock_start_) / params_.crawl.period, &stop_shift_, &ds, &dds);
+        stop_shift_ = shift_;  // the last tick's, returned to zero over one gap
         stop_time_ = t;
       }
       running_ = Gait::kStand;
@@ -265,10 +266,6 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
   yaw_ += yaw_rate_ * dt;
   const Vector2 v_W = Rotate(yaw_, v_H_);
   p_des_.head<2>() += v_W * dt;
-  const Vector2 lead = p_des_.head<2>() - p_WB.head<2>();
-  if (lead.norm() > params_.max_lead) {
-    p_des_.head<2>() = p_WB.head<2>() + lead * (params_.max_lead / lead.norm());
-  }
   const double height_target =
       command_.base_height > 0.0 ? ground_height_ + command_.base_height : nominal_height_;
   double height_rate = 0.0;
@@ -283,7 +280,13 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
   // Crawl shift (statically stable crawl), or the return of a stopped one.
   Vector2 s = Vector2::Zero(), ds = Vector2::Zero(), dds = Vector2::Zero();
   if (running_ == Gait::kCrawl) {
-    CrawlShift((t - clock_start_) / params_.crawl.period, &s, &ds, &dds);
+    Vector2 stand[4];
+    for (std::size_t k = 0; k < legs_.size(); ++k) {
+      stand[k] = legs_[k].phase == FootPhase::kSwing ? Vector2(legs_[k].to.head<2>())
+                                                      : Vector2(feet[k].p_WC.head<2>());
+    }
+    CrawlShift((t - clock_start_) / params_.crawl.period, stand, v_W, Rotate(yaw_, a_H_), &s, &ds,
+               &dds);
   } else if (t - stop_time_ < (0.25 - (1.0 - params_.crawl.duty)) * params_.crawl.period) {
     const double gap = (0.25 - (1.0 - params_.crawl.duty)) * params_.crawl.period;
     double b, db, ddb;
@@ -292,11 +295,18 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
     ds = -stop_shift_ * (db / gap);
     dds = -stop_shift_ * (ddb / (gap * gap));
   }
+  shift_ = s;
+  // The reference (with the shift) stays within max_lead of the base.
+  const Vector2& s_W = s;
+  const Vector2 lead = p_des_.head<2>() + s_W - p_WB.head<2>();
+  if (lead.norm() > params_.max_lead) {
+    p_des_.head<2>() = p_WB.head<2>() + lead * (params_.max_lead / lead.norm()) - s_W;
+  }
 
   out.has_base = true;
-  out.p_WB << p_des_.head<2>() + Rotate(yaw_, s), height_;
-  out.v_WB << v_W + Rotate(yaw_, ds), height_rate;
-  out.a_WB << Rotate(yaw_, a_H_) + Rotate(yaw_, dds), 0.0;
+  out.p_WB << p_des_.head<2>() + s_W, height_;
+  out.v_WB << v_W + ds, height_rate;
+  out.a_WB << Rotate(yaw_, a_H_) + dds, 0.0;
   out.q_WB = Eigen::AngleAxisd(yaw_, Vector3::UnitZ()) *
              Eigen::AngleAxisd(command_.pitch, Vector3::UnitY()) *
              Eigen::AngleAxisd(command_.roll, Vector3::UnitX());

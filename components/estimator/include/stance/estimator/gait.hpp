@@ -15,9 +15,9 @@
 //    phase φ ∈ [o_k, o_k + 1 − duty). Trot: diagonal pairs half a period
 //    apart. Crawl: one leg at a time (LH, LF, RH, RF), duty > 3/4 so that four
 //    feet stand between swings, while the base shifts toward the support
-//    triangle of the next swing (statically stable: the projected centre of
-//    mass stays inside the triangle by `crawl_shift` of the way from the
-//    support polygon's centre to the triangle's centroid).
+//    triangle of the next swing (statically stable: the base goes
+//    `crawl_shift` of the way from its path to the centroid of the three
+//    feet that stand while the leg swings, measured where they stand).
 //  - Swing: from the lift-off point to the foothold, minimum-jerk in x, y and
 //    in the height change, plus a bump b(τ) = 64 τ³(1 − τ)³ of `step_height`
 //    (zero velocity and acceleration at both ends). Foothold (Raibert): the
@@ -69,7 +69,7 @@ struct GaitTiming {
 
 struct GaitParameters {
   GaitTiming trot{0.4, 0.55};
-  GaitTiming crawl{3.2, 0.8125};
+  GaitTiming crawl{4.0, 0.85};
   double step_height = 0.05;           ///< swing apex above the straight line [m]
   double max_speed = 0.6;              ///< |v| commanded, clamped [m/s]
   double max_yaw_rate = 1.0;           ///< [rad/s]
@@ -81,7 +81,7 @@ struct GaitParameters {
   double touchdown_depth = 0.0;        ///< foothold below the touching height [m]
   double early_touchdown = 0.6;        ///< fraction of the swing after which a touch lands
   double late_touchdown_speed = 0.05;  ///< descent after the swing's end [m/s]
-  double crawl_shift = 0.35;           ///< of the way to the support triangle's centroid
+  double crawl_shift = 0.4;            ///< of the way to the support triangle's centroid
 };
 
 /// What the planner is told about each foot every tick (the estimator's
@@ -141,13 +141,17 @@ class GaitPlanner {
   void SwingReference(const Leg& leg, double t, FootReference& ref) const;
   const GaitTiming& timing() const;
   void SetOffsets(Gait gait);
-  /// Crawl base shift (H frame) at clock time u = (t − start)/T [cycles],
-  /// and its first and second time derivatives.
-  void CrawlShift(double u, Vector2* s, Vector2* ds, Vector2* dds) const;
+  /// Crawl base shift (world frame, added to the base path p_des) at clock
+  /// time u = (t − start)/T [cycles], and its first and second time
+  /// derivatives, toward the centroid of the three feet that stand during
+  /// the current or next swing (a swinging foot counts at its foothold);
+  /// `feet`: where each foot stands; v_W, a_W: the path's velocity and
+  /// acceleration.
+  void CrawlShift(double u, const Vector2* feet, const Vector2& v_W, const Vector2& a_W,
+                  Vector2* s, Vector2* ds, Vector2* dds) const;
 
   GaitParameters params_;
   std::vector<Leg> legs_;
-  std::vector<Vector2> shift_;  // per leg: crawl shift (H frame) while it swings
   double nominal_height_, ground_height_;
   MotionCommand command_;
   Gait running_ = Gait::kStand;
@@ -161,6 +165,7 @@ class GaitPlanner {
   Vector2 a_H_ = Vector2::Zero();  // its ramp acceleration
   double height_ = 0.0;
   // Shift of a stopped crawl, returned to zero over one gap from stop_time_.
+  Vector2 shift_ = Vector2::Zero();  // the last tick's crawl shift (world)
   Vector2 stop_shift_ = Vector2::Zero();
   double stop_time_ = -1e9;
   long early_ = 0, late_ = 0, swings_ = 0;
