@@ -76,6 +76,10 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   StandMonitor monitor(c.criteria, height, nf);
   std::vector<double> controller_us;  // per tick [µs], preallocated
   controller_us.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
+  std::vector<double> torque_rates;  // per window tick [N·m/s], preallocated
+  torque_rates.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
+  VectorX tau_previous = VectorX::Zero(nq);
+  bool have_previous = false;
   double sq_err = 0.0, sq_total = 0.0;
   long n_err = 0, n_total = 0;
   const estimator::GaitPlanner* planner = motion.planner();
@@ -188,6 +192,11 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
       rep.max_heading_drift_deg = std::max(rep.max_heading_drift_deg, std::abs(drift) * 180.0 / kPi);
     }
     if (monitor.in_window()) {
+      if (have_previous) {
+        const double rate = (tau - tau_previous).cwiseAbs().maxCoeff() / c.h;
+        rep.max_torque_rate = std::max(rep.max_torque_rate, rate);
+        torque_rates.push_back(rate);
+      }
       rep.max_torque_fraction = std::max(rep.max_torque_fraction, fraction);
       rep.max_base_offset = std::max(rep.max_base_offset, (now.p_WB - sample.p_WB).norm());
       rep.max_reference_offset =
@@ -222,6 +231,8 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
         }
       }
     }
+    tau_previous = tau;
+    have_previous = true;
     if (progress && (k + 1) % std::max<long>(1, std::lround(1.0 / c.h)) == 0) {
       Progress p;
       p.time = now.time;
@@ -242,6 +253,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
   rep.total_force_rms_error = n_total > 0 ? std::sqrt(sq_total / n_total) : 0.0;
   rep.wall_seconds = wall.Seconds();
   rep.controller_latency = Summarize(controller_us);
+  rep.p99_torque_rate = Summarize(torque_rates).p99;
   rep.window_start = monitor.window_start();
   rep.max_height_error = monitor.max_height_error();
   rep.max_tilt_deg = monitor.max_tilt_deg();
@@ -297,6 +309,8 @@ std::string ToJson(const StandReport& r) {
   j["base_path_error_m"] = r.max_base_offset;
   j["base_path_amplitude_m"] = r.max_reference_offset;
   j["torque_fraction_of_limit"] = r.max_torque_fraction;
+  j["max_dtau_dt_Nm_per_s"] = r.max_torque_rate;
+  j["p99_dtau_dt_Nm_per_s"] = r.p99_torque_rate;
   j["stances"] = r.stances;
   if (r.walking) {
     j["walk"] = {{"window_start_s", r.walk_window_start},

@@ -63,6 +63,11 @@ struct StandReport {
   double max_reference_offset = 0.0;  ///< Largest |p_ref − nominal| (the sway asked for) [m].
   double max_torque_fraction = 0.0;   ///< max |τ_k| / limit_k of the requested torques.
   long stances = 0;                   ///< Touchdowns in the window (walking).
+  /// Largest |τ_k − τ_{k−1}| / h of the applied torques over the window
+  /// (the paper's Fig. 5 measure) [N·m/s], and the 99th percentile of the
+  /// per-tick largest joint rate.
+  double max_torque_rate = 0.0;
+  double p99_torque_rate = 0.0;
   // Walking (crawl, trot), over the walk window: from the end of the speed
   // ramp plus one gait period to the end of the run.
   bool walking = false;
