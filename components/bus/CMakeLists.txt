@@ -34,7 +34,7 @@ add_library(stance_bus
 )
 target_include_directories(stance_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stance_bus
-  PUBLIC stance_msg stance_contact stance_model stance_core CLI11::CLI11
+  PUBLIC stance_msg stance_contact stance_estimator stance_model stance_core CLI11::CLI11
          nlohmann_json::nlohmann_json)
 target_compile_definitions(stance_bus PRIVATE
   STANCE_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/stance_profiles.xml")

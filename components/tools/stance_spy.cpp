@@ -29,6 +29,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -51,6 +52,11 @@ struct Tag {
   using type = Msg;
 };
 
+/// Types that carry a TickHeader (the control topics).
+template <class Msg>
+constexpr bool kTicked =
+    !std::is_same_v<Msg, msg::StageReport> && !std::is_same_v<Msg, msg::MotionCommand>;
+
 const std::vector<std::string>& ControlTopics() {
   static const std::vector<std::string> kTopics = {
       bus::TopicOf<msg::RobotState>::kDefaultTopic, bus::TopicOf<msg::ContactProblem>::kDefaultTopic,
@@ -61,6 +67,7 @@ const std::vector<std::string>& AllTopics() {
   static const std::vector<std::string> kTopics = [] {
     std::vector<std::string> t = ControlTopics();
     t.push_back(bus::TopicOf<msg::StageReport>::kDefaultTopic);
+    t.push_back(bus::TopicOf<msg::MotionCommand>::kDefaultTopic);
     return t;
   }();
   return kTopics;
@@ -88,6 +95,8 @@ bool WithTopic(const std::string& topic, F&& f) {
     f(Tag<msg::JointCommand>{});
   } else if (topic == bus::TopicOf<msg::StageReport>::kDefaultTopic) {
     f(Tag<msg::StageReport>{});
+  } else if (topic == bus::TopicOf<msg::MotionCommand>::kDefaultTopic) {
+    f(Tag<msg::MotionCommand>{});
   } else {
     return false;
   }
@@ -376,7 +385,7 @@ int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
         using Msg = typename decltype(tag)::type;
         Msg m;
         if (!bus::Decode(s, m)) throw bus::InputError(file + ": a " + s.topic + " sample does not decode as " + s.type);
-        if constexpr (!std::is_same_v<Msg, msg::StageReport>) tick = m.header().tick();
+        if constexpr (kTicked<Msg>) tick = m.header().tick();
       });
       if (!known) {
         ++skipped;
@@ -410,7 +419,7 @@ int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
         // every send, so a stage does not take a tick sent again (the first
         // one, repeated for discovery) for a re-send of a sample it already
         // took (bus::RepeatFilter) and drop it.
-        if constexpr (!std::is_same_v<Msg, msg::StageReport>) {
+        if constexpr (kTicked<Msg>) {
           bus::StampPublished(sample->header(), stage);
         }
         return writer->Write(*sample);
@@ -424,7 +433,7 @@ int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
     using Msg = typename decltype(tag)::type;
     dds.MakeReader<Msg>(
         [&](const Msg& m, std::int64_t taken_ns) {
-          if constexpr (!std::is_same_v<Msg, msg::StageReport>) {
+          if constexpr (kTicked<Msg>) {
             std::lock_guard<std::mutex> lock(mutex);
             answers.emplace(m.header().tick(), std::make_pair(bus::ToJson(m), taken_ns));
             cv.notify_all();

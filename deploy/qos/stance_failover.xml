@@ -231,5 +231,31 @@
       <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
+    <!-- motion_command: a driver's velocity command (stance-drive) to the
+         estimator, about 20 Hz, not tied to a tick. KEEP_LAST 1: only the
+         newest command matters. TRANSIENT_LOCAL: an estimator that joins (or
+         is swapped in) while a driver runs gets the driver's last command at
+         once instead of at its next send. SHARED ownership: every driver's
+         commands get through (the newest wins); no deadline or liveliness:
+         the estimator times a silent driver out itself (--command-timeout). -->
+    <data_writer profile_name="motion_command_writer">
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="motion_command_reader">
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
+      <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
+    </data_reader>
   </profiles>
 </dds>

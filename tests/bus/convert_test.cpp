@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <utility>
 
 #include "contact_fixtures.hpp"
 #include "stance/core/allocation_counter.hpp"
@@ -136,6 +137,87 @@ TEST(ConvertSolution, ResultLargerThanTheMessageIsReportedAsBadInput) {
   ToMessage(r, m);
   EXPECT_EQ(m.status(), static_cast<std::uint32_t>(contact::PhaseStatus::kBadInput));
   EXPECT_EQ(m.n(), 0u);
+}
+
+estimator::MotionCommand SomeCommand() {
+  estimator::MotionCommand c;
+  c.gait = estimator::Gait::kCrawl;
+  c.forward_speed = 0.125;
+  c.lateral_speed = -0.0625;
+  c.yaw_rate = 0.3;
+  c.base_height = 0.31;
+  c.roll = 0.02;
+  c.pitch = -0.04;
+  return c;
+}
+
+TEST(ConvertMotionCommand, RoundTripIsExactForEveryGait) {
+  for (const auto& [name, gait] : estimator::GaitNames()) {
+    estimator::MotionCommand c = SomeCommand();
+    c.gait = gait;
+    msg::MotionCommand m;
+    ToMessage(c, m);
+    EXPECT_EQ(m.gait(), static_cast<std::uint32_t>(gait)) << name;
+    estimator::MotionCommand back;
+    ASSERT_TRUE(Ok(FromMessage(m, back))) << name;
+    EXPECT_EQ(back.gait, c.gait) << name;
+    EXPECT_EQ(back.forward_speed, c.forward_speed);
+    EXPECT_EQ(back.lateral_speed, c.lateral_speed);
+    EXPECT_EQ(back.yaw_rate, c.yaw_rate);
+    EXPECT_EQ(back.base_height, c.base_height);
+    EXPECT_EQ(back.roll, c.roll);
+    EXPECT_EQ(back.pitch, c.pitch);
+  }
+}
+
+TEST(ConvertMotionCommand, EachBadFieldIsRejectedByNameAndLeavesTheCommandAsItWas) {
+  using Setter = void (msg::MotionCommand::*)(double);
+  const std::pair<const char*, Setter> fields[] = {
+      {"forward_speed", &msg::MotionCommand::forward_speed},
+      {"lateral_speed", &msg::MotionCommand::lateral_speed},
+      {"yaw_rate", &msg::MotionCommand::yaw_rate},
+      {"base_height", &msg::MotionCommand::base_height},
+      {"roll", &msg::MotionCommand::roll},
+      {"pitch", &msg::MotionCommand::pitch}};
+  const double bad_values[] = {std::nan(""), INFINITY, -INFINITY};
+  for (const auto& [name, set] : fields) {
+    for (const double bad : bad_values) {
+      msg::MotionCommand m;
+      ToMessage(SomeCommand(), m);
+      (m.*set)(bad);
+      estimator::MotionCommand out;  // stand, zeros
+      const ConvertError e = FromMessage(m, out);
+      ASSERT_FALSE(Ok(e)) << name << " = " << bad;
+      EXPECT_EQ(std::string(e).rfind(std::string(name) + ":", 0), 0u) << e;
+      EXPECT_EQ(out.gait, estimator::Gait::kStand);
+      EXPECT_EQ(out.forward_speed, 0.0);
+    }
+  }
+  for (const std::uint32_t gait : {3u, 99u, 0xffffffffu}) {
+    msg::MotionCommand m;
+    ToMessage(SomeCommand(), m);
+    m.gait(gait);
+    estimator::MotionCommand out;
+    const ConvertError e = FromMessage(m, out);
+    ASSERT_FALSE(Ok(e)) << gait;
+    EXPECT_EQ(std::string(e).rfind("gait:", 0), 0u) << e;
+    EXPECT_EQ(out.forward_speed, 0.0);
+  }
+}
+
+TEST(ConvertMotionCommand, NoAllocation) {
+  msg::MotionCommand m;
+  estimator::MotionCommand out;
+  ToMessage(SomeCommand(), m);
+  ASSERT_TRUE(Ok(FromMessage(m, out)));  // GaitNames() built before counting
+  CountAllocations count;
+  for (int k = 0; k < 10; ++k) {
+    ToMessage(SomeCommand(), m);
+    FromMessage(m, out);
+    m.gait(7);
+    FromMessage(m, out);
+  }
+  EXPECT_EQ(count.count(), 0u);
 }
 
 }  // namespace

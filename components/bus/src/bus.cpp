@@ -384,6 +384,13 @@ int Bus::MatchedRaw(dds::DataWriter* writer) {
   return status.current_count;
 }
 
+bool Bus::WaitAckRaw(dds::DataWriter* writer, double seconds) {
+  const auto sec = static_cast<std::int32_t>(seconds);
+  const auto nsec = static_cast<std::uint32_t>((seconds - static_cast<double>(sec)) * 1e9);
+  return writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(sec, nsec)) ==
+         ReturnCode_t::RETCODE_OK;
+}
+
 int Bus::DownstreamRaw(dds::DataWriter* writer) {
   const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener());
   return listener != nullptr ? listener->Downstream() : MatchedRaw(writer);

@@ -217,6 +217,38 @@ ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& 
   return nullptr;
 }
 
+void ToMessage(const estimator::MotionCommand& c, msg::MotionCommand& out) {
+  out.gait(static_cast<std::uint32_t>(c.gait));
+  out.forward_speed(c.forward_speed);
+  out.lateral_speed(c.lateral_speed);
+  out.yaw_rate(c.yaw_rate);
+  out.base_height(c.base_height);
+  out.roll(c.roll);
+  out.pitch(c.pitch);
+}
+
+ConvertError FromMessage(const msg::MotionCommand& in, estimator::MotionCommand& c) {
+  bool known = false;
+  for (const auto& [name, gait] : estimator::GaitNames()) {
+    known = known || static_cast<std::uint32_t>(gait) == in.gait();
+  }
+  if (!known) return "gait: not a known gait (0 stand, 1 crawl, 2 trot)";
+  if (!std::isfinite(in.forward_speed())) return "forward_speed: not a finite number";
+  if (!std::isfinite(in.lateral_speed())) return "lateral_speed: not a finite number";
+  if (!std::isfinite(in.yaw_rate())) return "yaw_rate: not a finite number";
+  if (!std::isfinite(in.base_height())) return "base_height: not a finite number";
+  if (!std::isfinite(in.roll())) return "roll: not a finite number";
+  if (!std::isfinite(in.pitch())) return "pitch: not a finite number";
+  c.gait = static_cast<estimator::Gait>(in.gait());
+  c.forward_speed = in.forward_speed();
+  c.lateral_speed = in.lateral_speed();
+  c.yaw_rate = in.yaw_rate();
+  c.base_height = in.base_height();
+  c.roll = in.roll();
+  c.pitch = in.pitch();
+  return nullptr;
+}
+
 }  // namespace stance::bus
 
 // idl/stance.idl writes array sizes as numbers (fastddsgen 2.3 cannot use

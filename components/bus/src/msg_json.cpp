@@ -111,4 +111,16 @@ nlohmann::json ToJson(const msg::StageReport& r) {
           {"compute_max_us", r.compute_max_us()}};
 }
 
+nlohmann::json ToJson(const msg::MotionCommand& c) {
+  return {{"sequence_number", c.sequence_number()},
+          {"source_ns", c.source_ns()},
+          {"gait", c.gait()},
+          {"forward_speed", c.forward_speed()},
+          {"lateral_speed", c.lateral_speed()},
+          {"yaw_rate", c.yaw_rate()},
+          {"base_height", c.base_height()},
+          {"roll", c.roll()},
+          {"pitch", c.pitch()}};
+}
+
 }  // namespace stance::bus

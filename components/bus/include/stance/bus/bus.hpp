@@ -59,6 +59,7 @@ STANCE_TOPIC(RobotState, "stance/robot_state", "robot_state");
 STANCE_TOPIC(ContactProblem, "stance/contact_problem", "contact_problem");
 STANCE_TOPIC(JointCommand, "stance/joint_command", "joint_command");
 STANCE_TOPIC(StageReport, "stance/stage_report", "stage_report");
+STANCE_TOPIC(MotionCommand, "stance/motion_command", "motion_command");
 #undef STANCE_TOPIC
 /// ContactSolution travels on two topics; both share the "contact_solution" profiles.
 template <>
@@ -117,6 +118,10 @@ class Writer {
   /// without writing. Does nothing when the profile's liveliness is automatic.
   void AssertLiveliness();
   std::uint64_t failures() const { return failures_; }
+  /// Waits up to `seconds` until every matched reliable reader acknowledged
+  /// what was written; false on timeout (a writer about to be destroyed uses
+  /// it so its last sample is delivered).
+  bool WaitForAcknowledgments(double seconds);
   /// Readers currently matched (discovered, QoS compatible).
   int matched() const;
   /// Of those, the readers that are not watches (a reader made with
@@ -194,6 +199,7 @@ class Bus {
   static bool WriteRaw(eprosima::fastdds::dds::DataWriter* writer, const void* sample);
   static void AssertRaw(eprosima::fastdds::dds::DataWriter* writer);
   static int MatchedRaw(eprosima::fastdds::dds::DataWriter* writer);
+  static bool WaitAckRaw(eprosima::fastdds::dds::DataWriter* writer, double seconds);
   static int DownstreamRaw(eprosima::fastdds::dds::DataWriter* writer);
   /// Takes the next valid sample into `sample`; false when none is left.
   static bool TakeRaw(eprosima::fastdds::dds::DataReader* reader, void* sample);
@@ -214,6 +220,11 @@ bool Writer<Msg>::Write(const Msg& sample) {
     return false;
   }
   return true;
+}
+
+template <class Msg>
+bool Writer<Msg>::WaitForAcknowledgments(double seconds) {
+  return writer_ != nullptr && Bus::WaitAckRaw(writer_, seconds);
 }
 
 template <class Msg>

@@ -11,6 +11,7 @@
 #include "stance/contact/contact_problem.hpp"
 #include "stance/contact/phase1.hpp"
 #include "stance/contact/phase2.hpp"
+#include "stance/estimator/gait.hpp"
 #include "stance/model/robot_state.hpp"
 #include "stance/msg/stance.h"
 
@@ -39,6 +40,14 @@ void ToMessage(const contact::Phase1Result& result, msg::ContactSolution& out);
 void ToMessage(const contact::Phase2Result& result, msg::ContactSolution& out);
 /// The parts of a Phase I result that Phase II uses: status, z, x, objective.
 ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& result);
+
+// --- MotionCommand (a driver → estimator) ---
+/// Gait and the velocity, height and attitude; sequence_number and source_ns are the caller's.
+void ToMessage(const estimator::MotionCommand& command, msg::MotionCommand& out);
+/// Fails on a gait that is not an estimator::Gait or a non-finite number,
+/// naming the field ("yaw_rate: not a finite number"); `command` is then
+/// left as it was. Limits are the planner's (GaitPlanner::SetCommand clamps).
+ConvertError FromMessage(const msg::MotionCommand& in, estimator::MotionCommand& command);
 
 /// Copies `n` values (n ≤ capacity checked by the caller).
 template <class Array, class Vec>

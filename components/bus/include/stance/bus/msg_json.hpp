@@ -15,5 +15,6 @@ nlohmann::json ToJson(const msg::ContactProblem& problem);
 nlohmann::json ToJson(const msg::ContactSolution& solution);
 nlohmann::json ToJson(const msg::JointCommand& command);
 nlohmann::json ToJson(const msg::StageReport& report);
+nlohmann::json ToJson(const msg::MotionCommand& command);
 
 }  // namespace stance::bus
