@@ -28,6 +28,7 @@ add_library(stance_bus
   src/convert.cpp
   src/node.cpp
   src/latency_window.cpp
+  src/motion_command_inbox.cpp
   src/msg_json.cpp
   src/recording.cpp
   src/stamps.cpp
