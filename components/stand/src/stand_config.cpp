@@ -152,9 +152,9 @@ void ReadMotion(Reader r, StandConfig& c) {
     const bool crawl = type == "crawl";
     c.motion = crawl ? MotionType::kCrawl : MotionType::kTrot;
     estimator::MotionCommand& w = c.walk;
-    w.gait = crawl ? estimator::Gait::kCrawl : estimator::Gait::kTrot;
+    w = DefaultWalk(c.motion);
     estimator::GaitParameters& g = c.gait;
-    w.forward_speed = r.Number("speed", crawl ? 0.1 : 0.3, -g.max_speed, g.max_speed);
+    w.forward_speed = r.Number("speed", w.forward_speed, -g.max_speed, g.max_speed);
     w.lateral_speed = r.Number("lateral_speed", 0.0, -g.max_speed, g.max_speed);
     w.yaw_rate = r.Number("yaw_rate", 0.0, -g.max_yaw_rate, g.max_yaw_rate);
     w.base_height = r.Number("base_height", 0.0, 0.0, 10.0);
@@ -295,6 +295,18 @@ StandConfig DefaultStandConfig(const std::string& urdf_path) {
   StandConfig c = ParseStandConfig(Json{{"model", urdf_path}}.dump(), urdf_path, "");
   c.source = "defaults for " + urdf_path;
   return c;
+}
+
+estimator::MotionCommand DefaultWalk(MotionType type) {
+  estimator::MotionCommand w;
+  if (type == MotionType::kCrawl) {
+    w.gait = estimator::Gait::kCrawl;
+    w.forward_speed = 0.1;
+  } else if (type == MotionType::kTrot) {
+    w.gait = estimator::Gait::kTrot;
+    w.forward_speed = 0.3;
+  }
+  return w;
 }
 
 std::string DefaultConfigPath() { return STANCE_DEFAULT_CONFIG; }

@@ -97,6 +97,11 @@ StandConfig LoadStandConfigFile(const std::string& path);
 /// working directory.
 StandConfig DefaultStandConfig(const std::string& urdf_path);
 
+/// The walk a config of motion `type` (kCrawl or kTrot) runs when its motion
+/// object gives no speeds: that gait at docs/stand-config.md's default speed
+/// (crawl 0.1 m/s, trot 0.3 m/s). Other types: gait stand, zero speeds.
+estimator::MotionCommand DefaultWalk(MotionType type);
+
 /// The robot every program uses by default: deploy/robots/quadruped.json.
 std::string DefaultConfigPath();
 
