@@ -234,6 +234,28 @@ stand::RobotSetup MakeSetup(const stand::StandConfig& c) {
   }
 }
 
+/// The base's start and end positions, its horizontal travel and its mean
+/// horizontal velocity over the last simulated second (rows: end of each tick).
+void BaseTravel(const Vector3& p_start, const std::vector<TelemetryRow>& rows, long used, double h,
+                SimSummary& sum) {
+  sum.base_start_p_W = {p_start.x(), p_start.y(), p_start.z()};
+  sum.base_end_p_W = sum.base_start_p_W;
+  if (used <= 0) return;
+  const TelemetryRow& last = rows[static_cast<std::size_t>(used - 1)];
+  sum.base_end_p_W = {last.base_x, last.base_y, last.base_z};
+  sum.base_travel_m = std::hypot(last.base_x - p_start.x(), last.base_y - p_start.y());
+  // From the end of tick used − 1 − n back to the end of tick used − 1: n ticks.
+  const long n = std::min<long>(used, std::max<long>(1, std::lround(1.0 / h)));
+  double x0 = p_start.x(), y0 = p_start.y();
+  if (n < used) {
+    const TelemetryRow& from = rows[static_cast<std::size_t>(used - 1 - n)];
+    x0 = from.base_x;
+    y0 = from.base_y;
+  }
+  const double dt = static_cast<double>(n) * h;
+  sum.base_velocity_last_s = {(last.base_x - x0) / dt, (last.base_y - y0) / dt};
+}
+
 Simulator MakeSimulator(const stand::RobotSetup& s) {
   try {
     // The same world as the in-process loop: the config's simulator block,
@@ -458,6 +480,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   std::int64_t last_arrival_ns = 0;  // of the previous command applied in time
   bool lost = false, diverged = false, fell = false;
   std::string diverged_reason;
+  const Vector3 p_start = simulator.state().p_WB;
   long k = 0;
   for (; k < ticks; ++k) {
     if (stop && stop()) {
@@ -577,6 +600,8 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
     }
     const model::RobotState& now = simulator.state();
     const bool standing = monitor.Update(now, simulator.contacts());
+    row.base_x = now.p_WB.x();
+    row.base_y = now.p_WB.y();
     row.base_z = now.p_WB.z();
     row.height_error = now.p_WB.z() - setup.height;
     row.tilt_deg = monitor.tilt_deg();
@@ -651,6 +676,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   sum.tilt_deg = monitor.max_tilt_deg();
   sum.foot_slip_m = monitor.max_foot_slip();
   sum.foot_slide_m = monitor.max_foot_slide();
+  BaseTravel(p_start, rows, rows_used, h, sum);
   if (sum.max_dtau_joint >= 0) {
     sum.max_dtau_joint_name = setup.model.joint_names()[static_cast<std::size_t>(sum.max_dtau_joint)];
   }
@@ -761,6 +787,10 @@ std::string ToJson(const SimSummary& s) {
   j["tilt_deg"] = s.tilt_deg;
   j["foot_slip_m"] = s.foot_slip_m;
   j["foot_slide_m"] = s.foot_slide_m;
+  j["base_start_p_W_m"] = {s.base_start_p_W[0], s.base_start_p_W[1], s.base_start_p_W[2]};
+  j["base_end_p_W_m"] = {s.base_end_p_W[0], s.base_end_p_W[1], s.base_end_p_W[2]};
+  j["base_travel_m"] = s.base_travel_m;
+  j["base_velocity_last_s_m_s"] = {s.base_velocity_last_s[0], s.base_velocity_last_s[1]};
   j["max_dtau_dt_Nm_per_s"] = s.max_dtau_dt;
   j["max_dtau_dt_joint"] = s.max_dtau_joint_name;
   j["max_dtau_dt_t_s"] = s.max_dtau_time;

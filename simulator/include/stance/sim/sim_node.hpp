@@ -114,6 +114,7 @@ struct SimNodeOptions {
 struct TelemetryRow {
   std::uint64_t tick = 0;
   double t = 0.0;             ///< Simulated time at the start of the tick [s].
+  double base_x = 0.0, base_y = 0.0;  ///< Base origin, W, at the end of the tick [m] (not in the CSV).
   double base_z = 0.0;        ///< At the end of the tick [m].
   double height_error = 0.0;  ///< base_z − nominal height (signed) [m].
   double tilt_deg = 0.0;
@@ -168,6 +169,13 @@ struct SimSummary {
   double tilt_deg = 0.0;
   double foot_slip_m = 0.0;
   double foot_slide_m = 0.0;
+  // Where the base went (walking), world frame:
+  std::array<double, 3> base_start_p_W{};  ///< Base origin before tick 0 [m].
+  std::array<double, 3> base_end_p_W{};    ///< After the last tick stepped [m].
+  double base_travel_m = 0.0;              ///< Horizontal distance start → end [m].
+  /// Mean horizontal velocity (x, y) over the last simulated second (the
+  /// whole run when shorter) [m/s].
+  std::array<double, 2> base_velocity_last_s{};
   // Largest |τ_k − τ_{k−1}|∞ / h of the applied torques, over the window:
   double max_dtau_dt = 0.0;  ///< [N·m/s]
   int max_dtau_joint = -1;
