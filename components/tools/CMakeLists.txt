@@ -14,3 +14,8 @@ target_link_libraries(stance-bus-bench PRIVATE stance_bus CLI11::CLI11 nlohmann_
 # Observe, record and replay the bus from another process (docs/observe.md).
 add_executable(stance-spy stance_spy.cpp)
 target_link_libraries(stance-spy PRIVATE stance_bus CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+
+# Drive a running set: velocity commands on stance/motion_command (docs/launch.md).
+add_executable(stance-drive stance_drive.cpp)
+target_link_libraries(stance-drive PRIVATE stance_bus CLI11::CLI11)
+install(TARGETS stance-drive RUNTIME DESTINATION bin)

@@ -71,3 +71,29 @@ if(TARGET stance-bench)
   stance_cli_test(stance_bench.bad_option 2 "" "--bogus" ${BENCH} --bogus)
   stance_cli_test(stance_bench.help 0 "Usage:" "" ${BENCH} --help)
 endif()
+
+# stance-drive (issue 16): --help, and bad flags exit 2 naming the flag before any DDS.
+set(DRIVE $<TARGET_FILE:stance-drive>)
+# (expect.sh matches line by line: one regex per flag.)
+stance_cli_test(stance_drive.help 0 "Usage:.*stance-drive" "" ${DRIVE} --help)
+stance_cli_test(stance_drive.help_gait 0 "--gait TEXT:\\{crawl,stand,trot\\}" "" ${DRIVE} --help)
+stance_cli_test(stance_drive.help_no_stop 0 "--no-stop-on-exit +Do not send a stop on exit" "" ${DRIVE} --help)
+stance_cli_test(stance_drive.bad_gait 2 "" "--gait: walk not in" ${DRIVE} --gait walk)
+stance_cli_test(stance_drive.speed_with_stand 2 "" "--speed/--lateral/--yaw-rate: gait stand does not move"
+                ${DRIVE} --gait stand --speed 0.3)
+stance_cli_test(stance_drive.non_finite_speed 2 "" "--speed: not a finite number" ${DRIVE} --speed nan)
+stance_cli_test(stance_drive.bad_rate 2 "" "--rate" ${DRIVE} --rate 0)
+stance_cli_test(stance_drive.negative_height 2 "" "--height" ${DRIVE} --height -0.1)
+stance_cli_test(stance_drive.unknown_flag 2 "" "--sped" ${DRIVE} --sped 0.3)
+stance_cli_test(stance_drive.missing_qos_file 3 "" "QoS profiles file not found" ${DRIVE} --qos /nonexistent/qos.xml --duration 0.1)
+# stance-estimator's walk flags (issue 16): checked against the robot config before any DDS.
+set(ESTIMATOR $<TARGET_FILE:stance-estimator>)
+stance_cli_test(stance_estimator.help_motion 0 "--motion TEXT:\\{stand,sway,crawl,trot\\}" "" ${ESTIMATOR} --help)
+stance_cli_test(stance_estimator.help_command_timeout 0 "--command-timeout FLOAT:NONNEGATIVE=0.5" "" ${ESTIMATOR} --help)
+stance_cli_test(stance_estimator.speed_without_walk 2 "" "--speed: the motion is stand; it needs a walk"
+                ${ESTIMATOR} --speed 0.3)
+stance_cli_test(stance_estimator.speed_over_limit 2 "" "--speed: 5 is outside ±0.6"
+                ${ESTIMATOR} --motion trot --speed 5)
+stance_cli_test(stance_estimator.yaw_rate_over_limit 2 "" "--yaw-rate: -3 is outside ±1"
+                ${ESTIMATOR} --motion crawl --yaw-rate -3)
+stance_cli_test(stance_estimator.negative_command_timeout 2 "" "--command-timeout" ${ESTIMATOR} --command-timeout -1)
