@@ -49,3 +49,8 @@ stance_launch_test(spy_record_replay 14 300 ${IT}/spy_record_replay.sh)
 # A participant joining a running set over UDP finds it within a second
 # (the QoS's 250 ms announcement period; docs/topics.md, "Discovery").
 stance_launch_test(join_running_set 15 300 ${IT}/join_running_set.sh)
+
+# Driving the set (issue 16): stance-drive moves the trotting robot forward;
+# a driver killed without its stop is timed out by the estimator.
+stance_launch_test(drive_trot 16 120 ${IT}/drive_trot.sh)
+stance_launch_test(drive_timeout 17 120 ${IT}/drive_timeout.sh)
