@@ -71,9 +71,8 @@ int main(int argc, char** argv) {
     if (!motion.empty()) {
       stance::stand::SetMotionType(stance::stand::MotionTypeNames().at(motion), config);
     }
-    const bool walking = config.motion == stance::stand::MotionType::kCrawl ||
-                         config.motion == stance::stand::MotionType::kTrot;
-    if ((speed_option->count() + lateral_option->count() + yaw_option->count()) > 0 && !walking) {
+    if ((speed_option->count() + lateral_option->count() + yaw_option->count()) > 0 &&
+        !stance::stand::Walks(config.motion)) {
       throw stance::stand::ConfigError(
           "--speed, --lateral-speed and --yaw-rate need a walking motion (--motion crawl|trot)");
     }

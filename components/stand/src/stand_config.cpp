@@ -229,14 +229,17 @@ void ReadCriteria(Reader r, StandConfig& c) {
 
 }  // namespace
 
+bool Walks(MotionType type) { return type == MotionType::kCrawl || type == MotionType::kTrot; }
+
 void SetMotionType(MotionType type, StandConfig& c) {
-  const bool was_walking = c.motion == MotionType::kCrawl || c.motion == MotionType::kTrot;
+  const bool was_walking = Walks(c.motion);
+  const bool changed = type != c.motion;
   c.motion = type;
-  if (type != MotionType::kCrawl && type != MotionType::kTrot) return;
+  if (!Walks(type)) return;
   const bool crawl = type == MotionType::kCrawl;
   c.walk.gait = crawl ? estimator::Gait::kCrawl : estimator::Gait::kTrot;
+  if (changed) c.walk.forward_speed = crawl ? 0.1 : 0.3;
   if (!was_walking) {
-    c.walk.forward_speed = crawl ? 0.1 : 0.3;
     // A walking robot's stance criteria (a later "criteria" object overrides).
     c.criteria.tilt_deg = 5.0;
     c.criteria.slip = 0.005;

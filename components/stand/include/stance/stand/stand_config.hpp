@@ -85,9 +85,12 @@ struct StandConfig {
   Criteria criteria;
 };
 
-/// Sets the motion type; switching to crawl or trot from another type also
-/// sets the walk's gait, its default speed (0.1 or 0.3 m/s forward) and the
-/// walking criteria (tilt 5°, slip 5 mm per stance, height 2 cm).
+/// Crawl or trot: a GaitPlanner drives the motion.
+bool Walks(MotionType type);
+/// Sets the motion type. To crawl or trot: the walk's gait, and, when the type
+/// changes, that gait's default speed (0.1 or 0.3 m/s forward); from a
+/// motion that does not walk, also the walking criteria (tilt 5°, slip 5 mm
+/// per stance, height 2 cm).
 void SetMotionType(MotionType type, StandConfig& c);
 
 /// Parses JSON text. `source` names it in messages; relative model paths are
