@@ -218,7 +218,7 @@ namespace {
 
 stand::StandConfig Adjusted(stand::StandConfig c, const SimNodeOptions& o) {
   if (o.duration >= 0.0) c.duration = o.duration;
-  if (o.motion) c.motion = *o.motion;
+  if (o.motion) stand::SetMotionType(*o.motion, c);
   return c;
 }
 
@@ -729,7 +729,7 @@ void SimNode::Impl::WriteCsv(const std::string& path) const {
   std::fprintf(f, "tick,t,base_z,height_error,tilt_deg,mode,reason,command");
   for (int m = 0; m < kMetricCount; ++m) std::fprintf(f, ",%s_us", MetricName(m));
   for (Index j = 0; j < nq; ++j) std::fprintf(f, ",tau_%ld", static_cast<long>(j));
-  std::fprintf(f, "\n");
+  std::fprintf(f, ",base_x,base_y\n");  // last, so the plots' column numbers hold
   std::lock_guard<std::mutex> lock(inbox->mutex);
   for (long i = 0; i < rows_used; ++i) {
     const TelemetryRow& r = inbox->rows[static_cast<std::size_t>(i)];
@@ -745,7 +745,7 @@ void SimNode::Impl::WriteCsv(const std::string& path) const {
       }
     }
     for (Index j = 0; j < nq; ++j) std::fprintf(f, ",%.9g", r.tau[static_cast<std::size_t>(j)]);
-    std::fprintf(f, "\n");
+    std::fprintf(f, ",%.9g,%.9g\n", r.base_x, r.base_y);
   }
   const bool ok = std::ferror(f) == 0;
   if (std::fclose(f) != 0 || !ok) throw std::runtime_error(path + ": writing the telemetry failed");

@@ -61,8 +61,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--duration", duration, "Simulated time [s] (default: the robot config's)")
       ->check(CLI::PositiveNumber);
-  app.add_option("--motion", motion, "Override the config's desired motion: stand or sway")
-      ->check(CLI::IsMember({"stand", "sway"}));
+  app.add_option("--motion", motion,
+                 "Override the config's desired motion: stand, sway, crawl or trot (the walking "
+                 "criteria judge a walk)")
+      ->check(CLI::IsMember(stance::stand::MotionTypeNames()));
   app.add_option("--command-timeout-ms", options.command_timeout_ms,
                  "Lockstep: how long to wait for command k before stepping with zero torque")
       ->check(CLI::PositiveNumber)
@@ -89,8 +91,7 @@ int main(int argc, char** argv) {
     options.timing =
         timing == "realtime" ? stance::sim::Timing::kRealtime : stance::sim::Timing::kLockstep;
     options.duration = duration;
-    if (motion == "stand") options.motion = stance::stand::MotionType::kStand;
-    if (motion == "sway") options.motion = stance::stand::MotionType::kSway;
+    if (!motion.empty()) options.motion = stance::stand::MotionTypeNames().at(motion);
 
     stance::stand::StandConfig config;
     try {

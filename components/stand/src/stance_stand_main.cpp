@@ -48,6 +48,10 @@ int main(int argc, char** argv) {
       app.add_option("--lateral-speed", lateral, "Walk: leftward speed [m/s] (0)");
   CLI::Option* yaw_option = app.add_option("--yaw-rate", yaw_rate, "Walk: yaw rate [rad/s] (0)");
   app.add_flag("--quiet", quiet, "No progress lines");
+  std::string telemetry;
+  app.add_option("--telemetry", telemetry,
+                 "Write one CSV row per tick: t, the base position and the desired one (x, y, z), "
+                 "contacts, torque fraction of the limit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -107,7 +111,24 @@ int main(int argc, char** argv) {
                    p.time, p.base_height_error, p.tilt_deg, p.contacts_predicted, p.contacts_true,
                    100.0 * p.max_torque_fraction, p.solver_failures, p.base_x, p.forward_speed);
     };
-    report = loop.Run(print);
+    FILE* csv = nullptr;
+    if (!telemetry.empty()) {
+      csv = std::fopen(telemetry.c_str(), "w");
+      if (csv == nullptr) {
+        throw stance::stand::ConfigError("--telemetry: cannot write " + telemetry);
+      }
+      std::fprintf(csv, "t,base_x,base_y,base_z,ref_x,ref_y,ref_z,contacts,torque_fraction\n");
+    }
+    const auto row = [csv](const stance::stand::TickRecord& r) {
+      std::fprintf(csv, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.4f\n", r.time, r.p_WB.x(),
+                   r.p_WB.y(), r.p_WB.z(), r.p_WB_ref.x(), r.p_WB_ref.y(), r.p_WB_ref.z(),
+                   r.contacts, r.max_torque_fraction);
+    };
+    report = csv != nullptr ? loop.Run(print, row) : loop.Run(print);
+    if (csv != nullptr && (std::ferror(csv) != 0 || std::fclose(csv) != 0)) {
+      std::fprintf(stderr, "stance-stand: --telemetry: writing %s failed\n", telemetry.c_str());
+      return 1;
+    }
     if (report.verdict != stance::stand::Verdict::kStood && config.joint_angles.empty() &&
         config.srdf_path.empty()) {
       std::fprintf(stderr,

@@ -25,7 +25,7 @@ constexpr double kPi = 3.14159265358979323846;
 struct StandLoop::Impl : RobotSetup {
   explicit Impl(const StandConfig& c) : RobotSetup(c) {}
 
-  StandReport Run(const ProgressCallback& progress);
+  StandReport Run(const ProgressCallback& progress, const TickCallback& tick);
 };
 
 StandLoop::StandLoop(const StandConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -36,9 +36,11 @@ const model::Model& StandLoop::model() const { return impl_->model; }
 const model::RobotState& StandLoop::nominal_state() const { return impl_->nominal; }
 double StandLoop::nominal_height() const { return impl_->height; }
 const std::vector<std::string>& StandLoop::warnings() const { return impl_->warnings; }
-StandReport StandLoop::Run(const ProgressCallback& progress) { return impl_->Run(progress); }
+StandReport StandLoop::Run(const ProgressCallback& progress, const TickCallback& tick) {
+  return impl_->Run(progress, tick);
+}
 
-StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
+StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCallback& tick) {
   const Stopwatch wall;
   const StandConfig& c = config;
   const Index nq = model.nq(), nv = model.nv(), nf = model.num_feet();
@@ -233,6 +235,15 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress) {
     }
     tau_previous = tau;
     have_previous = true;
+    if (tick) {
+      TickRecord record;
+      record.time = now.time;
+      record.p_WB = now.p_WB;
+      record.p_WB_ref = sample.p_WB;
+      record.contacts = static_cast<int>(problem.contacts());
+      record.max_torque_fraction = fraction;
+      tick(record);
+    }
     if (progress && (k + 1) % std::max<long>(1, std::lround(1.0 / c.h)) == 0) {
       Progress p;
       p.time = now.time;

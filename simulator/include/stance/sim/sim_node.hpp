@@ -114,7 +114,7 @@ struct SimNodeOptions {
 struct TelemetryRow {
   std::uint64_t tick = 0;
   double t = 0.0;             ///< Simulated time at the start of the tick [s].
-  double base_x = 0.0, base_y = 0.0;  ///< Base origin, W, at the end of the tick [m] (not in the CSV).
+  double base_x = 0.0, base_y = 0.0;  ///< Base origin, W, at the end of the tick [m] (the CSV's last columns).
   double base_z = 0.0;        ///< At the end of the tick [m].
   double height_error = 0.0;  ///< base_z − nominal height (signed) [m].
   double tilt_deg = 0.0;

@@ -45,6 +45,16 @@ struct Progress {
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 
+/// One tick of the run, after its step (stance-stand --telemetry).
+struct TickRecord {
+  double time = 0.0;                  ///< At the end of the tick [s].
+  Vector3 p_WB = Vector3::Zero();     ///< Base origin, W [m].
+  Vector3 p_WB_ref = Vector3::Zero(); ///< The desired base position of the tick, W [m].
+  int contacts = 0;                   ///< Feet in the contact problem.
+  double max_torque_fraction = 0.0;   ///< max_k |τ_k| / limit_k of the tick.
+};
+using TickCallback = std::function<void(const TickRecord&)>;
+
 struct StandReport {
   Verdict verdict = Verdict::kFell;
   std::string reason;  ///< Which criterion failed, when one did.
@@ -131,7 +141,7 @@ class StandLoop {
   const std::vector<std::string>& warnings() const;
 
   /// Runs config.duration seconds (or until the robot falls).
-  StandReport Run(const ProgressCallback& progress = {});
+  StandReport Run(const ProgressCallback& progress = {}, const TickCallback& tick = {});
 
  private:
   struct Impl;
