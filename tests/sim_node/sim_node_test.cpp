@@ -335,7 +335,7 @@ TEST(SimNodeLockstep, TelemetryCsvAndSummaryJson) {
                          0),
             0u)
       << header;
-  EXPECT_NE(header.find(",tau_11"), std::string::npos);
+  EXPECT_NE(header.find(",tau_11,base_x,base_y"), std::string::npos);
   long lines = 0;
   std::string line, row10;
   while (std::getline(in, line)) {
@@ -343,7 +343,7 @@ TEST(SimNodeLockstep, TelemetryCsvAndSummaryJson) {
     ++lines;
     std::size_t commas = 0;
     for (char ch : line) commas += ch == ',' ? 1 : 0;
-    ASSERT_EQ(commas, 8u + kMetricCount + 12u - 1u) << line;
+    ASSERT_EQ(commas, 8u + kMetricCount + 12u + 2u - 1u) << line;
   }
   EXPECT_EQ(lines, 100);
   EXPECT_EQ(row10.rfind("10,0.010000,", 0), 0u) << row10;
