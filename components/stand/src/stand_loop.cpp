@@ -78,6 +78,11 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
   StandMonitor monitor(c.criteria, height, nf);
   std::vector<double> controller_us;  // per tick [µs], preallocated
   controller_us.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
+  // Phase I + II per tick [µs], all and by contact count, preallocated.
+  std::vector<double> phases_us;
+  phases_us.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
+  std::vector<std::vector<double>> phases_us_by_n(feet + 1);
+  for (auto& v : phases_us_by_n) v.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
   std::vector<double> torque_rates;  // per window tick [N·m/s], preallocated
   torque_rates.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
   VectorX tau_previous = VectorX::Zero(nq);
@@ -91,6 +96,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
         c.walk.gait == estimator::Gait::kCrawl ? c.gait.crawl : c.gait.trot;
     const double speed = std::hypot(c.walk.forward_speed, c.walk.lateral_speed);
     rep.commanded_speed = c.walk.forward_speed;
+    rep.commanded_lateral_speed = c.walk.lateral_speed;
     rep.walk_window_start = c.walk_start + speed / c.gait.max_acceleration + timing.period;
   }
   double forward_sum = 0.0, lateral_sum = 0.0;
@@ -112,12 +118,14 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
       }
       contact::Phase1Solver::Solve(problem, p1, p1ws, r1);
       rep.phase1_max_seconds = std::max(rep.phase1_max_seconds, r1.seconds);
+      double phases_seconds = r1.seconds;
       if (r1.lcp_form != p1.lcp_form) ++rep.phase1_dense_fallbacks;
       if (r1.status == contact::PhaseStatus::kSolved) {
         solved = true;
         if (c.phase2 && problem.contacts() > 0) {
           contact::Phase2Solver::Solve(problem, r1, p2, p2ws, r2);
           rep.phase2_max_seconds = std::max(rep.phase2_max_seconds, r2.seconds);
+          phases_seconds += r2.seconds;
           if (r2.status != contact::PhaseStatus::kSolved) ++rep.phase2_fallbacks;
           const bool usable = r2.status == contact::PhaseStatus::kSolved ||
                               r2.status == contact::PhaseStatus::kFallback;
@@ -127,6 +135,9 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
           request = r1.x;
           z_used = r1.z;
         }
+        phases_us.push_back(1e6 * phases_seconds);
+        const std::size_t n_contacts = static_cast<std::size_t>(problem.contacts());
+        if (n_contacts < phases_us_by_n.size()) phases_us_by_n[n_contacts].push_back(1e6 * phases_seconds);
       } else {
         ++rep.phase1_failures;
       }
@@ -265,6 +276,8 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
   rep.wall_seconds = wall.Seconds();
   rep.controller_latency = Summarize(controller_us);
   rep.p99_torque_rate = Summarize(torque_rates).p99;
+  rep.phases_latency = Summarize(phases_us);
+  for (auto& v : phases_us_by_n) rep.phases_latency_by_contacts.push_back(Summarize(v));
   rep.window_start = monitor.window_start();
   rep.max_height_error = monitor.max_height_error();
   rep.max_tilt_deg = monitor.max_tilt_deg();
@@ -287,10 +300,12 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
     if (walk_samples == 0) {
       extra += "the run ended before the walk window began; ";
     } else {
-      if (std::abs(rep.achieved_speed - rep.commanded_speed) >
-          c.criteria.speed_tolerance * std::abs(rep.commanded_speed) + 1e-3) {
-        extra += "speed; ";
-      }
+      // The velocity in the heading frame against the commanded one, within
+      // the tolerance of its size (and 5 mm/s, for a walk in place).
+      const Vector2 error(rep.achieved_speed - rep.commanded_speed,
+                          rep.achieved_lateral_speed - rep.commanded_lateral_speed);
+      const double size = std::hypot(rep.commanded_speed, rep.commanded_lateral_speed);
+      if (error.norm() > c.criteria.speed_tolerance * size + 0.005) extra += "speed; ";
       if (rep.max_heading_drift_deg > c.criteria.heading_drift_deg) extra += "heading drift; ";
     }
   }
@@ -327,6 +342,7 @@ std::string ToJson(const StandReport& r) {
     j["walk"] = {{"window_start_s", r.walk_window_start},
                  {"commanded_speed_m_s", r.commanded_speed},
                  {"achieved_speed_m_s", r.achieved_speed},
+                 {"commanded_lateral_speed_m_s", r.commanded_lateral_speed},
                  {"achieved_lateral_speed_m_s", r.achieved_lateral_speed},
                  {"heading_drift_deg", r.max_heading_drift_deg},
                  {"swings", r.swings},
@@ -356,11 +372,19 @@ std::string ToJson(const StandReport& r) {
   j["controller_s"] = r.controller_seconds;
   j["phase1_max_ms"] = 1e3 * r.phase1_max_seconds;
   j["phase2_max_ms"] = 1e3 * r.phase2_max_seconds;
-  j["controller_latency"] = {{"count", r.controller_latency.count},
-                             {"min_us", r.controller_latency.min},
-                             {"median_us", r.controller_latency.median},
-                             {"p99_us", r.controller_latency.p99},
-                             {"max_us", r.controller_latency.max}};
+  const auto stats = [](const OrderStats& s) {
+    return nlohmann::json{{"count", s.count},   {"min_us", s.min}, {"median_us", s.median},
+                          {"p99_us", s.p99}, {"max_us", s.max}};
+  };
+  j["controller_latency"] = stats(r.controller_latency);
+  j["phase1_phase2_latency"] = stats(r.phases_latency);
+  nlohmann::json by_n = nlohmann::json::object();
+  for (std::size_t n = 0; n < r.phases_latency_by_contacts.size(); ++n) {
+    if (r.phases_latency_by_contacts[n].count > 0) {
+      by_n[std::to_string(n)] = stats(r.phases_latency_by_contacts[n]);
+    }
+  }
+  j["phase1_phase2_latency_by_contacts"] = by_n;
   return j.dump();
 }
 

@@ -40,8 +40,9 @@ struct Criteria {
   /// Beyond these the robot has fallen and the run stops early.
   double fall_height = 0.05;    ///< [m]
   double fall_tilt_deg = 20.0;  ///< [deg]
-  /// Walking only: |achieved − commanded speed| ≤ speed_tolerance × commanded,
-  /// and |yaw − planned yaw| ≤ heading_drift_deg, over the walk window.
+  /// Walking only: ‖achieved − commanded velocity‖ (forward and lateral, in
+  /// the heading frame) ≤ speed_tolerance × ‖commanded‖ + 5 mm/s, and
+  /// |yaw − planned yaw| ≤ heading_drift_deg, over the walk window.
   double speed_tolerance = 0.1;
   double heading_drift_deg = 5.0;
 };

@@ -84,7 +84,8 @@ struct StandReport {
   double walk_window_start = 0.0;  ///< [s]
   double commanded_speed = 0.0;    ///< Forward speed asked for [m/s].
   double achieved_speed = 0.0;     ///< Mean forward speed in the base's heading frame [m/s].
-  double achieved_lateral_speed = 0.0;  ///< Mean leftward speed in that frame [m/s].
+  double commanded_lateral_speed = 0.0;  ///< Leftward speed asked for [m/s].
+  double achieved_lateral_speed = 0.0;   ///< Mean leftward speed in that frame [m/s].
   double max_heading_drift_deg = 0.0;   ///< Largest |yaw − planned yaw| [deg].
   long swings = 0, early_touchdowns = 0, late_touchdowns = 0;
   // Over the whole run (a landing's first ticks included):
@@ -117,6 +118,10 @@ struct StandReport {
   /// actuation, no DDS): the in-process baseline of the distributed set's
   /// state-to-command latency.
   OrderStats controller_latency;  ///< [µs]
+  /// Phase I + Phase II per tick [µs] (their own solve times), over every
+  /// tick and by the number of contacts of the tick (index n, up to the feet).
+  OrderStats phases_latency;
+  std::vector<OrderStats> phases_latency_by_contacts;
   double real_time_factor() const { return wall_seconds > 0 ? simulated / wall_seconds : 0.0; }
   double sim_real_time_factor() const { return sim_seconds > 0 ? simulated / sim_seconds : 0.0; }
 };
