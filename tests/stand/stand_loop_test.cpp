@@ -102,6 +102,7 @@ StandConfig LowFrictionSway(bool phase2) {
   config.sway.ramp = 1.0;
   config.phase2 = phase2;
   config.criteria.slip = 1.0;  // slipping is the point here
+  config.max_horizontal_acceleration = 100.0;  // ask beyond the cone (default: 0.7 μ g)
   config.criteria.tilt_deg = 5.0;
   config.criteria.height = 0.02;
   return config;
@@ -122,6 +123,21 @@ TEST(StandLoop, LowFrictionSwaySlipsOnThePredictedFrictionCone) {
   const double on_cone = static_cast<double>(r.slip_on_cone) / r.slip_samples;
   std::printf("    slipping feet predicted on the cone: %.1f%%\n", 100 * on_cone);
   EXPECT_GE(on_cone, 0.95);
+}
+
+TEST(StandLoop, LowFrictionSwayBeyondTheConeIsSlowedNotSlid) {
+  // The same sway with the default cap on the base task's horizontal
+  // acceleration (0.7 μ g): the motion layer asks for what friction can
+  // give, so the base falls behind its path instead of the feet sliding.
+  StandConfig capped = LowFrictionSway(true);
+  capped.max_horizontal_acceleration.reset();
+  const StandReport slowed = StandLoop(capped).Run();
+  Print("mu = 0.2, sway 4 cm at 2 Hz, capped at 0.7 mu g", slowed);
+  const StandReport slid = StandLoop(LowFrictionSway(true)).Run();
+  EXPECT_NE(slowed.verdict, Verdict::kFell) << slowed.reason;
+  EXPECT_LT(slowed.max_foot_slide, 0.5 * slid.max_foot_slide);
+  EXPECT_LT(slowed.slip_samples, slid.slip_samples / 10);
+  EXPECT_LT(slowed.max_height_error, slid.max_height_error);
 }
 
 TEST(StandLoop, LowFrictionSwayWithPhaseTwoIsReported) {

@@ -125,14 +125,15 @@ estimator::EstimatorParameters RobotSetup::estimator_parameters() const {
   ep.ground.height = config.simulator.ground_height;
   ep.detection = config.detection;
   ep.gains = config.gains;
+  // The base task asks for no more horizontal acceleration than the friction
+  // cone can give, with a margin: a motion beyond it is slowed, not slid.
+  ep.base_task.max_horizontal_acceleration = config.max_horizontal_acceleration.value_or(
+      0.7 * config.mu * model.description().gravity.norm());
   if (motion.planner() != nullptr) {
     // Walking: the base task works on any stance (a trot stands on two feet),
-    // with softer gains, and asks for no more horizontal acceleration than
-    // the friction cone can give with a margin (slow down rather than slide).
+    // with softer gains.
     ep.base_task.min_contacts = 1;
     ep.base_task.gains = config.walk_base_gains;
-    ep.base_task.max_horizontal_acceleration =
-        0.7 * config.mu * model.description().gravity.norm();
   }
   return ep;
 }

@@ -179,6 +179,9 @@ void ReadControl(Reader r, StandConfig& c) {
   c.gains.kp = r.Number("kp", c.gains.kp, 0.0);
   c.gains.kd = r.Number("kd", c.gains.kd, 0.0);
   c.phase2 = r.Bool("phase2", c.phase2);
+  if (r.Has("max_horizontal_acceleration")) {
+    c.max_horizontal_acceleration = r.Number("max_horizontal_acceleration", 0.0, 0.0, 1e6);
+  }
   if (r.Has("phase1_objective")) {
     const std::string name = r.String("phase1_objective");
     const auto& names = contact::Phase1ObjectiveNames();

@@ -79,6 +79,9 @@ struct StandConfig {
   estimator::PdGains gains;
   estimator::ContactDetection detection;
   bool phase2 = true;  ///< Run Phase II (else Phase I's torques are applied).
+  /// Cap on the base task's horizontal acceleration [m/s²]; absent: 0.7 μ g
+  /// (a motion beyond what friction gives is slowed, not slid).
+  std::optional<double> max_horizontal_acceleration;
   /// Phase I's objective (phase1.hpp): tracking realizes the base motion.
   contact::Phase1Objective phase1_objective = contact::Phase1Objective::kTracking;
   // Simulator (h and μ are copied from above).
