@@ -48,6 +48,11 @@ const char* ToString(Gait gait) {
   return "unknown";
 }
 
+double Yaw(const Eigen::Quaterniond& q_WB) {
+  const Vector3 x_axis = q_WB.normalized().toRotationMatrix().col(0);
+  return std::atan2(x_axis.y(), x_axis.x());
+}
+
 const std::map<std::string, Gait>& GaitNames() {
   static const std::map<std::string, Gait> names{{"stand", Gait::kStand},
                                                  {"crawl", Gait::kCrawl},
@@ -213,8 +218,7 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
   if (!started_) {
     p_des_ = p_WB;
     height_ = p_WB.z();
-    const Vector3 x_axis = q_WB.normalized().toRotationMatrix().col(0);
-    yaw_ = std::atan2(x_axis.y(), x_axis.x());
+    yaw_ = Yaw(q_WB);
   }
   started_ = true;
   last_t_ = t;

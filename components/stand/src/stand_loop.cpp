@@ -195,8 +195,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
     if (!monitor.Update(now, truth)) break;  // fell
     const double tilt = monitor.tilt_deg();
     if (rep.walking && now.time >= rep.walk_window_start) {
-      const Vector3 x_axis = now.q_WB.normalized().toRotationMatrix().col(0);
-      const double yaw = std::atan2(x_axis.y(), x_axis.x());
+      const double yaw = estimator::Yaw(now.q_WB);
       const Vector2 v = now.v.segment<2>(3);
       forward_sum += v.x() * std::cos(yaw) + v.y() * std::sin(yaw);
       lateral_sum += -v.x() * std::sin(yaw) + v.y() * std::cos(yaw);
@@ -265,8 +264,8 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
       p.max_torque_fraction = rep.peak_torque_fraction;
       p.solver_failures = rep.phase1_failures;
       p.base_x = now.p_WB.x();
-      const Vector3 heading = now.q_WB.normalized().toRotationMatrix().col(0);
-      p.forward_speed = now.v.segment<3>(3).dot(Vector3(heading.x(), heading.y(), 0.0).normalized());
+      const double yaw = estimator::Yaw(now.q_WB);
+      p.forward_speed = now.v[3] * std::cos(yaw) + now.v[4] * std::sin(yaw);
       progress(p);
     }
   }

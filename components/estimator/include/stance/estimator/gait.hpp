@@ -50,6 +50,10 @@ enum class Gait : std::uint32_t { kStand = 0, kCrawl = 1, kTrot = 2 };
 const char* ToString(Gait gait);
 const std::map<std::string, Gait>& GaitNames();
 
+/// Heading ψ of an orientation: the angle of its x axis about world z,
+/// projected on the horizontal plane [rad], in (−π, π].
+double Yaw(const Eigen::Quaterniond& q_WB);
+
 /// What the robot is asked to do (stance/motion_command, stance-drive).
 struct MotionCommand {
   Gait gait = Gait::kStand;
