@@ -117,6 +117,74 @@ void FactorKkt(const G& Gamma, const YG& YGamma, const NB& N_b, const YNB& YN, b
 
 }  // namespace
 
+bool Phase1Solver::SolveDense(const ContactProblem& problem, const Phase1Parameters& params,
+                              const Eigen::LLT<Matrix6>& llt, const Vector6& u,
+                              const VectorMap& nonpen_offset, Index size, Phase1Workspace& ws,
+                              Phase1Result& result, Vector6& xi) {
+  const Index nv = problem.nv(), n = problem.contacts(), m = 5 * n;
+  const auto N_b = problem.N.topRows(6);
+  Arena& arena = ws.arena_;
+  MatrixMap R = arena.Matrix(nv, m);
+  internal::AssembleR(problem, R);
+  const auto R_b = R.topRows(6);
+  MatrixMap Z = arena.Matrix(6, m);
+  Z = R_b;
+  llt.solveInPlace(Z);  // Z = A⁻¹ R_b
+
+  // The design note's LCP of the KKT conditions:
+  // [G −Kᵀ; K 0] [z; λ] + [c; −d] = [s; t].
+  MatrixMap mlcp = arena.Matrix(size, size);
+  VectorMap qlcp = arena.Vector(size);
+  auto G = mlcp.topLeftCorner(m, m);
+  G.noalias() = R_b.transpose() * Z;
+  auto K = mlcp.block(m, 0, 2 * n, m);  // friction rows, then no-penetration rows
+  K.topRows(n).setZero();
+  for (Index i = 0; i < n; ++i) {
+    K(i, i) = problem.mu[i];
+    for (Index k = 1; k <= 4; ++k) K(i, k * n + i) = -1.0;
+  }
+  K.bottomRows(n).noalias() = N_b.transpose() * Z;
+  mlcp.block(0, m, m, 2 * n) = -K.transpose();
+  mlcp.block(m, m, 2 * n, 2 * n).setZero();
+  qlcp.head(m).noalias() = R_b.transpose() * u;
+  qlcp.segment(m, n).setZero();
+  qlcp.segment(m + n, n) = nonpen_offset;
+
+  if (size > 7 * n) {
+    // κ from the frictionless problem: the c_N block of the same LCP.
+    MatrixMap normal_lcp = arena.Matrix(2 * n, 2 * n);
+    VectorMap normal_q = arena.Vector(2 * n);
+    VectorMap normal_solution = arena.Vector(2 * n);
+    normal_lcp.topLeftCorner(n, n) = G.topLeftCorner(n, n);
+    normal_lcp.bottomLeftCorner(n, n) = K.bottomLeftCorner(n, n);
+    normal_lcp.topRightCorner(n, n) = -K.bottomLeftCorner(n, n).transpose();
+    normal_lcp.bottomRightCorner(n, n).setZero();
+    normal_q.head(n) = qlcp.head(n);
+    normal_q.tail(n) = nonpen_offset;
+    if (!params.warm_start) ws.frictionless_basis_.Clear();
+    result.frictionless = lcp::LemkeSolver::Solve(normal_lcp, normal_q, params.lemke, ws.lcp_,
+                                                  normal_solution, &ws.frictionless_basis_);
+    if (!lcp::IsSolved(result.frictionless.status)) return false;
+    result.kappa = normal_solution.head(n).sum();
+    // Row κ − 1ᵀc_N ≥ 0 and its multiplier's column.
+    mlcp.row(size - 1).setZero();
+    mlcp.col(size - 1).setZero();
+    mlcp.row(size - 1).head(n).setConstant(-1.0);
+    mlcp.col(size - 1).head(n).setConstant(1.0);
+    qlcp[size - 1] = result.kappa;
+  }
+  VectorMap solution = arena.Vector(size);
+  if (!params.warm_start) ws.basis_.Clear();
+  const int pivots_before = result.lcp.pivots;
+  result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
+  if (result.lcp_form != params.lcp_form) result.lcp.pivots += pivots_before;
+  if (!lcp::IsSolved(result.lcp.status)) return false;
+
+  result.z = solution.head(m);
+  xi.noalias() = R_b * result.z;
+  return true;
+}
+
 void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& params,
                          Phase1Workspace& ws, Phase1Result& result) {
   const Stopwatch clock;
@@ -247,65 +315,8 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
       ws.factored_basis_.Clear();
     }
   }
-  if (!solved) {
-    MatrixMap R = arena.Matrix(nv, m);
-    internal::AssembleR(problem, R);
-    const auto R_b = R.topRows(6);
-    MatrixMap Z = arena.Matrix(6, m);
-    Z = R_b;
-    llt.solveInPlace(Z);  // Z = A⁻¹ R_b
-
-    // The design note's LCP of the KKT conditions:
-    // [G −Kᵀ; K 0] [z; λ] + [c; −d] = [s; t].
-    MatrixMap mlcp = arena.Matrix(size, size);
-    VectorMap qlcp = arena.Vector(size);
-    auto G = mlcp.topLeftCorner(m, m);
-    G.noalias() = R_b.transpose() * Z;
-    auto K = mlcp.block(m, 0, 2 * n, m);  // friction rows, then no-penetration rows
-    K.topRows(n).setZero();
-    for (Index i = 0; i < n; ++i) {
-      K(i, i) = problem.mu[i];
-      for (Index k = 1; k <= 4; ++k) K(i, k * n + i) = -1.0;
-    }
-    K.bottomRows(n).noalias() = N_b.transpose() * Z;
-    mlcp.block(0, m, m, 2 * n) = -K.transpose();
-    mlcp.block(m, m, 2 * n, 2 * n).setZero();
-    qlcp.head(m).noalias() = R_b.transpose() * u;
-    qlcp.segment(m, n).setZero();
-    qlcp.segment(m + n, n) = nonpen_offset;
-
-    if (size > 7 * n) {
-      // κ from the frictionless problem: the c_N block of the same LCP.
-      MatrixMap normal_lcp = arena.Matrix(2 * n, 2 * n);
-      VectorMap normal_q = arena.Vector(2 * n);
-      VectorMap normal_solution = arena.Vector(2 * n);
-      normal_lcp.topLeftCorner(n, n) = G.topLeftCorner(n, n);
-      normal_lcp.bottomLeftCorner(n, n) = K.bottomLeftCorner(n, n);
-      normal_lcp.topRightCorner(n, n) = -K.bottomLeftCorner(n, n).transpose();
-      normal_lcp.bottomRightCorner(n, n).setZero();
-      normal_q.head(n) = qlcp.head(n);
-      normal_q.tail(n) = nonpen_offset;
-      if (!params.warm_start) ws.frictionless_basis_.Clear();
-      result.frictionless = lcp::LemkeSolver::Solve(normal_lcp, normal_q, params.lemke, ws.lcp_,
-                                                    normal_solution, &ws.frictionless_basis_);
-      if (!lcp::IsSolved(result.frictionless.status)) return fail(PhaseStatus::kSolverFailure);
-      result.kappa = normal_solution.head(n).sum();
-      // Row κ − 1ᵀc_N ≥ 0 and its multiplier's column.
-      mlcp.row(size - 1).setZero();
-      mlcp.col(size - 1).setZero();
-      mlcp.row(size - 1).head(n).setConstant(-1.0);
-      mlcp.col(size - 1).head(n).setConstant(1.0);
-      qlcp[size - 1] = result.kappa;
-    }
-    VectorMap solution = arena.Vector(size);
-    if (!params.warm_start) ws.basis_.Clear();
-    const int pivots_before = result.lcp.pivots;
-    result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
-    if (result.lcp_form != params.lcp_form) result.lcp.pivots += pivots_before;
-    if (!lcp::IsSolved(result.lcp.status)) return fail(PhaseStatus::kSolverFailure);
-
-    result.z = solution.head(m);
-    xi.noalias() = R_b * result.z;
+  if (!solved && !SolveDense(problem, params, llt, u, nonpen_offset, size, ws, result, xi)) {
+    return fail(PhaseStatus::kSolverFailure);
   }
   const Vector6 dv_contact = llt.solve(xi);
   result.v_b_plus = p + dv_contact;

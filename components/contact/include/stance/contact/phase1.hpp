@@ -54,6 +54,7 @@
 // which is Phase II's business.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -172,6 +173,17 @@ class Phase1Solver {
   /// only when the contact count changes). Never throws.
   static void Solve(const ContactProblem& problem, const Phase1Parameters& params,
                     Phase1Workspace& workspace, Phase1Result& result);
+
+ private:
+  /// The design note's dense LCP of the same QP (Phase1LcpForm::kDense, and
+  /// the factored form's fallback): z into result.z, the base wrench R_b z
+  /// into xi. False when an LCP failed (result.lcp or result.frictionless
+  /// says why). `u`: c = R_bᵀu; `nonpen_offset`: the normal velocities at z =
+  /// 0 (n); `size`: 7n, or 7n + 1 with the κ row.
+  static bool SolveDense(const ContactProblem& problem, const Phase1Parameters& params,
+                         const Eigen::LLT<Matrix6>& llt, const Vector6& u,
+                         const VectorMap& nonpen_offset, Index size, Phase1Workspace& ws,
+                         Phase1Result& result, Vector6& xi);
 };
 
 }  // namespace stance::contact
