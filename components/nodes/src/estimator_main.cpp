@@ -167,6 +167,10 @@ class CommandInput {
 int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& signals) {
   stand::RobotSetup robot = LoadRobot(eo);
   const model::Model& model = robot.model;
+  // What the import changed (point masses, repaired inertias) and the
+  // posture's notes, as stance-sim and stance-stand report them.
+  for (const std::string& w : model.description().warnings) bus::Log(bus::LogLevel::kWarn, "%s", w.c_str());
+  for (const std::string& w : robot.warnings) bus::Log(bus::LogLevel::kWarn, "%s", w.c_str());
   const estimator::EstimatorParameters params = robot.estimator_parameters();
   const std::string name = bus::InstanceName(opt, "estimator");
   bus::BusOptions bo = opt.bus;
