@@ -34,6 +34,14 @@ namespace {
 
 Vector3 ToEigen3(const SimTK::Vec3& v) { return Vector3(v[0], v[1], v[2]); }
 
+/// Column c of the station Jacobian (world frame) of the point at r from a
+/// body's origin, from that body's Jacobian Jb (6 × nv, angular then linear,
+/// at its origin): v = v_Bo + ω × r.
+template <typename BodyJacobian>
+Vector3 StationColumn(const BodyJacobian& Jb, Index c, const Vector3& r) {
+  return Jb.template block<3, 1>(3, c) + Jb.template block<3, 1>(0, c).cross(r);
+}
+
 /// Our own M, f and body Jacobians from Simbody's cached kinematics (the state
 /// realized to Velocity), allocating nothing: Simbody's calcM, residual and
 /// station-Jacobian operators allocate (145 times per tick with four feet).
@@ -64,7 +72,7 @@ void TreeDynamics(const model::Model& model, const SimTK::State& s, Scratch& sb,
       const auto Jp = J.middleRows(6 * parent, 6);
       Jb.topRows<3>() = Jp.topRows<3>();
       for (Index c = 0; c < Jb.cols(); ++c) {
-        Jb.block<3, 1>(3, c) = Jp.block<3, 1>(3, c) + Jp.block<3, 1>(0, c).cross(r);
+        Jb.block<3, 1>(3, c) = StationColumn(Jp, c, r);
       }
     } else {
       Jb.setZero();
@@ -249,7 +257,7 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
     const Vector3 r = workspace.feet_[k].p_WP - ToEigen3(mobod.getBodyOriginLocation(s));
     const auto Jb = sb.body_jacobians.middleRows(6 * foot.body, 6);
     for (int c = 0; c < nv; ++c) {
-      const Vector3 Jc = Jb.block<3, 1>(3, c) + Jb.block<3, 1>(0, c).cross(r);
+      const Vector3 Jc = StationColumn(Jb, c, r);
       problem.S(c, i) = Jc.dot(R_WK.col(0));
       problem.T(c, i) = Jc.dot(R_WK.col(1));
       problem.N(c, i) = Jc.dot(R_WK.col(2));
@@ -307,7 +315,7 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
       const Vector3 r = fs.p_WC - ToEigen3(mobod.getBodyOriginLocation(s));
       const auto Jb = sb.body_jacobians.middleRows(6 * foot.body, 6);
       for (int c = 0; c < nv; ++c) {
-        sb.Jc.block<3, 1>(m, c) = Jb.block<3, 1>(3, c) + Jb.block<3, 1>(0, c).cross(r);
+        sb.Jc.block<3, 1>(m, c) = StationColumn(Jb, c, r);
       }
       const Vector3 v_target = ref.v_WC + params.h * (ref.a_WC + sg.kp * (ref.p_WC - fs.p_WC) +
                                                       sg.kd * (ref.v_WC - fs.v_WC));

@@ -116,10 +116,6 @@ void GaitPlanner::SetCommand(const MotionCommand& command) {
   command_.pitch = std::isfinite(command.pitch) ? std::clamp(command.pitch, -0.5, 0.5) : 0.0;
 }
 
-const GaitTiming& GaitPlanner::timing() const {
-  return running_ == Gait::kCrawl ? params_.crawl : params_.trot;
-}
-
 void GaitPlanner::SetOffsets(Gait gait) {
   for (Leg& leg : legs_) {
     if (gait == Gait::kTrot) {
@@ -172,7 +168,7 @@ void GaitPlanner::CrawlShift(double u, const Vector2* feet, const Vector2& v_W, 
 
 void GaitPlanner::StartSwing(Leg& leg, double t, double duration, const Vector3& p_WC,
                              const Vector3& v_WB) {
-  const GaitTiming& g = timing();
+  const GaitTiming& g = params_.timing(running_);
   const double stance_time = g.duty * g.period;
   leg.phase = FootPhase::kSwing;
   leg.lift_time = t;
@@ -238,9 +234,7 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
       running_ = command_.gait;
       SetOffsets(running_);
       // A crawl starts with one gap of four-foot support to shift the base.
-      const double lead = running_ == Gait::kCrawl
-                              ? (0.25 - (1.0 - params_.crawl.duty)) * params_.crawl.period
-                              : 0.0;
+      const double lead = running_ == Gait::kCrawl ? params_.crawl_gap() : 0.0;
       clock_start_ = t + lead;
       stop_shift_.setZero();
     }
@@ -291,8 +285,8 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
     }
     CrawlShift((t - clock_start_) / params_.crawl.period, stand, v_W, Rotate(yaw_, a_H_), &s, &ds,
                &dds);
-  } else if (t - stop_time_ < (0.25 - (1.0 - params_.crawl.duty)) * params_.crawl.period) {
-    const double gap = (0.25 - (1.0 - params_.crawl.duty)) * params_.crawl.period;
+  } else if (t - stop_time_ < params_.crawl_gap()) {
+    const double gap = params_.crawl_gap();
     double b, db, ddb;
     MinimumJerk((t - stop_time_) / gap, &b, &db, &ddb);
     s = stop_shift_ * (1.0 - b);
@@ -318,7 +312,7 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
   out.dw_WB = Vector3(0.0, 0.0, yaw_acceleration);
 
   // Contact schedule and swings.
-  const GaitTiming& g = timing();
+  const GaitTiming& g = params_.timing(running_);
   const double swing_fraction = 1.0 - g.duty;
   const double u = (t - clock_start_) / g.period;
   for (std::size_t k = 0; k < legs_.size(); ++k) {

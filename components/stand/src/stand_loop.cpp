@@ -92,8 +92,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
   const estimator::GaitPlanner* planner = motion.planner();
   rep.walking = planner != nullptr;
   if (rep.walking) {
-    const estimator::GaitTiming& timing =
-        c.walk.gait == estimator::Gait::kCrawl ? c.gait.crawl : c.gait.trot;
+    const estimator::GaitTiming& timing = c.gait.timing(c.walk.gait);
     const double speed = std::hypot(c.walk.forward_speed, c.walk.lateral_speed);
     rep.commanded_speed = c.walk.forward_speed;
     rep.commanded_lateral_speed = c.walk.lateral_speed;

@@ -86,6 +86,10 @@ struct GaitParameters {
   double early_touchdown = 0.6;        ///< fraction of the swing after which a touch lands
   double late_touchdown_speed = 0.05;  ///< descent after the swing's end [m/s]
   double crawl_shift = 0.4;            ///< of the way to the support triangle's centroid
+
+  const GaitTiming& timing(Gait gait) const { return gait == Gait::kCrawl ? crawl : trot; }
+  /// Four-foot support between two crawl swings [s]: (1/4 − (1 − duty)) T.
+  double crawl_gap() const { return (0.25 - (1.0 - crawl.duty)) * crawl.period; }
 };
 
 /// What the planner is told about each foot every tick (the estimator's
@@ -143,7 +147,6 @@ class GaitPlanner {
   };
   void StartSwing(Leg& leg, double t, double duration, const Vector3& p_WC, const Vector3& v_WB);
   void SwingReference(const Leg& leg, double t, FootReference& ref) const;
-  const GaitTiming& timing() const;
   void SetOffsets(Gait gait);
   /// Crawl base shift (world frame, added to the base path p_des) at clock
   /// time u = (t − start)/T [cycles], and its first and second time
