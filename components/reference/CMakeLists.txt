@@ -16,7 +16,8 @@ target_link_libraries(stance_odelcp INTERFACE ${ODELCP_LIBRARY})
 add_library(stance_reference
   src/reference_result.cpp
   src/ipopt_qp.cpp
-  src/dantzig_qp.cpp)
+  src/dantzig_qp.cpp
+  src/reference_phases.cpp)
 target_include_directories(stance_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # stance_contact for DenseQp (qp_form.hpp); the solvers' headers stay private.
 target_link_libraries(stance_reference

@@ -19,3 +19,8 @@ target_link_libraries(stance-spy PRIVATE stance_bus CLI11::CLI11 nlohmann_json::
 add_executable(stance-drive stance_drive.cpp)
 target_link_libraries(stance-drive PRIVATE stance_bus CLI11::CLI11)
 install(TARGETS stance-drive RUNTIME DESTINATION bin)
+
+# One run of the paper's standing experiment with the solvers asked for
+# (deploy/reproduce-paper, docs/paper/).
+add_executable(stance-paper stance_paper.cpp)
+target_link_libraries(stance-paper PRIVATE stance_stand stance_reference stance_contact_json CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -270,8 +270,10 @@ TEST(Phase1, TrackingBeyondTheFrictionConePredictsSlippingOnTheCone) {
 
 TEST(Phase1, FallsBackToTheDenseFormWhereTheFactoredPivotsFail) {
   // A tick of our quadruped trotting at 0.2 m/s while turning at 0.2 rad/s
-  // (stance-stand, 17 significant digits): the factored form's pivots lose
-  // accuracy (numerical failure); the dense form solves the same QP.
+  // (stance-stand, 17 significant digits): the factored form's pivots lost
+  // accuracy (numerical failure) and the dense form solved the same QP. Since
+  // the retry with a narrower tie band (lcp::kNarrowTieFactor) the factored
+  // form solves it itself; either way the answer is the dense form's optimum.
   const ContactProblem p = ReadContactProblemFile(std::string(STANCE_SOURCE_DIR) +
                                                   "/tests/data/contact/trot_turn_factored_failure.json");
   Phase1Parameters no_fallback;
@@ -295,6 +297,30 @@ TEST(Phase1, FallsBackToTheDenseFormWhereTheFactoredPivotsFail) {
   EXPECT_LT((r.v_b_plus - reference.v_b_plus).cwiseAbs().maxCoeff(), 1e-9);
   // Record what this build's factored pivots do on that tick.
   std::printf("factored alone: %s (%s)\n", ToString(factored.status), lcp::ToString(factored.lcp.status));
+}
+
+TEST(Phase1, ColdSolveRetriesWithANarrowerTieBandWhereTheLexicographicRuleFails) {
+  // A tick of our quadruped crawling in place (stance-paper --scenario
+  // three_legs --phase1 lemke-cold, t = 3.405 s, four feet): from scratch,
+  // both forms end in a basis that does not verify with the default tie band;
+  // the retry with a 100× narrower band (kNarrowTieFactor) solves it.
+  const ContactProblem p = ReadContactProblemFile(std::string(STANCE_SOURCE_DIR) +
+                                                  "/tests/data/contact/crawl_cold_tie_failure.json");
+  Phase1Parameters cold;
+  cold.warm_start = false;
+  cold.dense_fallback = false;
+  cold.limit_normal_impulse = false;
+  double objective[2];
+  for (const Phase1LcpForm form : {Phase1LcpForm::kFactored, Phase1LcpForm::kDense}) {
+    cold.lcp_form = form;
+    const Phase1Result r = SolvePhase1(p, nullptr, cold);
+    ASSERT_EQ(r.status, PhaseStatus::kSolved) << ToString(form) << ": " << lcp::ToString(r.lcp.status);
+    EXPECT_TRUE(r.lcp.narrowed_ties) << ToString(form) << ": the default band solved it";
+    const DenseQp qp = BuildPhase1Qp(p, -1.0, cold.objective);
+    EXPECT_LT(testing::KktResidual(qp, r.z, 1e-9), 1e-7) << ToString(form);
+    objective[static_cast<int>(form)] = r.objective;
+  }
+  EXPECT_NEAR(objective[0], objective[1], 1e-9 * (1.0 + std::abs(objective[1])));
 }
 
 TEST(Phase1, SatisfiesKktConditionsOnRandomFeasibleProblems) {

@@ -54,3 +54,6 @@ stance_launch_test(join_running_set 15 300 ${IT}/join_running_set.sh)
 # a driver killed without its stop is timed out by the estimator.
 stance_launch_test(drive_trot 16 120 ${IT}/drive_trot.sh)
 stance_launch_test(drive_timeout 17 120 ${IT}/drive_timeout.sh)
+
+# The paper's Fig. 5 and Table I, in process and on the set (issue 17).
+stance_launch_test(reproduce_paper 18 600 ${IT}/reproduce_paper.sh)

@@ -1,2 +1,4 @@
 stance_add_test(reference_solvers_test SOURCES reference_solvers_test.cpp
   LIBS stance_reference stance_synthetic stance_contact)
+stance_add_test(reference_phases_test SOURCES reference_phases_test.cpp
+  LIBS stance_reference stance_synthetic stance_contact)

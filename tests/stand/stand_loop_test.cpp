@@ -367,3 +367,65 @@ TEST(StandLoop, ReportIsOneLineOfJson) {
 
 }  // namespace
 }  // namespace stance::stand
+
+namespace stance::stand {
+namespace {
+
+TEST(StandLoop, PhaseSolversReplaceThePhasesAndTicksReportTheAppliedTorques) {
+  // The hooks stance-paper uses: called once per tick, and with the library's
+  // own solvers inside them the run is the default run, torque for torque.
+  StandConfig config = LoadStandConfigFile(DefaultConfigPath());
+  config.duration = 0.1;
+  const auto record = [](std::vector<VectorX>& out) {
+    return [&out](const TickRecord& r) {
+      ASSERT_NE(r.tau, nullptr);
+      EXPECT_TRUE(r.phase1_solved);
+      EXPECT_TRUE(r.phase2_solved);
+      EXPECT_GT(r.phase1_seconds, 0.0);
+      out.push_back(*r.tau);
+    };
+  };
+  std::vector<VectorX> plain, hooked;
+  StandLoop(config).Run({}, record(plain));
+  long phase1_calls = 0, phase2_calls = 0;
+  PhaseSolvers solvers;
+  solvers.phase1 = [&](const contact::ContactProblem& p, const contact::Phase1Parameters& params,
+                       contact::Phase1Workspace& ws, contact::Phase1Result& r) {
+    ++phase1_calls;
+    contact::Phase1Solver::Solve(p, params, ws, r);
+  };
+  solvers.phase2 = [&](const contact::ContactProblem& p, const contact::Phase1Result& r1,
+                       const contact::Phase2Parameters& params, contact::Phase2Workspace& ws,
+                       contact::Phase2Result& r) {
+    ++phase2_calls;
+    contact::Phase2Solver::Solve(p, r1, params, ws, r);
+  };
+  const StandReport report = StandLoop(config).Run({}, record(hooked), solvers);
+  EXPECT_EQ(report.ticks, 100);
+  EXPECT_EQ(phase1_calls, 100);
+  EXPECT_EQ(phase2_calls, 100);
+  ASSERT_EQ(hooked.size(), plain.size());
+  for (std::size_t k = 0; k < plain.size(); ++k) EXPECT_EQ(hooked[k], plain[k]) << "tick " << k;
+
+  // A Phase I that fails holds the previous torques, and the tick says so.
+  solvers.phase1 = [](const contact::ContactProblem& p, const contact::Phase1Parameters& params,
+                      contact::Phase1Workspace& ws, contact::Phase1Result& r) {
+    contact::Phase1Solver::Solve(p, params, ws, r);
+    if (p.h > 0) r.status = contact::PhaseStatus::kSolverFailure;
+  };
+  long unsolved = 0, records = 0;
+  const StandReport failing = StandLoop(config).Run(
+      {},
+      [&](const TickRecord& r) {
+        ++records;
+        unsolved += r.phase1_solved ? 0 : 1;
+      },
+      solvers);
+  EXPECT_GT(records, 0);
+  EXPECT_EQ(unsolved, records);  // (a fall ends the run before its tick's record)
+  EXPECT_EQ(failing.phase1_failures, failing.ticks);
+  EXPECT_EQ(failing.safe_ticks, failing.ticks);
+}
+
+}  // namespace
+}  // namespace stance::stand

@@ -104,7 +104,7 @@ json ToJson(const ContactProblem& p) {
 json ToJson(const lcp::LcpResult& r) {
   return {{"status", lcp::ToString(r.status)}, {"verified", r.verified}, {"pivots", r.pivots},
           {"residual", r.residual},            {"warm_start", lcp::ToString(r.warm_start)},
-          {"seconds", r.seconds}};
+          {"narrowed_ties", r.narrowed_ties},  {"seconds", r.seconds}};
 }
 
 json ToJson(const Phase1Result& r) {

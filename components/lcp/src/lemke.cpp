@@ -422,7 +422,9 @@ LcpResult LemkeSolver::Solve(const ConstMatrixRef& M, const ConstVectorRef& q,
     return finish(LcpStatus::kSolved);  // the basis stays as it was
   }
   bool warm = have_warm;
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  LemkeParameters narrow = params;
+  narrow.tie_tolerance *= kNarrowTieFactor;
+  for (int attempt = 0; attempt < 3; ++attempt) {
     mw = M / m_scale;
     qw = q / q_scale;
     std::fill(ws.swapped_.begin(), ws.swapped_.begin() + n, 0);
@@ -436,8 +438,8 @@ LcpResult LemkeSolver::Solve(const ConstMatrixRef& M, const ConstVectorRef& q,
         qw = q / q_scale;
       }
     }
-    Pivoting lemke(n, params, ws.mw_, ws.qw_, ws.binv_, ws.lu_, ws.xb_, ws.col_, ws.tmp_,
-                   ws.basis_, ws.position_, ws.perm_, ws.ties_);
+    Pivoting lemke(n, result.narrowed_ties ? narrow : params, ws.mw_, ws.qw_, ws.binv_, ws.lu_,
+                   ws.xb_, ws.col_, ws.tmp_, ws.basis_, ws.position_, ws.perm_, ws.ties_);
     LcpStatus status = lemke.Run();
     result.pivots += lemke.pivots();
     for (int check = 0; status == LcpStatus::kSolved && check < 2; ++check) {
@@ -464,8 +466,12 @@ LcpResult LemkeSolver::Solve(const ConstMatrixRef& M, const ConstVectorRef& q,
       status = (check == 0 && lemke.Refactor()) ? LcpStatus::kSolved : LcpStatus::kNumericalFailure;
     }
     result.refactorizations += lemke.refactorizations();
-    if (!warm) return finish(status);
-    warm = false;  // the warm path failed: retry cold once
+    if (warm) {
+      warm = false;  // the warm path failed: retry cold once
+      continue;
+    }
+    if (status != LcpStatus::kNumericalFailure || result.narrowed_ties) return finish(status);
+    result.narrowed_ties = true;  // and once more with a narrower tie band
   }
   return finish(LcpStatus::kNumericalFailure);
 }

@@ -498,9 +498,14 @@ LcpResult LowRankLemkeSolver::Solve(const ConstMatrixRef& U, const ConstMatrixRe
 
   const bool have_warm = basis != nullptr && basis->size == n &&
                          basis->z_basic.size() >= static_cast<std::size_t>(n);
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const bool warm = have_warm && attempt == 0;
-    LowRankPivoting lemke(n, r, V, params, ws);
+  // Attempt 0 from the warm basis, 1 cold, 2 cold with a narrower tie band
+  // (after a numerical failure of 1, see kNarrowTieFactor).
+  LemkeParameters narrow = params;
+  narrow.tie_tolerance *= kNarrowTieFactor;
+  for (int attempt = have_warm ? 0 : 1; attempt < 3; ++attempt) {
+    const bool warm = attempt == 0;
+    result.narrowed_ties = attempt == 2;
+    LowRankPivoting lemke(n, r, V, result.narrowed_ties ? narrow : params, ws);
     if (warm) {
       result.warm_start = lemke.Start(basis->z_basic.data()) ? WarmStart::kAccepted : WarmStart::kRejected;
       if (result.warm_start == WarmStart::kRejected) continue;
@@ -508,7 +513,7 @@ LcpResult LowRankLemkeSolver::Solve(const ConstMatrixRef& U, const ConstMatrixRe
       result.warm_start = have_warm ? WarmStart::kRejected : WarmStart::kNone;
       lemke.Start(nullptr);
     }
-    const LcpStatus status = lemke.Run();
+    LcpStatus status = lemke.Run();
     result.pivots += lemke.pivots();
     result.refactorizations += lemke.refactorizations();
     if (status == LcpStatus::kSolved) {
@@ -521,11 +526,10 @@ LcpResult LowRankLemkeSolver::Solve(const ConstMatrixRef& U, const ConstMatrixRe
         }
         return finish(LcpStatus::kSolved);
       }
-      if (!warm) return finish(LcpStatus::kNumericalFailure);
-    } else if (!warm) {
-      return finish(status);
+      status = LcpStatus::kNumericalFailure;
     }
-    z.setZero();  // the warm path failed: retry cold once
+    if (!warm && (status != LcpStatus::kNumericalFailure || attempt == 2)) return finish(status);
+    z.setZero();  // the warm path failed: retry cold; a cold one: narrower ties
   }
   return finish(LcpStatus::kNumericalFailure);
 }

@@ -4,64 +4,26 @@
 // reader's callback (one thread hop per stage) with a workspace sized once
 // for the message capacities, so the tick allocates nothing.
 //
-// --solver ipopt solves the same QP with Ipopt instead of Lemke (the
-// interior-point reference; it allocates and takes milliseconds): an
-// implementation to hot-swap in, or to compare with Lemke on a recording.
-// It solves without the row 1ᵀc_N ≤ κ (as Lemke with --no-normal-limit),
-// returns the interior point of the optimal face rather than a vertex, and
-// reports Ipopt's iterations as "pivots".
-#include <chrono>
+// --solver ipopt|dantzig solves the same QP with Ipopt (interior point) or
+// ODE's Dantzig LCP solver instead of Lemke (references: they allocate and
+// take milliseconds): an implementation to hot-swap in, or to compare with
+// Lemke on a recording (reference_phases.hpp). They solve without the row
+// 1ᵀc_N ≤ κ (as Lemke with --no-normal-limit), Ipopt returns the interior
+// point of the optimal face rather than a vertex, and their iterations are
+// reported as "pivots".
 #include <cstdio>
+#include <memory>
 
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/contact/phase1.hpp"
-#include "stance/contact/qp_form.hpp"
+#include "stance/reference/dantzig_qp.hpp"
 #include "stance/reference/ipopt_qp.hpp"
+#include "stance/reference/reference_phases.hpp"
 
 namespace {
 
 using namespace stance;
-
-/// Phase I by Ipopt on the explicit QP, checked the way Phase1Solver checks its own.
-void SolveWithIpopt(reference::IpoptQpSolver& ipopt, const contact::ContactProblem& problem,
-                    const contact::Phase1Parameters& params, contact::Phase1Result& result) {
-  const double verify_tolerance = params.verify_tolerance;
-  const auto start = std::chrono::steady_clock::now();
-  result.lcp = {};
-  result.kappa = 0.0;
-  try {
-    // Without the κ row (Ipopt solves no frictionless problem first).
-    const contact::DenseQp qp = contact::BuildPhase1Qp(problem, -1.0, params.objective);
-    const reference::ReferenceResult r = ipopt.Solve(qp);
-    result.lcp.pivots = r.iterations;
-    const double scale = 1.0 + (r.x.size() > 0 ? r.x.cwiseAbs().maxCoeff() : 0.0) +
-                         problem.v.cwiseAbs().maxCoeff();
-    const bool ok = (r.status == reference::ReferenceStatus::kSolved ||
-                     r.status == reference::ReferenceStatus::kAcceptable) &&
-                    r.max_violation <= verify_tolerance * scale;
-    if (ok) {
-      result.z = r.x;
-      contact::TorquesFromImpulses(problem, result.z, result.x, result.v_b_plus);
-      result.objective = r.objective;
-      result.max_violation = r.max_violation;
-      result.lcp.status = lcp::LcpStatus::kSolved;
-      result.status = contact::PhaseStatus::kSolved;
-    } else {
-      result.z = r.x.size() > 0 ? r.x : VectorX::Zero(5 * problem.contacts());
-      result.x.setZero(problem.nq());
-      result.max_violation = r.max_violation;
-      result.lcp.status = lcp::LcpStatus::kNumericalFailure;
-      result.status = contact::PhaseStatus::kSolverFailure;
-    }
-  } catch (const std::invalid_argument&) {
-    result.z.setZero(5 * problem.contacts());
-    result.x.setZero(problem.nq());
-    result.lcp.status = lcp::LcpStatus::kBadInput;
-    result.status = contact::PhaseStatus::kBadInput;
-  }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
         const std::string& solver, bus::Signals& signals) {
@@ -77,8 +39,9 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
                                                 bus::Stage::kPhase1, opt);
 
   contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
-  const bool use_ipopt = solver == "ipopt";
-  reference::IpoptQpSolver ipopt;
+  std::unique_ptr<reference::QpSolver> reference_solver;  // null: Lemke
+  if (solver == "ipopt") reference_solver = std::make_unique<reference::IpoptQpSolver>();
+  if (solver == "dantzig") reference_solver = std::make_unique<reference::DantzigQpSolver>();
   contact::ContactProblem problem;
   contact::Phase1Result result;
   msg::ContactSolution solution;
@@ -115,13 +78,13 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
           bus::Log(bus::LogLevel::kWarn, "tick %llu: problem not usable: %s",
                    static_cast<unsigned long long>(tick), bad);
         } else {
-          if (use_ipopt) {
-            SolveWithIpopt(ipopt, problem, params, result);
+          if (reference_solver) {
+            reference::SolvePhase1(*reference_solver, problem, params, result);
           } else {
             if (in.contact_set_changed() != 0) workspace.ResetWarmStart();
             contact::Phase1Solver::Solve(problem, params, workspace, result);
           }
-          if (result.lcp_form != params.lcp_form && !use_ipopt) {
+          if (result.lcp_form != params.lcp_form) {
             bus::Log(bus::LogLevel::kInfo, "tick %llu: factored LCP %s, solved in the dense form",
                      static_cast<unsigned long long>(tick), lcp::ToString(result.factored_failure));
           }
@@ -162,9 +125,10 @@ int main(int argc, char** argv) {
                "Drop the row 1ᵀc_N ≤ κ (the paper's bound on the total normal impulse)");
   std::string solver = "lemke";
   app.add_option("--solver", solver,
-                 "lemke (ours, allocation-free) or ipopt (the interior-point reference; "
-                 "without the normal-impulse row, milliseconds per solve)")
-      ->check(CLI::IsMember({"lemke", "ipopt"}))
+                 "lemke (ours, allocation-free), ipopt (the interior-point reference) or "
+                 "dantzig (ODE's LCP solver); the references solve without the normal-impulse "
+                 "row and take milliseconds")
+      ->check(CLI::IsMember({"lemke", "ipopt", "dantzig"}))
       ->capture_default_str();
   app.add_option("--objective", params.objective,
                  "What Phase I minimizes: tracking (the deviation from the estimator's desired "

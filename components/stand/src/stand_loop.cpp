@@ -25,7 +25,8 @@ constexpr double kPi = 3.14159265358979323846;
 struct StandLoop::Impl : RobotSetup {
   explicit Impl(const StandConfig& c) : RobotSetup(c) {}
 
-  StandReport Run(const ProgressCallback& progress, const TickCallback& tick);
+  StandReport Run(const ProgressCallback& progress, const TickCallback& tick,
+                  const PhaseSolvers& solvers);
 };
 
 StandLoop::StandLoop(const StandConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -36,11 +37,13 @@ const model::Model& StandLoop::model() const { return impl_->model; }
 const model::RobotState& StandLoop::nominal_state() const { return impl_->nominal; }
 double StandLoop::nominal_height() const { return impl_->height; }
 const std::vector<std::string>& StandLoop::warnings() const { return impl_->warnings; }
-StandReport StandLoop::Run(const ProgressCallback& progress, const TickCallback& tick) {
-  return impl_->Run(progress, tick);
+StandReport StandLoop::Run(const ProgressCallback& progress, const TickCallback& tick,
+                           const PhaseSolvers& solvers) {
+  return impl_->Run(progress, tick, solvers);
 }
 
-StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCallback& tick) {
+StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCallback& tick,
+                                 const PhaseSolvers& solvers) {
   const Stopwatch wall;
   const StandConfig& c = config;
   const Index nq = model.nq(), nv = model.nv(), nf = model.num_feet();
@@ -109,20 +112,32 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
     motion.Next(state, ews.feet(), sample);
     const estimator::EstimateStatus es =
         estimator::Estimate(model, ep, state, sample, ews, problem);
-    bool solved = false;
+    bool solved = false, phase2_solved = false;
+    double phase1_seconds = 0.0, phase2_seconds = 0.0;
     if (es == estimator::EstimateStatus::kOk) {
       if (ews.contact_set_changed()) {
         p1ws.ResetWarmStart();
         p2ws.ResetWarmStart();
       }
-      contact::Phase1Solver::Solve(problem, p1, p1ws, r1);
+      if (solvers.phase1) {
+        solvers.phase1(problem, p1, p1ws, r1);
+      } else {
+        contact::Phase1Solver::Solve(problem, p1, p1ws, r1);
+      }
+      phase1_seconds = r1.seconds;
       rep.phase1_max_seconds = std::max(rep.phase1_max_seconds, r1.seconds);
       double phases_seconds = r1.seconds;
       if (r1.lcp_form != p1.lcp_form) ++rep.phase1_dense_fallbacks;
       if (r1.status == contact::PhaseStatus::kSolved) {
         solved = true;
         if (c.phase2 && problem.contacts() > 0) {
-          contact::Phase2Solver::Solve(problem, r1, p2, p2ws, r2);
+          if (solvers.phase2) {
+            solvers.phase2(problem, r1, p2, p2ws, r2);
+          } else {
+            contact::Phase2Solver::Solve(problem, r1, p2, p2ws, r2);
+          }
+          phase2_seconds = r2.seconds;
+          phase2_solved = r2.status == contact::PhaseStatus::kSolved;
           rep.phase2_max_seconds = std::max(rep.phase2_max_seconds, r2.seconds);
           phases_seconds += r2.seconds;
           if (r2.status != contact::PhaseStatus::kSolved) ++rep.phase2_fallbacks;
@@ -250,7 +265,13 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
       record.p_WB = now.p_WB;
       record.p_WB_ref = sample.p_WB;
       record.contacts = static_cast<int>(problem.contacts());
+      record.contact_set_changed = ews.contact_set_changed();
       record.max_torque_fraction = fraction;
+      record.tau = &tau;
+      record.phase1_solved = solved;
+      record.phase2_solved = phase2_solved;
+      record.phase1_seconds = phase1_seconds;
+      record.phase2_seconds = phase2_seconds;
       tick(record);
     }
     if (progress && (k + 1) % std::max<long>(1, std::lround(1.0 / c.h)) == 0) {

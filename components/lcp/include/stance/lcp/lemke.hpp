@@ -82,6 +82,15 @@ struct LcpBasis {
   void Clear() { size = 0; }
 };
 
+/// After a cold solve fails numerically (a singular or inaccurate final
+/// basis), both Lemke solvers try once more from scratch with
+/// tie_tolerance × this: ratios that differ by less than the band are taken
+/// as tied, and on degenerate contact LCPs a band that merges rows which are
+/// not tied can lead the lexicographic rule into a basis that does not verify
+/// (tests/data/contact/crawl_cold_tie_failure.json). Costs one more solve,
+/// only on such failures.
+inline constexpr double kNarrowTieFactor = 1e-2;
+
 /// Statistics and status of one solve. The solution itself is written into
 /// the caller's z (so nothing is allocated).
 struct LcpResult {
@@ -90,6 +99,10 @@ struct LcpResult {
   bool verified = false;   ///< z passed the check on the original (M, q).
   int pivots = 0;          ///< Pivots performed (the z₀ entry counts as one).
   int refactorizations = 0;
+  /// The last resort was taken: a cold solve with the tie band narrowed by
+  /// kNarrowTieFactor, after the cold one failed numerically; `status` is its
+  /// outcome.
+  bool narrowed_ties = false;
   /// ‖min(z, w)‖∞ on the original problem, which is the largest violation of
   /// z ≥ 0, w ≥ 0 and complementarity; +inf when no point was produced.
   double residual = 0.0;

@@ -54,13 +54,13 @@ struct DantzigParameters {
 };
 
 /// Dantzig through the dual. Keeps its buffers between solves.
-class DantzigQpSolver {
+class DantzigQpSolver final : public QpSolver {
  public:
   explicit DantzigQpSolver(const DantzigParameters& params = {});
 
   /// Solves qp. Never throws. kSolved when dSolveLCP returns true and the
   /// recovered x is finite; kFailed otherwise (x is still reported).
-  ReferenceResult Solve(const contact::DenseQp& qp);
+  ReferenceResult Solve(const contact::DenseQp& qp) override;
 
  private:
   DantzigParameters params_;

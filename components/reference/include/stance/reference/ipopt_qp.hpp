@@ -40,7 +40,7 @@ struct IpoptParameters {
 };
 
 /// Ipopt on a DenseQp. Not thread-safe; one instance per thread.
-class IpoptQpSolver {
+class IpoptQpSolver final : public QpSolver {
  public:
   explicit IpoptQpSolver(const IpoptParameters& params = {});
   ~IpoptQpSolver();
@@ -49,7 +49,7 @@ class IpoptQpSolver {
 
   /// Solves qp. Never throws: bad input gives kBadInput, Ipopt failures the
   /// matching status with Ipopt's return code name in `message`.
-  ReferenceResult Solve(const contact::DenseQp& qp);
+  ReferenceResult Solve(const contact::DenseQp& qp) override;
 
  private:
   struct Impl;

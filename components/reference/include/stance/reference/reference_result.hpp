@@ -53,6 +53,15 @@ struct ReferenceResult {
   std::string message;
 };
 
+/// A reference solver of contact::DenseQp (Ipopt, Dantzig), so that the
+/// phases (reference_phases.hpp) can be answered by either.
+class QpSolver {
+ public:
+  virtual ~QpSolver() = default;
+  /// Solves qp. Never throws.
+  virtual ReferenceResult Solve(const contact::DenseQp& qp) = 0;
+};
+
 /// Largest violation of A x ≥ b and (if qp.nonnegative) x ≥ 0; 0 when feasible.
 double MaxViolation(const contact::DenseQp& qp, const VectorX& x);
 

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "stance/contact/phase1.hpp"
+#include "stance/contact/phase2.hpp"
 #include "stance/core/order_stats.hpp"
 #include "stance/model/model.hpp"
 #include "stance/stand/stand_config.hpp"
@@ -45,13 +47,33 @@ struct Progress {
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 
-/// One tick of the run, after its step (stance-stand --telemetry).
+/// One tick of the run, after its step (stance-stand --telemetry, stance-paper).
 struct TickRecord {
   double time = 0.0;                  ///< At the end of the tick [s].
   Vector3 p_WB = Vector3::Zero();     ///< Base origin, W [m].
   Vector3 p_WB_ref = Vector3::Zero(); ///< The desired base position of the tick, W [m].
   int contacts = 0;                   ///< Feet in the contact problem.
+  bool contact_set_changed = false;   ///< The estimator's active feet differ from the last tick's.
   double max_torque_fraction = 0.0;   ///< max_k |τ_k| / limit_k of the tick.
+  /// The torques applied over the tick (nq) [N·m, N]: clamped, held after a
+  /// failure. Valid only during the callback.
+  const VectorX* tau = nullptr;
+  bool phase1_solved = false, phase2_solved = false;
+  double phase1_seconds = 0.0;  ///< Phase I's own solve time (0 when not run) [s].
+  double phase2_seconds = 0.0;  ///< Phase II's (0 when not run) [s].
+};
+
+/// Who solves the phases each tick; an empty function means the library's own
+/// (Phase1Solver::Solve, Phase2Solver::Solve). stance-paper swaps in the
+/// reference solvers and a cold-started Lemke (docs/paper/).
+struct PhaseSolvers {
+  std::function<void(const contact::ContactProblem&, const contact::Phase1Parameters&,
+                     contact::Phase1Workspace&, contact::Phase1Result&)>
+      phase1;
+  std::function<void(const contact::ContactProblem&, const contact::Phase1Result&,
+                     const contact::Phase2Parameters&, contact::Phase2Workspace&,
+                     contact::Phase2Result&)>
+      phase2;
 };
 using TickCallback = std::function<void(const TickRecord&)>;
 
@@ -146,7 +168,8 @@ class StandLoop {
   const std::vector<std::string>& warnings() const;
 
   /// Runs config.duration seconds (or until the robot falls).
-  StandReport Run(const ProgressCallback& progress = {}, const TickCallback& tick = {});
+  StandReport Run(const ProgressCallback& progress = {}, const TickCallback& tick = {},
+                  const PhaseSolvers& solvers = {});
 
  private:
   struct Impl;
