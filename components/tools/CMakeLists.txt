@@ -24,3 +24,8 @@ install(TARGETS stance-drive RUNTIME DESTINATION bin)
 # (deploy/reproduce-paper, docs/paper/).
 add_executable(stance-paper stance_paper.cpp)
 target_link_libraries(stance-paper PRIVATE stance_stand stance_reference stance_contact_json CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Fault injection: hostile samples on a control topic of a running set
+# (tests/integration/hostile_*.sh, docs/observe.md).
+add_executable(stance-inject stance_inject.cpp)
+target_link_libraries(stance-inject PRIVATE stance_bus CLI11::CLI11)

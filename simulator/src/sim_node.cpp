@@ -3,6 +3,7 @@
 #include "stance/sim/sim_node.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -150,6 +151,9 @@ struct Inbox {
   std::condition_variable cv;
   // Fixed at construction:
   std::uint32_t nq = 0;
+  /// The joints' effort limits (nq; +inf where none) [N·m, N]: a command
+  /// beyond them did not come from stance-actuation, which clamps to them.
+  std::array<double, msg::MAX_JOINTS> effort_limit{};
   std::uint32_t instance = 0;
   bool realtime = false;
   // Guarded by mutex:
@@ -163,18 +167,27 @@ struct Inbox {
   msg::JointCommand late;
   std::vector<TelemetryRow> rows;  ///< Latency fields and `use` are written under the mutex.
   bus::StageCounters* counters = nullptr;
+  bus::StageReporter* reporter = nullptr;  ///< Counts rejected commands by reason.
   long received = 0, stale = 0, duplicates = 0, rejected = 0, late_arrivals = 0;
 
   void OnCommand(const msg::JointCommand& c, std::int64_t taken_ns) {
-    bool valid = c.mode() <= 2 && c.nq() == nq;
-    for (std::size_t j = 0; valid && j < nq; ++j) valid = std::isfinite(c.tau()[j]);
+    const char* invalid = c.mode() > 2 ? "mode: not 0, 1 or 2"
+                          : c.nq() != nq ? "nq: not the robot's joint count"
+                                         : nullptr;
+    for (std::size_t j = 0; invalid == nullptr && j < nq; ++j) {
+      if (!std::isfinite(c.tau()[j])) {
+        invalid = "tau: non-finite entry";
+      } else if (std::abs(c.tau()[j]) > effort_limit[j] * (1.0 + 1e-9)) {
+        invalid = "tau: beyond the effort limit";
+      }
+    }
     std::lock_guard<std::mutex> lock(mutex);
     if (!accepting) return;
     ++received;
     counters->inputs.fetch_add(1, std::memory_order_relaxed);
-    if (!valid) {
+    if (invalid != nullptr) {
       ++rejected;
-      counters->mismatched.fetch_add(1, std::memory_order_relaxed);
+      if (reporter != nullptr) reporter->Rejected(invalid, c.header().tick());
       return;
     }
     const std::uint64_t tick = c.header().tick();
@@ -322,6 +335,12 @@ struct SimNode::Impl {
     inbox->instance = static_cast<std::uint32_t>(o.node.strength);
     inbox->realtime = o.timing == Timing::kRealtime;
     inbox->counters = &reporter.counters();
+    inbox->reporter = &reporter;
+    const VectorX& limits = setup.model.effort_limits();
+    for (Index j = 0; j < nq; ++j) {
+      inbox->effort_limit[static_cast<std::size_t>(j)] =
+          std::isfinite(limits[j]) ? limits[j] : std::numeric_limits<double>::infinity();
+    }
 
     writer = b.MakeWriter<msg::RobotState>(bus::TopicOf<msg::RobotState>::kDefaultTopic,
                                            o.node.strength);

@@ -65,6 +65,26 @@ TEST(ConvertContactProblem, RejectsNonFiniteAndOversizedFieldsByName) {
   EXPECT_FALSE(Ok(ToMessage(stance::testing::RandomContactProblem(rng, 17, 12), {}, *m)));
 }
 
+TEST(ConvertContactProblem, RejectsAnAsymmetricMassMatrixAndANegativeFriction) {
+  // Well-formed bytes, impossible physics (a hostile or broken writer).
+  std::mt19937 rng(11);
+  auto m = std::make_unique<msg::ContactProblem>();
+  ASSERT_TRUE(Ok(ToMessage(stance::testing::RandomContactProblem(rng, 4, 12), {}, *m)));
+  contact::ContactProblem q;
+  ASSERT_TRUE(Ok(FromMessage(*m, q)));
+  const std::size_t nv = m->nv();
+  m->M()[1] += 1e-3 * (1.0 + std::abs(m->M()[1]));  // M(0, 1) no longer M(1, 0)
+  ConvertError e = FromMessage(*m, q);
+  ASSERT_FALSE(Ok(e));
+  EXPECT_EQ(std::string(e), "M: not symmetric");
+  m->M()[1] = m->M()[nv];  // symmetric again
+  ASSERT_TRUE(Ok(FromMessage(*m, q)));
+  m->mu()[2] = -0.1;
+  e = FromMessage(*m, q);
+  ASSERT_FALSE(Ok(e));
+  EXPECT_EQ(std::string(e).rfind("mu:", 0), 0u) << e;
+}
+
 TEST(ConvertContactProblem, NoAllocationOnceSized) {
   std::mt19937 rng(10);
   const contact::ContactProblem p = stance::testing::RandomContactProblem(rng, 4, 12);

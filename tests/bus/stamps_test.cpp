@@ -59,3 +59,90 @@ TEST(RepeatFilter, EachUpstreamStageIsReadFromItsOwnStamps) {
 
 }  // namespace
 }  // namespace stance::bus
+
+namespace stance::bus {
+namespace {
+
+using Verdict = TickGate::Verdict;
+
+TEST(TickGate, TakesRisingTicksAndRepeatsAndRefusesOlderOnes) {
+  TickGate gate;
+  EXPECT_EQ(gate.Admit(7), Verdict::kTake);  // the first tick anchors
+  EXPECT_EQ(gate.Admit(8), Verdict::kTake);
+  EXPECT_EQ(gate.Admit(8), Verdict::kTake);  // a repeat: the stage decides
+  EXPECT_EQ(gate.Admit(5), Verdict::kStale);
+  EXPECT_EQ(gate.Admit(8 + TickGate::kDefaultMaxJump), Verdict::kTake);  // a skip within the bound
+  EXPECT_EQ(gate.last(), 8 + TickGate::kDefaultMaxJump);
+  EXPECT_EQ(gate.Admit(9 + 2 * TickGate::kDefaultMaxJump), Verdict::kJump);  // beyond it
+  EXPECT_EQ(gate.resyncs(), 0u);
+}
+
+TEST(TickGate, OneFarFutureTickIsRefusedAndTheRealTicksGoOn) {
+  // The stray sample: tick 10¹² once; before the gate every later
+  // real tick was stale and the set never recovered.
+  TickGate gate;
+  for (std::uint64_t k = 0; k < 100; ++k) ASSERT_EQ(gate.Admit(k), Verdict::kTake);
+  EXPECT_EQ(gate.Admit(1000000000000ull), Verdict::kJump);
+  for (std::uint64_t k = 100; k < 200; ++k) EXPECT_EQ(gate.Admit(k), Verdict::kTake) << k;
+  EXPECT_EQ(gate.resyncs(), 0u);
+}
+
+TEST(TickGate, AStrayPastTickIsStaleAndChangesNothing) {
+  TickGate gate;
+  for (std::uint64_t k = 1000; k < 1010; ++k) gate.Admit(k);
+  EXPECT_EQ(gate.Admit(3), Verdict::kStale);
+  EXPECT_EQ(gate.Admit(1010), Verdict::kTake);
+}
+
+TEST(TickGate, ARestartedSimulatorIsFollowedAfterResyncAfterTicks) {
+  TickGate gate(1000, 25);
+  for (std::uint64_t k = 0; k < 5000; ++k) gate.Admit(k);
+  // The simulator restarts: tick 0 repeated at start-up, then 1, 2, ...
+  int refused = 0;
+  std::uint64_t k = 0;
+  for (int repeat = 0; repeat < 3; ++repeat) refused += gate.Admit(0) == Verdict::kStale;
+  while (!gate.resynchronized()) {
+    const Verdict v = gate.Admit(++k);
+    if (!gate.resynchronized()) {
+      ASSERT_EQ(v, Verdict::kStale) << k;
+      ++refused;
+    }
+    ASSERT_LT(k, 100u);
+  }
+  EXPECT_EQ(refused, 24);  // the 25th of the steady sequence (0, 0, 0, 1, ..., 22) is taken
+  EXPECT_EQ(k, 22u);
+  EXPECT_EQ(gate.last(), k);
+  EXPECT_EQ(gate.resyncs(), 1u);
+  EXPECT_EQ(gate.Admit(k + 1), Verdict::kTake);
+  EXPECT_FALSE(gate.resynchronized());
+}
+
+TEST(TickGate, RefusedTicksThatJumpAboutNeverTakeOver) {
+  // Hostile ticks in no order: each starts a new refused run.
+  TickGate gate(1000, 25);
+  for (std::uint64_t k = 0; k < 10; ++k) gate.Admit(k);
+  std::uint64_t far = 1000000000000ull;
+  for (int i = 0; i < 500; ++i) {
+    far = i % 2 ? far + 5000 : far - 3000;  // back and forth, steps beyond the bound
+    EXPECT_NE(gate.Admit(far), Verdict::kTake) << i;
+  }
+  EXPECT_EQ(gate.resyncs(), 0u);
+  EXPECT_EQ(gate.Admit(10), Verdict::kTake);
+}
+
+TEST(TickGate, AFarFutureSequenceIsFollowedAndTheRealOneReturnsAfterIt) {
+  // A rogue writer owning the topic with its own steady ticks: followed after
+  // 25 of them (it is the only source the stage sees); when it stops, the
+  // real ticks take over again after 25.
+  TickGate gate(1000, 25);
+  for (std::uint64_t k = 0; k < 100; ++k) gate.Admit(k);
+  const std::uint64_t far = 1000000000000ull;
+  for (std::uint64_t i = 0; i < 24; ++i) EXPECT_EQ(gate.Admit(far + i), Verdict::kJump);
+  EXPECT_EQ(gate.Admit(far + 24), Verdict::kTake);
+  for (std::uint64_t k = 100; k < 124; ++k) EXPECT_EQ(gate.Admit(k), Verdict::kStale);
+  EXPECT_EQ(gate.Admit(124), Verdict::kTake);
+  EXPECT_EQ(gate.resyncs(), 2u);
+}
+
+}  // namespace
+}  // namespace stance::bus

@@ -57,3 +57,14 @@ stance_launch_test(drive_timeout 17 120 ${IT}/drive_timeout.sh)
 
 # The paper's Fig. 5 and Table I, in process and on the set (issue 17).
 stance_launch_test(reproduce_paper 18 600 ${IT}/reproduce_paper.sh)
+
+# Hostile samples (issue 18, item 3): a rogue writer at strength 10⁶ on each
+# control topic for 1 s (stance-inject); no crash, no NaN torque, safe while
+# it owns the topic, normal after, the robot stands.
+set(HOSTILE_KINDS nan,inf,oversize,huge,past,future,burst)
+stance_launch_test(hostile_robot_state 19 120 ${IT}/hostile_sample.sh robot_state ${HOSTILE_KINDS})
+stance_launch_test(hostile_contact_problem 20 120 ${IT}/hostile_sample.sh contact_problem
+  ${HOSTILE_KINDS},asymmetric,indefinite,mu)
+stance_launch_test(hostile_phase1_solution 21 120 ${IT}/hostile_sample.sh phase1_solution ${HOSTILE_KINDS})
+stance_launch_test(hostile_phase2_solution 22 120 ${IT}/hostile_sample.sh phase2_solution ${HOSTILE_KINDS})
+stance_launch_test(hostile_joint_command 23 120 ${IT}/hostile_sample.sh joint_command ${HOSTILE_KINDS})

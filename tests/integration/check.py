@@ -13,6 +13,7 @@ Names available to EXPR:
   os, re, json
 """
 import csv
+import math
 import json
 import os
 import re

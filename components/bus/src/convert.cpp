@@ -1,6 +1,7 @@
 // Messages ↔ library types. No allocation once the destination's sizes match.
 #include "stance/bus/convert.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <utility>
@@ -101,6 +102,23 @@ ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem&
   const std::size_t unv = static_cast<std::size_t>(nv), un = static_cast<std::size_t>(n);
   if (!std::isfinite(in.h()) || in.h() <= 0.0) return "h: not a positive number";
   if (!AllFinite(in.M(), unv * unv)) return "M: non-finite entry";
+  {
+    // A mass matrix is symmetric; an asymmetric one is not a robot's (the
+    // solvers read one triangle of some blocks and all of others).
+    double largest = 0.0, asymmetry = 0.0;
+    for (std::size_t r = 0; r < unv; ++r) {
+      for (std::size_t c = 0; c < unv; ++c) {
+        largest = std::max(largest, std::abs(in.M()[r * unv + c]));
+        if (c > r) {
+          asymmetry = std::max(asymmetry, std::abs(in.M()[r * unv + c] - in.M()[c * unv + r]));
+        }
+      }
+    }
+    if (asymmetry > 1e-9 * (1.0 + largest)) return "M: not symmetric";
+  }
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+    if (!(in.mu()[i] >= 0.0)) return "mu: negative or not a number";
+  }
   if (!AllFinite(in.f(), unv)) return "f: non-finite entry";
   if (!AllFinite(in.v(), unv)) return "v: non-finite entry";
   if (!AllFinite(in.qdd_des(), unv - 6)) return "qdd_des: non-finite entry";

@@ -94,6 +94,11 @@ nlohmann::json ToJson(const msg::StageReport& r) {
     if (ch == 0) break;
     name += static_cast<char>(ch);
   }
+  std::string reason;
+  for (const auto ch : r.last_reject_reason()) {
+    if (ch == 0) break;
+    reason += static_cast<char>(ch);
+  }
   return {{"stage", r.stage()},
           {"instance", r.instance()},
           {"name", name},
@@ -108,7 +113,11 @@ nlohmann::json ToJson(const msg::StageReport& r) {
           {"safe", r.safe()},
           {"compute_median_us", r.compute_median_us()},
           {"compute_p99_us", r.compute_p99_us()},
-          {"compute_max_us", r.compute_max_us()}};
+          {"compute_max_us", r.compute_max_us()},
+          {"rejected", r.rejected()},
+          {"tick_jumps", r.tick_jumps()},
+          {"resyncs", r.resyncs()},
+          {"last_reject_reason", reason}};
 }
 
 nlohmann::json ToJson(const msg::MotionCommand& c) {

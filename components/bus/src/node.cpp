@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -234,7 +235,79 @@ msg::StageReport StageReporter::Fill() {
   for (std::size_t i = 0; i < r.name().size() && i < name.size(); ++i) {
     r.name()[i] = static_cast<std::uint8_t>(name[i]);
   }
+  r.rejected(counters_.rejected.load());
+  r.tick_jumps(counters_.tick_jumps.load());
+  r.resyncs(counters_.resyncs.load());
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (std::size_t i = 0; i < r.last_reject_reason().size() && last_reason_[i] != 0; ++i) {
+      r.last_reject_reason()[i] = static_cast<std::uint8_t>(last_reason_[i]);
+    }
+  }
   return r;
+}
+
+void StageReporter::Rejected(const char* reason, std::uint64_t tick) {
+  if (reason == nullptr) reason = "unknown";
+  counters_.rejected.fetch_add(1, std::memory_order_relaxed);
+  // The key: the field the reason names, "M" of "M: non-finite entry".
+  char key[kReasonChars] = {};
+  std::size_t k = 0;
+  while (k + 1 < kReasonChars && reason[k] != 0 && reason[k] != ':' && reason[k] != '[') {
+    key[k] = reason[k];
+    ++k;
+  }
+  std::uint64_t count = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::snprintf(last_reason_, sizeof last_reason_, "%s", reason);
+    ReasonCount* slot = &reasons_[kReasonSlots];  // "other"
+    for (std::size_t i = 0; i < kReasonSlots; ++i) {
+      if (reasons_[i].count == 0) {
+        std::memcpy(reasons_[i].key, key, sizeof key);
+        slot = &reasons_[i];
+        break;
+      }
+      if (std::strncmp(reasons_[i].key, key, kReasonChars) == 0) {
+        slot = &reasons_[i];
+        break;
+      }
+    }
+    if (slot == &reasons_[kReasonSlots] && slot->key[0] == 0) {
+      std::snprintf(slot->key, sizeof slot->key, "other");
+    }
+    count = ++slot->count;
+  }
+  if (count == 1 || count % 1000 == 0) {
+    Log(LogLevel::kWarn, "tick %llu: input refused: %s (%llu so far for %s)",
+        static_cast<unsigned long long>(tick), reason, static_cast<unsigned long long>(count),
+        key);
+  }
+}
+
+bool AdmitTick(TickGate& gate, std::uint64_t tick, StageCounters& counters, const char* input) {
+  const std::uint64_t before = gate.last();
+  const bool had = gate.have();
+  switch (gate.Admit(tick)) {
+    case TickGate::Verdict::kStale:
+      counters.stale.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    case TickGate::Verdict::kJump:
+      if (counters.tick_jumps.fetch_add(1, std::memory_order_relaxed) % 1000 == 0) {
+        Log(LogLevel::kWarn, "%s: tick %llu refused, %llu ahead of the last taken (%llu)", input,
+            static_cast<unsigned long long>(tick),
+            static_cast<unsigned long long>(tick - before), static_cast<unsigned long long>(before));
+      }
+      return false;
+    case TickGate::Verdict::kTake:
+      break;
+  }
+  if (gate.resynchronized() && had) {
+    counters.resyncs.fetch_add(1, std::memory_order_relaxed);
+    Log(LogLevel::kWarn, "%s: following a new tick sequence from tick %llu (the last taken was %llu)",
+        input, static_cast<unsigned long long>(tick), static_cast<unsigned long long>(before));
+  }
+  return true;
 }
 
 msg::StageReport StageReporter::Publish() {
@@ -258,6 +331,18 @@ std::string StageReporter::Json() {
   j["failures"] = r.failures();
   j["fallbacks"] = r.fallbacks();
   j["safe"] = r.safe();
+  j["rejected"] = r.rejected();
+  nlohmann::json by_reason = nlohmann::json::object();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const ReasonCount& c : reasons_) {
+      if (c.count > 0) by_reason[c.key] = c.count;
+    }
+    j["last_reject_reason"] = last_reason_;
+  }
+  j["rejected_by_reason"] = by_reason;
+  j["tick_jumps"] = r.tick_jumps();
+  j["resyncs"] = r.resyncs();
   j["compute_us"] = {{"median", r.compute_median_us()},
                      {"p99", r.compute_p99_us()},
                      {"max", r.compute_max_us()},

@@ -11,6 +11,7 @@
 // this file only times it. Inputs of another tick are never used: older
 // ones are counted stale, a tick the simulator moved past before its
 // command was sent is counted as skipped (the simulator counts it late).
+#include <cmath>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -70,10 +71,8 @@ class ActuationStage {
     auto& n = report_.counters();
     n.inputs.fetch_add(1, std::memory_order_relaxed);
     const std::uint64_t tick = in.header().tick();
-    if (have_tick_ && tick < tick_) {
-      n.stale.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
+    // An older tick, or one far ahead (a stray sample), is dropped.
+    if (!bus::AdmitTick(ticks_, tick, n, "robot_state")) return;
     if (have_tick_ && tick == tick_ && sent_) return;  // the start-up repeat of tick 0: answered
     if (have_tick_ && tick > tick_ && !sent_) ++skipped_;  // moved on before tick_ was answered
     have_tick_ = true;
@@ -82,10 +81,24 @@ class ActuationStage {
     state_taken_ns_ = taken_ns;
     state_header_ = in.header();
     timing_ = in.timing();
-    state_ok_ = static_cast<Index>(in.nq()) == nq_;
-    for (Index j = 0; state_ok_ && j < nq_; ++j) {
-      q_[j] = in.q()[static_cast<std::size_t>(j)];
-      qd_[j] = in.v()[static_cast<std::size_t>(6 + j)];
+    bool usable = static_cast<Index>(in.nq()) == nq_;
+    for (Index j = 0; usable && j < nq_; ++j) {
+      usable = std::isfinite(in.q()[static_cast<std::size_t>(j)]) &&
+               std::isfinite(in.v()[static_cast<std::size_t>(6 + j)]);
+    }
+    if (usable) {
+      for (Index j = 0; j < nq_; ++j) {
+        q_[j] = in.q()[static_cast<std::size_t>(j)];
+        qd_[j] = in.v()[static_cast<std::size_t>(6 + j)];
+      }
+      state_ok_ = true;
+    } else {
+      // Safe mode damps toward the posture from the last usable joint
+      // angles, at rest (zero torque only when none ever came).
+      for (Index j = 0; j < nq_; ++j) qd_[j] = 0.0;
+      report_.Rejected(static_cast<Index>(in.nq()) == nq_ ? "robot_state: non-finite q or v"
+                                                          : "robot_state: nq is not the robot's",
+                       tick);
     }
     n.last_tick.store(tick, std::memory_order_relaxed);
     wake_.notify_one();
@@ -109,7 +122,16 @@ class ActuationStage {
     s.tick = tick;
     s.taken_ns = taken_ns;
     s.status = static_cast<contact::PhaseStatus>(in.status());
-    for (Index j = 0; j < nq_; ++j) s.x[j] = in.x()[static_cast<std::size_t>(j)];
+    bool finite = true;
+    for (Index j = 0; j < nq_; ++j) {
+      s.x[j] = in.x()[static_cast<std::size_t>(j)];
+      finite = finite && std::isfinite(s.x[j]);
+    }
+    // Used only as Decide() allows: a non-finite solution is never sent.
+    if (!finite && s.status == contact::PhaseStatus::kSolved) {
+      report_.Rejected(
+          phase == 1 ? "phase1_solution: non-finite x" : "phase2_solution: non-finite x", tick);
+    }
     s.header = in.header();
     wake_.notify_one();
   }
@@ -218,6 +240,7 @@ class ActuationStage {
   bus::Republisher<msg::JointCommand> again_;
   std::mutex mutex_;
   std::condition_variable wake_;
+  bus::TickGate ticks_;  // of the robot state, which sets the tick
   bool have_tick_ = false, sent_ = false, state_ok_ = false;
   std::uint64_t tick_ = 0, skipped_ = 0;
   std::uint32_t timing_ = 0;

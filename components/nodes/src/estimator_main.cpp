@@ -189,40 +189,39 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
   model::RobotState state = model.MakeRobotState();
   contact::ContactProblem problem;
   msg::ContactProblem message;
-  std::uint64_t last_tick = 0;
-  bool any = false;
+  bus::TickGate ticks;
 
   auto reader = dds.MakeReader<msg::RobotState>([&](const msg::RobotState& in,
                                                     std::int64_t taken_ns) {
     n.inputs.fetch_add(1, std::memory_order_relaxed);
     const std::uint64_t tick = in.header().tick();
     // The simulator repeats tick 0 until the chain answers: a repeat is
-    // estimated again; an older tick is dropped.
-    if (any && tick < last_tick) {
-      n.stale.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    any = true;
-    last_tick = tick;
+    // estimated again; an older tick, or one far ahead, is dropped.
+    if (!bus::AdmitTick(ticks, tick, n, "robot_state")) return;
     n.last_tick.store(tick, std::memory_order_relaxed);
     message.header(in.header());
     bus::StampReceived(message.header(), bus::Stage::kEstimator, taken_ns,
                        static_cast<std::uint32_t>(opt.strength));
     bus::ConvertError bad = bus::FromMessage(in, model.nq(), state);
-    estimator::EstimateStatus status = estimator::EstimateStatus::kBadState;
-    if (bus::Ok(bad)) {
+    const bool usable = bus::Ok(bad);
+    if (!usable) {
+      report.Rejected(bad, tick);  // the input's fault: counted by reason
+    } else {
       commands.Apply(robot.motion);
       robot.motion.Next(state, workspace.feet(), sample);
-      status = estimator::Estimate(model, params, state, sample, workspace, problem);
+      const estimator::EstimateStatus status =
+          estimator::Estimate(model, params, state, sample, workspace, problem);
       if (status != estimator::EstimateStatus::kOk) bad = estimator::ToString(status);
     }
     if (bus::Ok(bad)) bad = bus::ToMessage(problem, workspace.active(), message);
     if (!bus::Ok(bad)) {
       // Reported downstream (status 1): Phase I answers bad input, actuation goes safe.
       message.status(static_cast<std::uint32_t>(estimator::EstimateStatus::kBadState));
-      n.failures.fetch_add(1, std::memory_order_relaxed);
-      bus::Log(bus::LogLevel::kWarn, "tick %llu: no contact problem: %s",
-               static_cast<unsigned long long>(tick), bad);
+      if (usable) {  // our own failure (the estimate or the message)
+        n.failures.fetch_add(1, std::memory_order_relaxed);
+        bus::Log(bus::LogLevel::kWarn, "tick %llu: no contact problem: %s",
+                 static_cast<unsigned long long>(tick), bad);
+      }
     } else {
       message.status(static_cast<std::uint32_t>(estimator::EstimateStatus::kOk));
       message.contact_set_changed(workspace.contact_set_changed() ? 1u : 0u);

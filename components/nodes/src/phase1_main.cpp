@@ -45,25 +45,20 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
   contact::ContactProblem problem;
   contact::Phase1Result result;
   msg::ContactSolution solution;
-  std::uint64_t last_tick = 0;
-  bool any = false;
+  bus::TickGate ticks;
   bus::RepeatFilter repeats(bus::Stage::kEstimator);
 
   auto reader = dds.MakeReader<msg::ContactProblem>(
       [&](const msg::ContactProblem& in, std::int64_t taken_ns) {
         n.inputs.fetch_add(1, std::memory_order_relaxed);
         const std::uint64_t tick = in.header().tick();
-        if (any && tick < last_tick) {  // an older tick than one already solved
-          n.stale.fetch_add(1, std::memory_order_relaxed);
-          return;
-        }
+        // An older tick than one already solved, or one far ahead: dropped.
+        if (!bus::AdmitTick(ticks, tick, n, "contact_problem")) return;
         if (repeats.IsRepeat(in.header())) {  // a re-send of the problem just solved
           n.repeats.fetch_add(1, std::memory_order_relaxed);
           return;
         }
         bus::LogInputSwitch(repeats, in.header(), taken_ns);
-        any = true;
-        last_tick = tick;
         n.last_tick.store(tick, std::memory_order_relaxed);
         solution.header(in.header());
         bus::StampReceived(solution.header(), bus::Stage::kPhase1, taken_ns,
@@ -74,9 +69,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
           result.status = contact::PhaseStatus::kBadInput;
           result.z.setZero(0);
           result.x.setZero(0);
-          n.failures.fetch_add(1, std::memory_order_relaxed);
-          bus::Log(bus::LogLevel::kWarn, "tick %llu: problem not usable: %s",
-                   static_cast<unsigned long long>(tick), bad);
+          report.Rejected(bad, tick);
         } else {
           if (reference_solver) {
             reference::SolvePhase1(*reference_solver, problem, params, result);
@@ -88,7 +81,12 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
             bus::Log(bus::LogLevel::kInfo, "tick %llu: factored LCP %s, solved in the dense form",
                      static_cast<unsigned long long>(tick), lcp::ToString(result.factored_failure));
           }
-          if (result.status != contact::PhaseStatus::kSolved) {
+          if (result.status == contact::PhaseStatus::kBadInput) {
+            // Well-formed bytes, impossible problem (M not symmetric, μ < 0, ...).
+            const std::string why = contact::Validate(problem);
+            report.Rejected(why.empty() ? "problem: beyond the workspace's sizes" : why.c_str(),
+                            tick);
+          } else if (result.status != contact::PhaseStatus::kSolved) {
             n.failures.fetch_add(1, std::memory_order_relaxed);
             bus::Log(bus::LogLevel::kWarn, "tick %llu: Phase I %s (LCP %s, %d pivots)",
                      static_cast<unsigned long long>(tick), contact::ToString(result.status),

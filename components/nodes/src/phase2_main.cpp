@@ -4,8 +4,9 @@
 // The two inputs travel on different topics and may arrive in either order
 // (and on different Fast DDS threads). They are paired by tick number: a
 // problem waits for its Phase I solution and vice versa; an input of an
-// older tick than the one held is stale and dropped; a held input overtaken
-// by a newer tick on the other topic could not be paired (mismatched).
+// older tick than the newest taken on either topic (or one far ahead of it,
+// bus::TickGate) is stale and dropped; a held input overtaken by a newer tick
+// on the other topic could not be paired (mismatched).
 // Both are counted and reported, never mixed.
 #include <mutex>
 
@@ -58,8 +59,8 @@ class Phase2Stage {
 
  private:
   // An input of either kind (mutex held): counted; false (dropped) when older
-  // than the last tick solved (stale) or a re-send of the last input taken on
-  // its side (repeat). One of another tick held on the same side is replaced
+  // than the newest tick taken on either side, or far ahead of it (TickGate),
+  // or a re-send of the last input taken on its side (repeat). One of another tick held on the same side is replaced
   // by it (mismatched). An input from another upstream instance than the
   // last one is logged (LogInputSwitch).
   bool Admit(const msg::TickHeader& header, std::int64_t taken_ns, bool have_same_side,
@@ -67,10 +68,7 @@ class Phase2Stage {
     const std::uint64_t tick = header.tick();
     auto& n = report_.counters();
     n.inputs.fetch_add(1, std::memory_order_relaxed);
-    if (done_any_ && tick < done_tick_) {
-      n.stale.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
+    if (!bus::AdmitTick(ticks_, tick, n, "phase2 inputs")) return false;
     if (repeats.IsRepeat(header)) {
       n.repeats.fetch_add(1, std::memory_order_relaxed);
       return false;
@@ -108,10 +106,7 @@ class Phase2Stage {
       result_.z.setZero(0);
       result_.x.setZero(0);
       result_.lcp = lcp::LcpResult();
-      n.failures.fetch_add(1, std::memory_order_relaxed);
-      bus::Log(bus::LogLevel::kWarn, "tick %llu: inputs not usable: %s",
-               static_cast<unsigned long long>(tick),
-               bus::Ok(problem_status_) ? phase1_status_ : problem_status_);
+      report_.Rejected(bus::Ok(problem_status_) ? phase1_status_ : problem_status_, tick);
     } else {
       if (reset_warm_start_) workspace_.ResetWarmStart();
       reset_warm_start_ = false;
@@ -130,8 +125,6 @@ class Phase2Stage {
     again_.Sent(solution_);
     report_.AddCompute(1e-3 * static_cast<double>(sent - taken));
     n.last_tick.store(tick, std::memory_order_relaxed);
-    done_any_ = true;
-    done_tick_ = tick;
     have_problem_ = have_phase1_ = false;
   }
 
@@ -150,8 +143,9 @@ class Phase2Stage {
   msg::TickHeader phase1_header_;
   msg::ContactSolution solution_;
   bus::ConvertError problem_status_ = nullptr, phase1_status_ = nullptr;
-  bool have_problem_ = false, have_phase1_ = false, done_any_ = false, reset_warm_start_ = true;
-  std::uint64_t problem_tick_ = 0, phase1_tick_ = 0, done_tick_ = 0;
+  bool have_problem_ = false, have_phase1_ = false, reset_warm_start_ = true;
+  std::uint64_t problem_tick_ = 0, phase1_tick_ = 0;
+  bus::TickGate ticks_;  // both inputs: one tick sequence
   std::int64_t problem_taken_ns_ = 0, phase1_taken_ns_ = 0;
 };
 

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Hostile samples on one control topic (issue 18, item 3). The lockstep set
+# stands 8 simulated s; after the chain runs, stance-inject (a rogue writer
+# at ownership strength 10⁶, which owns the topic while it writes) publishes
+# KINDS on TOPIC for 1 s, one a tick, cycled. Then it stops. No stage may
+# crash or publish a non-finite torque; actuation is in safe mode (or falls
+# back) while the rogue owns the topic and normal again after it; the stage
+# that reads the topic counts what it refused, by reason; the robot stands.
+#   hostile_sample.sh TOPIC KIND[,KIND...] --bin BUILD/bin [--domain OFFSET] [--keep]
+TOPIC=$1
+KINDS=$2
+shift 2
+source "$(dirname "$0")/lib.sh"
+it_name="hostile_${TOPIC}"
+it_init "$@"
+INJECT="$BIN/stance-inject"
+[ -x "$INJECT" ] || { it_log "FAIL: $INJECT not built"; exit 1; }
+
+start_set "$SETS/local-lockstep.json" --duration 8 --motion stand
+sleep 1
+inject_rc=0
+# shellcheck disable=SC2046
+"$INJECT" --domain "$DOMAIN" --topic "$TOPIC" --seconds 1 $(printf -- '--kind %s ' ${KINDS//,/ }) \
+  >"$logs/inject.out" 2>"$logs/inject.log" || inject_rc=$?
+alive_after=$(set_alive)
+finish_set
+show_results
+it_log "inject: $(cat "$logs/inject.out")"
+
+check "stance-inject exit 0, samples written" \
+  "$inject_rc"' == 0 and sum(json.load(open(os.path.join(logs, "inject.out")))["written"].values()) > 0'
+check "the set was still running after the attack" "$alive_after"' == 1'
+check "launcher exit 0: nothing crashed, the robot stood" 'rc == 0 and L["crashed"] == [] and S.get("verdict") == "stood"'
+check "every applied torque finite" \
+  'all(all(math.isfinite(float(v)) for k, v in r.items() if k.startswith("tau_")) for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))))'
+if [ "$TOPIC" != joint_command ]; then  # a rogue command never reaches actuation
+  check "actuation left normal mode during the attack (safe or fallback ticks)" \
+    'S.get("modes", {}).get("safe", 0) + S.get("modes", {}).get("fallback", 0) > 0'
+fi
+case "$TOPIC" in
+  robot_state) readers="estimator actuation" ;;
+  contact_problem) readers="phase1 phase2" ;;
+  phase1_solution) readers="phase2 actuation" ;;
+  phase2_solution) readers="actuation" ;;
+  joint_command) readers="" ;;
+esac
+if [ -n "$readers" ]; then
+  check "the readers of $TOPIC ($readers) refused samples, counted by reason, stale or as tick jumps"     'sum(counters(s).get("rejected", 0) + counters(s).get("tick_jumps", 0) + counters(s).get("stale", 0) + counters(s).get("repeats", 0) for s in "'"$readers"'".split()) > 0'
+else
+  check "the simulator refused the hostile commands (rejected or stale)"     'S.get("rejected_commands", 0) + S.get("stale_commands", 0) > 0'
+fi
+check "normal again after it: the last 1000 commands in normal mode" \
+  'all(int(r["mode"]) == 0 for r in list(csv.DictReader(open(os.path.join(logs, "telemetry.csv"))))[-1000:])'
