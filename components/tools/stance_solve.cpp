@@ -138,6 +138,10 @@ int main(int argc, char** argv) {
     std::cerr << "stance-solve: " << e.what() << std::endl;
   } catch (const contact::ContactJsonError& e) {
     std::cerr << "stance-solve: " << e.what() << std::endl;
+  } catch (const std::exception& e) {
+    // The last resort: a failure no reader anticipated is still named, not an abort.
+    std::cerr << "stance-solve: " << path << ": internal error: " << e.what() << std::endl;
+    return 1;
   }
   return kBadInput;
 }

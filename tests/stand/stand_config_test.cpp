@@ -69,6 +69,9 @@ TEST(StandConfig, AbsoluteModelPathIsKept) {
 
 TEST(StandConfig, ErrorsNameTheKey) {
   ExpectError("{", "not valid JSON");
+  // A number beyond double's range: named with its line, not an abort.
+  ExpectError("{\"model\": \"r\",\n \"duration\": 1e999}",
+              "line 2, column 14: number 1e999 is beyond the range of a double");
   ExpectError(R"({"duration": 1})", "model: missing");
   ExpectError(R"({"model": 3})", "model: expected a string");
   ExpectError(R"({"model": "r", "duraton": 1})", "duraton: unknown key");

@@ -33,6 +33,9 @@ stance_cli_test(stance_solve.contact_bad_phase2_method 2 "" "--phase2-method: Ch
 stance_cli_test(stance_solve.contact_bad_field 2 "" "bad_contact\\.json: field 'contacts\\[1\\]\\.n': expected 18 numbers, got 17"
                 ${SOLVE} contact ${DATA}/contact/bad_contact.json)
 stance_cli_test(stance_solve.contact_bad_syntax 2 "" "bad_syntax\\.json: .*parse error.*line 3" ${SOLVE} contact ${DATA}/contact/bad_syntax.json)
+# A number beyond double's range used to abort (nlohmann's out_of_range.406 escaped).
+stance_cli_test(stance_solve.contact_number_overflow 2 "" "number_overflow\\.json: line 3, column 8: number 1e400 is beyond the range of a double"
+                ${SOLVE} contact ${DATA}/contact/number_overflow.json)
 stance_cli_test(stance_solve.bad_flag 2 "" "" ${SOLVE} lcp ${DATA}/lcp/textbook_2x2.lcp --repeat 0)
 
 # stance-bench's JSON records (issue 2's contract) on a short run: both Phase I

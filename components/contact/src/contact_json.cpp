@@ -1,6 +1,9 @@
 #include "stance/contact/contact_json.hpp"
 
 #include <fstream>
+#include <iterator>
+
+#include "stance/core/json_text.hpp"
 
 namespace stance::contact {
 namespace {
@@ -79,12 +82,10 @@ ContactProblem ContactProblemFromJson(const json& j, const std::string& source) 
 ContactProblem ReadContactProblemFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ContactJsonError(path + ": cannot open file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw ContactJsonError(path + ": " + e.what());
-  }
+  std::string error;
+  if (!ParseJsonText(text, j, error)) throw ContactJsonError(path + ": " + error);
   return ContactProblemFromJson(j, path);
 }
 

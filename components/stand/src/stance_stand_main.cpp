@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "stance-stand: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "stance-stand: internal error: %s\n", e.what());
+    std::fprintf(stderr, "stance-stand: %s: internal error: %s\n", config_path.c_str(), e.what());
     return 1;
   }
   std::printf("%s\n", stance::stand::ToJson(report).c_str());

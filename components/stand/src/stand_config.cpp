@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include "stance/core/json_text.hpp"
+
 namespace stance::stand {
 namespace {
 
@@ -275,10 +277,9 @@ const char* ToString(MotionType type) {
 StandConfig ParseStandConfig(const std::string& json_text, const std::string& source,
                              const std::string& base_dir) {
   Json json;
-  try {
-    json = Json::parse(json_text);
-  } catch (const Json::parse_error& e) {
-    throw ConfigError(source + ": not valid JSON: " + e.what());
+  std::string error;
+  if (!ParseJsonText(json_text, json, error)) {
+    throw ConfigError(source + ": not valid JSON: " + error);
   }
   StandConfig c;
   c.source = source;
