@@ -14,6 +14,8 @@ endif()
 
 option(STANCE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(STANCE_BUILD_BENCH "Build stance-bench (needs Ipopt and ODE's LCP solver)" ON)
+# libFuzzer targets with ASan + UBSan (clang only; deploy/fuzz.sh).
+option(STANCE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang, ASan + UBSan)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -21,6 +23,13 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(STANCE_FUZZ)
+  # Every library is instrumented for coverage and checked by the sanitizers;
+  # vptr checks are off (Fast DDS and Simbody are gcc-built without them).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize=vptr
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize=vptr)
+endif()
 # Every program lands in <build>/bin, where deploy/stance-launch looks for them.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -31,4 +40,7 @@ add_subdirectory(simulator)
 if(STANCE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(STANCE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's test command: installs the Debian packages, builds stance and
-# runs every test (unit, CLI and integration) through ctest.
+# runs every test (unit, CLI and integration) through ctest, then the fuzz
+# targets briefly (deploy/fuzz.sh).
 #   deploy/run-tests.sh [extra ctest arguments]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -19,4 +20,10 @@ cd "$build"
 rc=0
 ctest --output-on-failure --timeout 900 -j"$(nproc)" -LE retry "$@" || rc=$?
 ctest --output-on-failure --timeout 900 -L retry --repeat until-pass:2 "$@" || rc=$?
+# The libFuzzer targets (clang, ASan + UBSan, a second build tree), a short
+# run each from the repository's seeds; STANCE_FUZZ_SECONDS=0 skips them.
+fuzz_seconds=${STANCE_FUZZ_SECONDS:-20}
+if [ "$fuzz_seconds" -gt 0 ]; then
+  "$here/deploy/fuzz.sh" all "$fuzz_seconds" || rc=$?
+fi
 exit "$rc"

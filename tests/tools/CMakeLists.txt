@@ -19,6 +19,8 @@ stance_cli_test(stance_solve.lcp_repeat 0 "\"timing\":\\{\"max_s\":[0-9.e-]+,\"m
 stance_cli_test(stance_solve.lcp_bad_row 2 "" "bad_row\\.lcp:4: expected 3 numbers in row 2 of M, got 2" ${SOLVE} lcp ${DATA}/lcp/bad_row.lcp)
 stance_cli_test(stance_solve.lcp_bad_token 2 "" "bad_token\\.lcp:3: 'x' is not a finite number" ${SOLVE} lcp ${DATA}/lcp/bad_token.lcp)
 stance_cli_test(stance_solve.lcp_missing_q 2 "" "missing_q\\.lcp:4: end of input: expected q" ${SOLVE} lcp ${DATA}/lcp/missing_q.lcp)
+# A size the file does not back: refused at the first short row, nothing allocated for 40000².
+stance_cli_test(stance_solve.lcp_claimed_size 2 "" "huge_n\\.lcp:2: expected 40000 numbers in row 1 of M, got 2" ${SOLVE} lcp ${DATA}/lcp/huge_n.lcp)
 stance_cli_test(stance_solve.lcp_missing_file 2 "" "no_such\\.lcp:0: cannot open file" ${SOLVE} lcp ${DATA}/lcp/no_such.lcp)
 stance_cli_test(stance_solve.contact_quadruped 0 "\"phase1\":.*\"status\":\"solved\".*\"phase2\":.*\"status\":\"solved\"" ""
                 ${SOLVE} contact ${DATA}/contact/point_foot_quadruped.json)

@@ -244,8 +244,12 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
     u = p + llt.solve(Bv);
   }
 
-  const auto N_b = problem.N.topRows(6);
-  const auto N_q = problem.N.bottomRows(nq);
+  // With no contacts N is nv × 0 with a null data pointer, and a block of it
+  // would offset that null pointer (undefined behaviour; UBSan, fuzz_cdr):
+  // view it over arena storage then (nothing is read).
+  const Eigen::Map<const MatrixX> N(n > 0 ? problem.N.data() : arena.Matrix(nv, 1).data(), nv, n);
+  const auto N_b = N.topRows(6);
+  const auto N_q = N.bottomRows(nq);
   VectorMap nonpen_offset = arena.Vector(n);  // normal velocities at z = 0
   nonpen_offset.noalias() = N_b.transpose() * p;
   nonpen_offset.noalias() += N_q.transpose() * vq_plus;

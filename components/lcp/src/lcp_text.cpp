@@ -46,6 +46,9 @@ LcpProblem ParseLcpText(std::istream& in, const std::string& source) {
   long n = -1;
   long rows_read = 0;
   bool have_q = false;
+  // The rows as read: memory grows with the file, not with the n it claims
+  // (n = 40000 on line 1 used to allocate 12.8 GB at once; fuzz_lcp_text).
+  std::vector<double> rows;
   while (std::getline(in, text)) {
     ++line;
     const auto first = text.find_first_not_of(" \t\r");
@@ -57,8 +60,6 @@ LcpProblem ParseLcpText(std::istream& in, const std::string& source) {
         throw LcpParseError(source, line, "expected the size n (one integer, 1..100000)");
       }
       n = static_cast<long>(values[0]);
-      problem.M.resize(n, n);
-      problem.q.resize(n);
       continue;
     }
     if (values.size() != static_cast<std::size_t>(n)) {
@@ -68,10 +69,10 @@ LcpProblem ParseLcpText(std::istream& in, const std::string& source) {
                               std::to_string(values.size()));
     }
     if (rows_read < n) {
-      for (long j = 0; j < n; ++j) problem.M(rows_read, j) = values[j];
+      rows.insert(rows.end(), values.begin(), values.end());
       ++rows_read;
     } else {
-      for (long j = 0; j < n; ++j) problem.q[j] = values[j];
+      problem.q = Eigen::Map<const VectorX>(values.data(), n);
       have_q = true;
     }
   }
@@ -82,6 +83,9 @@ LcpProblem ParseLcpText(std::istream& in, const std::string& source) {
                                             std::to_string(n) + " rows of M"
                                       : "end of input: expected q");
   }
+  // Row-major in the file, column-major in Eigen.
+  problem.M = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      rows.data(), n, n);
   return problem;
 }
 
