@@ -1,3 +1,4 @@
 stance_add_test(phase1_test SOURCES phase1_test.cpp LIBS stance_test_contact stance_synthetic stance_allocation_counter stance_contact_json)
 target_compile_definitions(phase1_test PRIVATE STANCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 stance_add_test(phase2_test SOURCES phase2_test.cpp LIBS stance_test_contact stance_synthetic stance_allocation_counter)
+stance_add_test(stress_test SOURCES stress_test.cpp LIBS stance_contact stance_synthetic)
