@@ -62,6 +62,7 @@ for t in "${targets[@]}"; do
   regressions "$t" "$corpus"
   echo "fuzz.sh: $t for $seconds s ($(ls "$corpus" | wc -l) inputs in the corpus)" >&2
   rc=0
+  LSAN_OPTIONS="suppressions=$here/tests/fuzz/lsan.supp:print_suppressions=0" \
   "$build/bin/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$build/crashes/$t-" "$corpus" >"$build/logs/$t.log" 2>&1 || rc=$?
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$build/logs/$t.log" | grep -o '[0-9]*$' || echo 0)
