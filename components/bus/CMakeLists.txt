@@ -5,6 +5,7 @@
 # what every node shares (signals, logging, stage reports).
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
+find_package(OpenSSL REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 set(STANCE_IDL ${PROJECT_SOURCE_DIR}/idl/stance.idl)
@@ -31,11 +32,13 @@ add_library(stance_bus
   src/motion_command_inbox.cpp
   src/msg_json.cpp
   src/recording.cpp
+  src/security.cpp
   src/stamps.cpp
 )
 target_include_directories(stance_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(stance_bus
   PUBLIC stance_msg stance_contact stance_estimator stance_model stance_core CLI11::CLI11
-         nlohmann_json::nlohmann_json)
+         nlohmann_json::nlohmann_json
+  PRIVATE OpenSSL::Crypto)
 target_compile_definitions(stance_bus PRIVATE
   STANCE_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/stance_profiles.xml")

@@ -184,6 +184,7 @@ int main(int argc, char** argv) {
       "its --motion) follows; sends a stop on exit. Exit: 0 clean, 1 --once found no reader, "
       "2 bad flags, 3 DDS setup."};
   bus::NodeOptions opt;
+  opt.bus.identity = "driver";  // --security: its certificate and permissions
   bus::AddNodeOptions(app, opt);
   DriveOptions d;
   d.command.gait = estimator::Gait::kTrot;

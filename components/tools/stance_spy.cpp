@@ -511,6 +511,9 @@ int main(int argc, char** argv) {
       "per-stage latency), record topics, replay a recording into a stage."};
   bus::NodeOptions opt;
   opt.strength = 1000;  // replay: stronger than any stage
+  // --security: read-only by default; replay needs the identity of the stage
+  // that publishes what it replays (e.g. --identity estimator into phase1).
+  opt.bus.identity = "observer";
   bus::AddNodeOptions(app, opt);
   app.require_subcommand(1);
 

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
       "stance-sim: the Simbody simulator process of the stance component set. Publishes "
       "stance/robot_state, steps with stance/joint_command (docs/sim-node.md)."};
   stance::bus::NodeOptions node;
+  node.bus.identity = "sim";  // --security: its certificate and permissions
   stance::bus::AddNodeOptions(app, node);
   std::string robot = stance::stand::DefaultConfigPath();
   std::string timing = "lockstep";

@@ -1,5 +1,6 @@
 // Bus: one Fast DDS participant per node, QoS from XML profiles.
 #include "stance/bus/bus.hpp"
+#include "stance/bus/security.hpp"
 
 #include <atomic>
 #include <cstdlib>
@@ -260,6 +261,22 @@ struct Bus::Impl {
   WatchRegistry watches;
   std::unique_ptr<DiscoveryListener> discovery;
   std::vector<std::unique_ptr<WriterListener>> writer_listeners;
+  std::unique_ptr<SecurityFiles> security;  // null: no DDS Security
+
+  /// Why a writer or reader on `topic` was not created, when security is on.
+  std::string Refused(const std::string& topic, bool publish) const {
+    if (!security) return "";
+    const auto& granted = publish ? security->publish : security->subscribe;
+    const char* verb = publish ? "publish on" : "subscribe to";
+    if (!Grants(granted, topic)) {
+      return ": refused by access control: identity '" + security->identity + "' may not " + verb +
+             " " + topic + " (" + security->permissions + " does not grant it; `deploy/stance-security " +
+             "list` shows what each identity may do)";
+    }
+    return ": refused by DDS Security although " + security->permissions + " grants " + verb +
+           " it; see Fast DDS's log lines above (the governance " + security->governance +
+           " has no rule for it?)";
+  }
 
   dds::Topic* GetTopic(const std::string& name, const std::string& type_name,
                        TypeFactory make_type) {
@@ -294,6 +311,14 @@ Bus::Bus(const BusOptions& options)
   if (options.domain < 0 || options.domain > 232) {
     throw BusError("DDS domain " + std::to_string(options.domain) + " is outside 0..232");
   }
+  if (!options.security_dir.empty()) {
+    // Checked here, so a bad file is named; Fast DDS would only fail to create the participant.
+    impl_->security =
+        std::make_unique<SecurityFiles>(LoadSecurityFiles(options.security_dir, options.identity));
+    for (const auto& [name, value] : SecurityProperties(*impl_->security)) {
+      pqos.properties().properties().emplace_back(name, value);
+    }
+  }
   // Discovery callbacks come whatever the status mask; none of the
   // participant's other statuses are wanted here. Always listened to: the
   // watch readers of other participants are known from their discovery.
@@ -301,6 +326,14 @@ Bus::Bus(const BusOptions& options)
   const dds::StatusMask mask = dds::StatusMask::none();
   impl_->participant = factory->create_participant(static_cast<dds::DomainId_t>(options.domain),
                                                    pqos, impl_->discovery.get(), mask);
+  if (impl_->participant == nullptr && impl_->security) {
+    const SecurityFiles& f = *impl_->security;
+    throw BusError("could not create a secure DDS participant on domain " +
+                   std::to_string(options.domain) + " as identity '" + f.identity +
+                   "': Fast DDS's security plugins refused the files (its log lines above say "
+                   "why): " + f.identity_ca + ", " + f.certificate + ", " + f.private_key + ", " +
+                   f.permissions_ca + ", " + f.governance + ", " + f.permissions);
+  }
   if (impl_->participant == nullptr) {
     throw BusError("could not create a DDS participant on domain " +
                    std::to_string(options.domain) + " with profile '" + options.transport + "'");
@@ -318,6 +351,10 @@ Bus::~Bus() {
     impl_->participant->delete_contained_entities();
     dds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
   }
+}
+
+std::string Bus::guid_prefix() const {
+  return impl_->participant ? GuidPrefix(impl_->participant->guid().guidPrefix) : "";
 }
 
 void Bus::Stop() {
@@ -340,7 +377,9 @@ dds::DataWriter* Bus::CreateWriter(const std::string& topic_name, const std::str
   impl_->writer_listeners.push_back(std::make_unique<WriterListener>(&impl_->watches));
   dds::DataWriter* writer = impl_->publisher->create_datawriter(
       topic, qos, impl_->writer_listeners.back().get(), dds::StatusMask::publication_matched());
-  if (writer == nullptr) throw BusError("could not create a writer on " + topic_name);
+  if (writer == nullptr) {
+    throw BusError("could not create a writer on " + topic_name + impl_->Refused(topic_name, true));
+  }
   return writer;
 }
 
@@ -361,7 +400,9 @@ void Bus::CreateReader(const std::string& topic_name, const std::string& type_na
                                  &impl_->stopped, &impl_->in_flight));
   dds::DataReader* reader =
       impl_->subscriber->create_datareader(topic, qos, impl_->listeners.back().get());
-  if (reader == nullptr) throw BusError("could not create a reader on " + topic_name);
+  if (reader == nullptr) {
+    throw BusError("could not create a reader on " + topic_name + impl_->Refused(topic_name, false));
+  }
   // Discovery does not report a participant's own readers.
   if (watch) impl_->watches.Set(reader->guid(), true);
 }

@@ -28,6 +28,13 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
       ->check(CLI::Range(0, 1 << 30))
       ->capture_default_str();
   app.add_option("--name", o.name, "Instance name in logs and reports (default <stage>#<strength>)");
+  app.add_option("--security", o.bus.security_dir,
+                 "DDS Security: the folder `deploy/stance-security init DIR` made; the node "
+                 "authenticates with --identity's certificate, encrypts, and may only use the "
+                 "topics its signed permissions grant (docs/security.md). Bad files: exit 3");
+  auto* identity = app.add_option("--identity", o.bus.identity,
+                                  "With --security: the identity (a folder of DIR) to join as");
+  if (!o.bus.identity.empty()) identity->capture_default_str();
   app.add_flag("--verbose,-v", o.verbose, "Log debug lines");
 }
 

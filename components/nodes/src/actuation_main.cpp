@@ -298,6 +298,7 @@ int main(int argc, char** argv) {
       "damping mode), clamped to the effort limits. Subscribes stance/robot_state,\n"
       "stance/phase1_solution and stance/phase2_solution; publishes stance/joint_command."};
   bus::NodeOptions opt;
+  opt.bus.identity = "actuation";  // --security: its certificate and permissions
   bus::AddNodeOptions(app, opt);
   bus::AddRepublishOption(app, opt);
   ActuationOptions ao;

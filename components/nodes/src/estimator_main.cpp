@@ -264,6 +264,7 @@ int main(int argc, char** argv) {
       "Subscribes stance/robot_state and stance/motion_command, publishes "
       "stance/contact_problem."};
   bus::NodeOptions opt;
+  opt.bus.identity = "estimator";  // --security: its certificate and permissions
   bus::AddNodeOptions(app, opt);
   bus::AddRepublishOption(app, opt);
   EstimatorOptions eo;

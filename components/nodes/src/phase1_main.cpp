@@ -117,6 +117,7 @@ int main(int argc, char** argv) {
       "stance-phase1: Phase I of the contact solve (Lemke on the maximum-dissipation QP).\n"
       "Subscribes stance/contact_problem, publishes stance/phase1_solution."};
   bus::NodeOptions opt;
+  opt.bus.identity = "phase1";  // --security: its certificate and permissions
   bus::AddNodeOptions(app, opt);
   bus::AddRepublishOption(app, opt);
   contact::Phase1Parameters params;

@@ -181,6 +181,7 @@ int main(int argc, char** argv) {
       "Phase I's objective). Subscribes stance/contact_problem and stance/phase1_solution,\n"
       "publishes stance/phase2_solution."};
   bus::NodeOptions opt;
+  opt.bus.identity = "phase2";  // --security: its certificate and permissions
   bus::AddNodeOptions(app, opt);
   bus::AddRepublishOption(app, opt);
   contact::Phase2Parameters params;

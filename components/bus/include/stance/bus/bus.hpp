@@ -90,6 +90,14 @@ struct BusOptions {
   std::string transport = "shm";
   /// Participant name, shown by discovery tools ("stance/phase1#10").
   std::string name = "stance";
+  /// DDS Security (docs/security.md): the folder deploy/stance-security
+  /// init made; empty: no security. The participant then authenticates as
+  /// `identity` (a sub-folder: sim, estimator, phase1, phase2, actuation,
+  /// driver, observer), joins only participants of the same CAs, encrypts
+  /// what it sends, and may only create the writers and readers its signed
+  /// permissions allow (a refused one throws BusError naming the file).
+  std::string security_dir;
+  std::string identity;
   /// Called on Fast DDS's thread for every participant, writer and reader
   /// discovered or lost on the domain (stance-spy); empty: not listened to.
   std::function<void(const DiscoveryEvent&)> on_discovery;
@@ -182,6 +190,9 @@ class Bus {
   /// they use may be destroyed afterwards. Not from inside a callback.
   void Stop();
   const BusOptions& options() const { return options_; }
+  /// This participant's GUID prefix, hex (as in DiscoveryEvent::participant:
+  /// Fast DDS reports a participant's own writers and readers too).
+  std::string guid_prefix() const;
   /// The profiles file actually loaded.
   const std::string& qos_file() const { return qos_file_; }
 

@@ -53,8 +53,10 @@ struct NodeOptions {
   bool verbose = false;
 };
 
-/// Adds --domain, --qos, --transport, --strength, --name, --verbose and
-/// --config FILE (CLI11's TOML/INI config: `key = value` per flag name).
+/// Adds --domain, --qos, --transport, --strength, --name, --security DIR,
+/// --identity NAME (default: options.bus.identity as given, the program's own
+/// identity), --verbose and --config FILE (CLI11's TOML/INI config: `key =
+/// value` per flag name).
 void AddNodeOptions(CLI::App& app, NodeOptions& options);
 /// Adds --republish-ms and --republish-on-release (the controller stages: see Republisher).
 void AddRepublishOption(CLI::App& app, NodeOptions& options);
