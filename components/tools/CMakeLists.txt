@@ -24,3 +24,7 @@ install(TARGETS stance-drive RUNTIME DESTINATION bin)
 # (deploy/reproduce-paper, docs/paper/).
 add_executable(stance-paper stance_paper.cpp)
 target_link_libraries(stance-paper PRIVATE stance_stand stance_reference stance_contact_json CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Tries to drive a set's motors from outside it: the security tests' intruder (docs/security.md).
+add_executable(stance-intruder stance_intruder.cpp)
+target_link_libraries(stance-intruder PRIVATE stance_bus CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
