@@ -14,6 +14,7 @@ packages=(
   coinor-libipopt-dev libdart-external-odelcpsolver-dev
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2 procps psmisc python3
+  libssl-dev openssl tshark
 )
 
 missing=()

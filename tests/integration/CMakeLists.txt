@@ -57,3 +57,16 @@ stance_launch_test(drive_timeout 17 120 ${IT}/drive_timeout.sh)
 
 # The paper's Fig. 5 and Table I, in process and on the set (issue 17).
 stance_launch_test(reproduce_paper 18 600 ${IT}/reproduce_paper.sh)
+
+# DDS Security (issue 18, docs/security.md): the secured set stands; an
+# outsider without credentials sees no topic and moves no motor; bad files and
+# borrowed identities are refused by name; the observer reads only; nothing of
+# the robot's state is in clear on the wire (tshark over UDP). Domain offsets
+# 110-113 (domains 150-153 by default).
+stance_launch_test(security_set_stands 110 120 ${IT}/security_set_stands.sh)
+stance_launch_test(security_intruder 111 150 ${IT}/security_intruder.sh)
+stance_launch_test(security_access 112 150 ${IT}/security_access.sh)
+stance_launch_test(security_capture 113 150 ${IT}/security_capture.sh)
+foreach(t security_set_stands security_intruder security_access security_capture)
+  set_property(TEST integration.${t} APPEND PROPERTY LABELS security)
+endforeach()

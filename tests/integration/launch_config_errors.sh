@@ -56,6 +56,20 @@ n=$(grep -c -- "--robot '$tmp/other robot.json'" <<<"$out")
 if [ "$n" -eq 2 ] && ! grep -q -- "--robot $tmp/r.json" <<<"$out"; then echo "ok    --robot overrides the set's robot"
 else echo "FAIL: --robot: $out"; fails=$((fails + 1)); fi
 expect 2 "--robot nope\.json: no such file" '{"stages": [{"name": "sim"}]}' --robot nope.json
+# DDS Security: every stage gets --security DIR --identity <its kind>; {logs} is the log folder.
+expect 2 "set\.json: 'security' must be a folder name" '{"security": 3, "stages": [{"name": "sim"}]}'
+printf '%s\n' '{"security": "{logs}/sec", "stages": [{"name": "phase2b", "kind": "phase2"}, {"name": "sim"}]}' > "$tmp/set.json"
+out=$("$PY" "$launch" "$tmp/set.json" --bin /opt/b --logs /tmp/L --dry-run 2>/dev/null)
+want="/opt/b/stance-phase2 --name phase2b --security /tmp/L/sec --identity phase2
+/opt/b/stance-sim --name sim --security /tmp/L/sec --identity sim --summary /tmp/L/summary.json --telemetry /tmp/L/telemetry.csv"
+if [ "$out" = "$want" ]; then echo "ok    --dry-run commands with security"; else
+  echo "FAIL: --dry-run with security printed:"; echo "$out"; echo "want:"; echo "$want"; fails=$((fails + 1)); fi
+out=$("$PY" "$launch" "$tmp/set.json" --bin /opt/b --logs /tmp/L --dry-run --security "" 2>/dev/null)
+if ! grep -q -- "--security" <<<"$out"; then echo "ok    --security '' turns it off"; else
+  echo "FAIL: --security '': $out"; fails=$((fails + 1)); fi
+out=$(cd "$tmp" && "$PY" "$launch" "$tmp/set.json" --bin /opt/b --logs /tmp/L --dry-run --security mine 2>/dev/null)
+if [ "$(grep -c -- "--security $tmp/mine --identity" <<<"$out")" -eq 2 ]; then echo "ok    --security DIR, relative to the working directory"; else
+  echo "FAIL: --security mine: $out"; fails=$((fails + 1)); fi
 for f in "$repo"/deploy/sets/*.json; do
   if "$PY" "$launch" "$f" --dry-run --bin /opt/b --logs /tmp/L >/dev/null 2>&1; then echo "ok    $(basename "$f") is valid"
   else echo "FAIL: $f: $("$PY" "$launch" "$f" --dry-run --bin /opt/b --logs /tmp/L 2>&1 >/dev/null)"; fails=$((fails + 1)); fi
