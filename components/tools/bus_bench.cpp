@@ -147,7 +147,12 @@ int main(int argc, char** argv) {
   app.add_option("--period-ms", period_ms, "time between pings (1 ms: a 1 kHz loop)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  std::string security;
+  app.add_option("--security", security,
+                 "DDS Security with the files of deploy/stance-security init DIR: the ping joins "
+                 "as identity sim, the echo as actuation (docs/security.md)");
   CLI11_PARSE(app, argc, argv);
+  options.security_dir = security;
 
   pid_t child = -1;
   try {
@@ -158,6 +163,7 @@ int main(int argc, char** argv) {
       if (child == 0) {
         BusOptions o = options;
         o.name = "stance/bus-bench-echo";
+        o.identity = "actuation";  // reads robot_state, writes joint_command
         Echo e(o);
         pause();  // until the parent's SIGTERM
         _exit(0);
@@ -165,9 +171,11 @@ int main(int argc, char** argv) {
     } else {
       BusOptions o = options;
       o.name = "stance/bus-bench-echo";
+      o.identity = "actuation";
       echo = std::make_unique<Echo>(o);
     }
     options.name = "stance/bus-bench-ping";
+    options.identity = "sim";  // writes robot_state, reads joint_command
     Result r = Ping(options, count, period_ms, 30.0);
     if (child > 0) {
       kill(child, SIGTERM);
@@ -179,6 +187,7 @@ int main(int argc, char** argv) {
     j["transport"] = options.transport;
     j["qos"] = options.qos_file.empty() ? "default" : options.qos_file;
     j["period_ms"] = period_ms;
+    j["security"] = !security.empty();
     j["lost"] = r.lost;
     j["round_trip"] = Stat(r.round_trip);
     j["hop_state"] = Stat(r.hop_out);
