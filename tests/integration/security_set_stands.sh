@@ -19,7 +19,7 @@ check "the credentials were made in the log folder and pass stance-security chec
 check "stance-security check DIR: ok" '"ok" in open(os.path.join(logs, "check.out")).read()'
 for st in sim estimator phase1 phase2 actuation; do
   check "$st joined with --security DIR --identity $st" \
-    'c = stage("'$st'")["command"]; c[c.index("--security") + 1] == L["run"]["security"] and c[c.index("--identity") + 1] == "'$st'"'
+    '(lambda c: c[c.index("--security") + 1] == L["run"]["security"] and c[c.index("--identity") + 1] == "'$st'")(stage("'$st'")["command"])'
 done
 check "summary: verdict stood" 'S.get("verdict") == "stood"'
 check "summary: 6000 ticks, missed_ticks 0, no late commands" \
