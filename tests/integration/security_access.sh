@@ -4,9 +4,15 @@
 #   exits 3 before joining, naming the file (and stance-security check too);
 # - a stage started with another stage's identity cannot publish its topic
 #   (exit 3, naming the topic and the permissions file);
-# - on a running secured set, the observer identity reads the topics
-#   (stance-spy echo) but may create no writer on a control topic, and the
-#   driver identity writes motion commands (acknowledged), no joint command.
+# - the observer identity may create no writer on a control topic, the driver
+#   none on stance/joint_command (exit 3); on a running secured set the
+#   observer reads the topics (stance-spy echo) and the driver's motion
+#   commands are acknowledged;
+# - forged permissions (the observer's, granting stance/joint_command, signed
+#   by a permissions CA of its own): every stage refuses them, the forger
+#   sees no endpoint and its commands reach nothing.
+# The verdict is not asserted: a participant joining a secured lockstep set
+# can stall the stages for 10-30 ms (docs/security.md, "Cost, measured").
 #   security_access.sh --bin BUILD/bin [--domain OFFSET] [--keep]
 source "$(dirname "$0")/lib.sh"
 it_init "$@"
@@ -68,23 +74,45 @@ expect_exit estimator_as_sim 3 "identity 'sim' may not (publish on stance/contac
 expect_exit sim_as_actuation 3 "identity 'actuation' may not publish on stance/robot_state" \
   $(node sim) --security "$ok" --identity actuation --duration 1
 
-# --- a running secured set: the observer reads, but writes nothing
-start_set "$SETS/local-secure.json" --security "$ok" --duration 8
-timeout 20 "$BIN/stance-spy" --domain "$DOMAIN" --security "$ok" echo stance/robot_state --count 20 --seconds 10 \
-  >"$logs/echo-state.out" 2>"$logs/echo-state.err" || true
-timeout 20 "$BIN/stance-spy" --domain "$DOMAIN" --security "$ok" echo stance/joint_command --count 20 --seconds 10 \
-  >"$logs/echo-command.out" 2>"$logs/echo-command.err" || true
+# --- the observer and the driver: writers their permissions do not grant are
+# refused at creation (Fast DDS checks its own permissions; no set needed)
 expect_exit observer_writes 3 "identity 'observer' may not publish on stance/joint_command" \
   "$BIN/stance-intruder" --domain "$DOMAIN" --security "$ok" --identity observer --seconds 3
 expect_exit driver_writes 3 "identity 'driver' may not publish on stance/joint_command" \
   "$BIN/stance-intruder" --domain "$DOMAIN" --security "$ok" --identity driver --seconds 3
 expect_exit observer_drives 3 "identity 'observer' may not publish on stance/motion_command" \
   "$BIN/stance-drive" --domain "$DOMAIN" --security "$ok" --identity observer --gait stand --duration 1
+
+# --- forged permissions: the observer's certificate, with permissions that grant
+# it stance/joint_command, signed by a permissions CA of its own (its
+# governance too, so its own checks pass). The stages check it from their side.
+forged=$logs/forged
+rm -rf "$forged"; cp -r "$ok" "$forged"
+openssl ecparam -name prime256v1 -genkey -noout -out "$forged/ca/permissions_ca.key"
+openssl req -new -x509 -sha256 -days 30 -key "$forged/ca/permissions_ca.key" \
+  -subj "/C=US/O=stance/CN=stance permissions CA" -out "$forged/ca/permissions_ca.pem" 2>/dev/null
+sed -i 's:</allow_rule>:  <publish><topics><topic>stance/joint_command</topic></topics></publish>\n      </allow_rule>:' \
+  "$forged/observer/permissions.xml"
+for f in governance observer/permissions; do
+  openssl smime -sign -text -in "$forged/$f.xml" -out "$forged/$f.p7s" \
+    -signer "$forged/ca/permissions_ca.pem" -inkey "$forged/ca/permissions_ca.key"
+done
+check "forged: its own check passes, and grants the observer stance/joint_command" \
+  "$("$SEC" check "$forged" observer >/dev/null 2>&1 && echo True || echo False) and 'stance/joint_command' in open(os.path.join(logs, 'forged', 'observer', 'permissions.xml')).read().split('<publish>')[1]"
+
+# --- a running secured set: the observer reads, the driver drives, the forgery moves nothing
+start_set "$SETS/local-secure.json" --security "$ok" --duration 8
+timeout 20 "$BIN/stance-spy" --domain "$DOMAIN" --security "$ok" echo stance/robot_state --count 20 --seconds 10 \
+  >"$logs/echo-state.out" 2>"$logs/echo-state.err" || true
+timeout 20 "$BIN/stance-spy" --domain "$DOMAIN" --security "$ok" echo stance/joint_command --count 20 --seconds 10 \
+  >"$logs/echo-command.out" 2>"$logs/echo-command.err" || true
 expect_exit driver_drives 0 "driving on domain" \
   "$BIN/stance-drive" --domain "$DOMAIN" --security "$ok" --gait stand --duration 1
+expect_exit forged_writes 0 "trying for 4.0 s" \
+  "$BIN/stance-intruder" --domain "$DOMAIN" --security "$forged" --identity observer --seconds 4
 alive=$(set_alive)
 finish_set
-check "the set was running while the observer read and tried to write" "$alive == 1"
+check "the set was running while the observer, the driver and the forger joined" "$alive == 1"
 E='[json.loads(l) for l in open(os.path.join(logs, "echo-state.out")) if l.strip()]'
 check "observer: stance-spy echo stance/robot_state printed 20 decrypted states" \
   "len($E) == 20 and all(e['topic'] == 'stance/robot_state' and e['sample']['nq'] == 12 for e in $E)"
@@ -93,6 +121,13 @@ check "observer: stance-spy echo stance/joint_command printed 20 commands of act
   "len($C) == 20 and all(e['sample']['header']['instance'][4] == 10 for e in $C)"
 check "driver: its stop was acknowledged by the estimator" \
   '", acknowledged;" in open(os.path.join(logs, "driver_drives.out")).read()'
-check "the set stood, no missed tick, only actuation's commands" \
-  'rc == 0 and S.get("verdict") == "stood" and S.get("missed_ticks") == 0 and get(S, "instances.actuation") == {"10": 8000} and S.get("instance_switch_count") == 0'
+F='json.loads([l for l in open(os.path.join(logs, "forged_writes.out")) if l.startswith("{")][-1])'
+check "forged: the intruder wrote for 4 s, discovered no endpoint, read no state, matched no reader" \
+  "$F['commands_blind'] > 2000 and $F['endpoints_discovered'] == 0 and $F['states_read'] == 0 and $F['command_readers_matched_max'] == 0"
+for st in sim estimator phase1 phase2 actuation; do
+  check "forged: $st refused the forged permissions (Fast DDS: Failed verification of the permissions file)" \
+    '"Error validating remote permissions" in log("'$st'") and "Failed verification of the permissions file" in log("'$st'")'
+done
+check "the set ran to its end, no missed tick, only actuation's commands, no switch" \
+  'rc in (0, 4) and S.get("ticks") == 8000 and S.get("missed_ticks") == 0 and get(S, "instances.actuation") == {"10": 8000} and S.get("instance_switch_count") == 0 and S.get("stale_commands") == 0'
 it_finish
