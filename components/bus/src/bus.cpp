@@ -1,5 +1,6 @@
 // Bus: one Fast DDS participant per node, QoS from XML profiles.
 #include "stance/bus/bus.hpp"
+#include "stance/bus/node.hpp"
 #include "stance/bus/security.hpp"
 
 #include <atomic>
@@ -201,11 +202,18 @@ class WriterListener : public dds::DataWriterListener {
 /// discovery callbacks into DiscoveryEvents (when there is a callback).
 class DiscoveryListener : public dds::DomainParticipantListener {
  public:
-  DiscoveryListener(std::function<void(const DiscoveryEvent&)> callback, WatchRegistry* registry)
-      : callback_(std::move(callback)), registry_(registry) {}
+  DiscoveryListener(std::function<void(const DiscoveryEvent&)> callback, WatchRegistry* registry,
+                    bool log_authentication)
+      : callback_(std::move(callback)),
+        registry_(registry),
+        log_authentication_(log_authentication) {}
   void on_participant_discovery(dds::DomainParticipant*,
                                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    if (log_authentication_ && info.status == Info::DISCOVERED_PARTICIPANT) {
+      std::lock_guard<std::mutex> lock(names_mutex_);
+      names_[GuidPrefix(info.info.m_guid.guidPrefix)] = info.info.m_participantName.to_string();
+    }
     if (info.status == Info::CHANGED_QOS_PARTICIPANT || !callback_) return;
     DiscoveryEvent e;
     e.kind = DiscoveryEvent::Kind::kParticipant;
@@ -244,8 +252,35 @@ class DiscoveryListener : public dds::DomainParticipantListener {
     callback_(e);
   }
 
+#if HAVE_SECURITY
+  /// One line per remote participant authenticated, or refused: which pairs
+  /// of a secured set trust each other (docs/security.md).
+  void onParticipantAuthentication(
+      dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    if (!log_authentication_) return;
+    using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    const std::string guid = GuidPrefix(info.guid.guidPrefix);
+    std::string name = "?";
+    {
+      std::lock_guard<std::mutex> lock(names_mutex_);
+      if (auto it = names_.find(guid); it != names_.end() && !it->second.empty()) name = it->second;
+    }
+    if (info.status == Info::AUTHORIZED_PARTICIPANT) {
+      Log(LogLevel::kInfo, "DDS Security: %s (%s) authenticated and authorized", name.c_str(),
+          guid.c_str());
+    } else {
+      Log(LogLevel::kWarn,
+          "DDS Security: %s (%s) refused: not authenticated, or its permissions not valid here",
+          name.c_str(), guid.c_str());
+    }
+  }
+#endif
+
   std::function<void(const DiscoveryEvent&)> callback_;
   WatchRegistry* registry_;
+  bool log_authentication_;
+  std::mutex names_mutex_;
+  std::map<std::string, std::string> names_;  // guid prefix -> participant name
 };
 
 }  // namespace
@@ -322,7 +357,8 @@ Bus::Bus(const BusOptions& options)
   // Discovery callbacks come whatever the status mask; none of the
   // participant's other statuses are wanted here. Always listened to: the
   // watch readers of other participants are known from their discovery.
-  impl_->discovery = std::make_unique<DiscoveryListener>(options.on_discovery, &impl_->watches);
+  impl_->discovery = std::make_unique<DiscoveryListener>(options.on_discovery, &impl_->watches,
+                                                         impl_->security != nullptr);
   const dds::StatusMask mask = dds::StatusMask::none();
   impl_->participant = factory->create_participant(static_cast<dds::DomainId_t>(options.domain),
                                                    pqos, impl_->discovery.get(), mask);
