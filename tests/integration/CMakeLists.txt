@@ -67,6 +67,9 @@ stance_launch_test(security_set_stands 110 120 ${IT}/security_set_stands.sh)
 stance_launch_test(security_intruder 111 150 ${IT}/security_intruder.sh)
 stance_launch_test(security_access 112 150 ${IT}/security_access.sh)
 stance_launch_test(security_capture 113 150 ${IT}/security_capture.sh)
+# Label "retry" too: in about one secured start in 40, one pair of stages never
+# authenticated inside Fast DDS 2.9 (docs/security.md, "Seen twice"); each of
+# these tests starts one or two secured sets.
 foreach(t security_set_stands security_intruder security_access security_capture)
-  set_property(TEST integration.${t} APPEND PROPERTY LABELS security)
+  set_property(TEST integration.${t} APPEND PROPERTY LABELS security retry)
 endforeach()
