@@ -21,6 +21,12 @@ for st in sim estimator phase1 phase2 actuation; do
   check "$st joined with --security DIR --identity $st" \
     '(lambda c: c[c.index("--security") + 1] == L["run"]["security"] and c[c.index("--identity") + 1] == "'$st'")(stage("'$st'")["command"])'
 done
+check "the launcher saw every pair authenticate: the controllers, then the simulator with them" \
+  '"the 4 controller stages authenticated each other" in open(os.path.join(logs, "launch.log")).read() and "sim and the controller stages authenticated each other" in open(os.path.join(logs, "launch.log")).read()'
+for st in sim estimator phase1 phase2 actuation; do
+  check "$st logged 4 remote participants authenticated and authorized" \
+    'len(set(re.findall(r"DDS Security: (stance/\S+) \(\w+\) authenticated and authorized", log("'$st'")))) == 4'
+done
 check "summary: verdict stood" 'S.get("verdict") == "stood"'
 check "summary: 6000 ticks, missed_ticks 0, no late commands" \
   'S.get("ticks") == 6000 and S.get("missed_ticks") == 0 and S.get("late_commands") == 0'
