@@ -15,6 +15,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools
   gnuplot-nox iproute2 procps psmisc python3
   clang-14 libfuzzer-14-dev
+  libssl-dev openssl tshark
 )
 
 missing=()

@@ -29,3 +29,7 @@ target_link_libraries(stance-paper PRIVATE stance_stand stance_reference stance_
 # (tests/integration/hostile_*.sh, docs/observe.md).
 add_executable(stance-inject stance_inject.cpp)
 target_link_libraries(stance-inject PRIVATE stance_bus CLI11::CLI11)
+
+# Tries to drive a set's motors from outside it: the security tests' intruder (docs/security.md).
+add_executable(stance-intruder stance_intruder.cpp)
+target_link_libraries(stance-intruder PRIVATE stance_bus CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)

@@ -68,3 +68,19 @@ stance_launch_test(hostile_contact_problem 20 120 ${IT}/hostile_sample.sh contac
 stance_launch_test(hostile_phase1_solution 21 120 ${IT}/hostile_sample.sh phase1_solution ${HOSTILE_KINDS})
 stance_launch_test(hostile_phase2_solution 22 120 ${IT}/hostile_sample.sh phase2_solution ${HOSTILE_KINDS})
 stance_launch_test(hostile_joint_command 23 120 ${IT}/hostile_sample.sh joint_command ${HOSTILE_KINDS})
+
+# DDS Security (issue 18, docs/security.md): the secured set stands; an
+# outsider without credentials sees no topic and moves no motor; bad files and
+# borrowed identities are refused by name; the observer reads only; nothing of
+# the robot's state is in clear on the wire (tshark over UDP). Domain offsets
+# 110-113 (domains 150-153 by default).
+stance_launch_test(security_set_stands 110 120 ${IT}/security_set_stands.sh)
+stance_launch_test(security_intruder 111 150 ${IT}/security_intruder.sh)
+stance_launch_test(security_access 112 150 ${IT}/security_access.sh)
+stance_launch_test(security_capture 113 150 ${IT}/security_capture.sh)
+# Label "retry" too: in about one secured start in 40, one pair of stages never
+# authenticated inside Fast DDS 2.9 (docs/security.md, "Seen twice"); each of
+# these tests starts one or two secured sets.
+foreach(t security_set_stands security_intruder security_access security_capture)
+  set_property(TEST integration.${t} APPEND PROPERTY LABELS security retry)
+endforeach()
