@@ -166,8 +166,8 @@ struct Inbox {
   bool have_late = false;
   msg::JointCommand late;
   std::vector<TelemetryRow> rows;  ///< Latency fields and `use` are written under the mutex.
-  bus::StageCounters* counters = nullptr;
-  bus::StageReporter* reporter = nullptr;  ///< Counts rejected commands by reason.
+  /// The simulator's stage report: its counters, and rejected commands by reason.
+  bus::StageReporter* reporter = nullptr;
   long received = 0, stale = 0, duplicates = 0, rejected = 0, late_arrivals = 0;
 
   void OnCommand(const msg::JointCommand& c, std::int64_t taken_ns) {
@@ -184,10 +184,10 @@ struct Inbox {
     std::lock_guard<std::mutex> lock(mutex);
     if (!accepting) return;
     ++received;
-    counters->inputs.fetch_add(1, std::memory_order_relaxed);
+    reporter->counters().inputs.fetch_add(1, std::memory_order_relaxed);
     if (invalid != nullptr) {
       ++rejected;
-      if (reporter != nullptr) reporter->Rejected(invalid, c.header().tick());
+      reporter->Rejected(invalid, c.header().tick());
       return;
     }
     const std::uint64_t tick = c.header().tick();
@@ -199,7 +199,7 @@ struct Inbox {
       cv.notify_one();
       return;
     }
-    counters->stale.fetch_add(1, std::memory_order_relaxed);
+    reporter->counters().stale.fetch_add(1, std::memory_order_relaxed);
     if ((tick == awaited && have) || (tick == 0 && awaited > 0 && rows[0].use == CommandUse::kOnTime)) {
       // A second command for the awaited tick, or another answer to the
       // state 0 re-sent during startup.
@@ -334,7 +334,6 @@ struct SimNode::Impl {
     inbox->nq = static_cast<std::uint32_t>(nq);
     inbox->instance = static_cast<std::uint32_t>(o.node.strength);
     inbox->realtime = o.timing == Timing::kRealtime;
-    inbox->counters = &reporter.counters();
     inbox->reporter = &reporter;
     const VectorX& limits = setup.model.effort_limits();
     for (Index j = 0; j < nq; ++j) {
@@ -352,7 +351,7 @@ struct SimNode::Impl {
   ~Impl() {
     std::lock_guard<std::mutex> lock(inbox->mutex);
     inbox->accepting = false;
-    inbox->counters = nullptr;
+    inbox->reporter = nullptr;
   }
 
   SimSummary Run(const std::function<bool()>& stop);
