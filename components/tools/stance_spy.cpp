@@ -12,7 +12,9 @@
 //     replay   FILE --expect TOPIC [--out FILE] [--timeout-ms MS]
 //
 // The readers use stance's QoS profiles (docs/topics.md), so the spy sees
-// what the stages see (the owner's samples). Replay is for a stage running
+// what the stages' readers get: the owner's samples with the default QoS,
+// every instance's with the failover QoS (SHARED ownership; each stage then
+// picks its owner, bus::OwnerArbiter). Replay is for a stage running
 // on its own (another domain): the spy publishes the recorded inputs tick by
 // tick with a high ownership strength, waits for the stage's output of the
 // same tick and writes it, with the time it took, as JSON lines; two

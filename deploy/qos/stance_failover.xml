@@ -1,21 +1,19 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   stance QoS with failover: stance_profiles.xml (the default; read its notes
-  first) plus, on the control topics, Deadline 3.5 ms and MANUAL_BY_TOPIC
-  liveliness with a 4 ms lease, so that a killed owner loses ownership within
-  milliseconds and a standby instance (lower "strength") takes over, instead of
-  after the 20 s participant lease. Readers count missed deadlines. The price
-  is the timers: about 60 us more per hop on a 2-core machine
-  (docs/benchmarks.md). Use it with a node's "qos" option or a set's "qos".
-  Fast DDS 2.9 arms the timers in whole milliseconds, rounded down, so a
-  reader releases a silent owner about 2.6-3.4 ms after its last sample.
-  3.5 ms instead of 4: in 84 kills with 3.5 ms the standby's output was used
-  within 4.8 ms of every SIGKILL, against 5.0-5.6 ms for 4 of 60 kills with
-  4 ms, with as many flaps (instance switches) in the same runs; 3 ms flapped
-  400-3600 times in a 3 s run and lost ticks (docs/benchmarks.md). A flap
-  costs re-sends only: downstream drops a tick it took from the other
-  instance already (RepeatFilter). The stages' timed re-send
-  (deploy/sets/local-failover.json, 4.8 ms) must come after the deadline.
+  first) with SHARED ownership on the control topics, so that every reader
+  gets the output of every instance of the stage upstream (a primary and its
+  hot standby, strength 10 and 5), and the stage's own rule picks one
+  (bus::OwnerArbiter, docs/topics.md "Failover"): the owner's samples are
+  taken; a standby's sample of a tick the owner has not sent within 3 ms
+  (the nodes' takeover-ms) is taken instead, and the standby owns the input
+  from then on. No Deadline and no liveliness lease: with exclusive ownership
+  a 3.5 ms deadline released the owner whenever the whole chain was late for
+  a tick (a busy machine) and gave the topic to whichever instance answered
+  first, 3205 times in a 6 s run without a kill (docs/benchmarks.md,
+  "Ownership"). The timers cost about 60 us a hop besides. The readers keep
+  8 samples (KEEP_LAST), not 2: the history holds both instances' samples,
+  and with 2 a reader late by a tick lost the owner's.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <!-- No intra-process delivery: a stage with a standby watches its own output
@@ -84,14 +82,8 @@
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownership><kind>SHARED</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>2000000</nanosec></announcement_period>
-        </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -102,29 +94,18 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
-        </liveliness>
+        <ownership><kind>SHARED</kind></ownership>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="contact_problem_writer">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownership><kind>SHARED</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>2000000</nanosec></announcement_period>
-        </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -135,29 +116,18 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
-        </liveliness>
+        <ownership><kind>SHARED</kind></ownership>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="contact_solution_writer">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownership><kind>SHARED</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>2000000</nanosec></announcement_period>
-        </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -168,29 +138,18 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
-        </liveliness>
+        <ownership><kind>SHARED</kind></ownership>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="joint_command_writer">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownership><kind>SHARED</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
-        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>2000000</nanosec></announcement_period>
-        </liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -201,15 +160,10 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <ownership><kind>EXCLUSIVE</kind></ownership>
-        <deadline><period><sec>0</sec><nanosec>3500000</nanosec></period></deadline>
-        <liveliness>
-          <kind>MANUAL_BY_TOPIC</kind>
-          <lease_duration><sec>0</sec><nanosec>4000000</nanosec></lease_duration>
-        </liveliness>
+        <ownership><kind>SHARED</kind></ownership>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
-      <topic><historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos></topic>
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos></topic>
       <historyMemoryPolicy>PREALLOCATED</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="stage_report_writer">

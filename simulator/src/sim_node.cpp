@@ -344,8 +344,9 @@ struct SimNode::Impl {
     writer = b.MakeWriter<msg::RobotState>(bus::TopicOf<msg::RobotState>::kDefaultTopic,
                                            o.node.strength);
     std::shared_ptr<Inbox> in = inbox;
-    reader = b.MakeReader<msg::JointCommand>(
-        [in](const msg::JointCommand& c, std::int64_t taken_ns) { in->OnCommand(c, taken_ns); });
+    reader = bus::MakeStageInput<msg::JointCommand>(
+        b, [in](const msg::JointCommand& c, std::int64_t taken_ns) { in->OnCommand(c, taken_ns); },
+        bus::TopicOf<msg::JointCommand>::kDefaultTopic, bus::Stage::kActuation, o.node);
   }
 
   ~Impl() {

@@ -43,6 +43,20 @@ foreach(scenario failover hot_swap)
   endforeach()
 endforeach()
 
+# A hung stage (issue 19): each primary frozen with SIGSTOP for 0.5 s in the
+# failover set; its standby takes over and keeps the input when the primary
+# is continued (freeze_stage.sh, offsets 31-34). No failure, no switch: the
+# failover set beside a busy core (failover_busy.sh, 35). Label "retry" as
+# the failover tests.
+set(offset 31)
+foreach(stage estimator phase1 phase2 actuation)
+  stance_launch_test(freeze_${stage} ${offset} 300 ${IT}/freeze_stage.sh ${stage})
+  set_property(TEST integration.freeze_${stage} APPEND PROPERTY LABELS retry)
+  math(EXPR offset "${offset} + 1")
+endforeach()
+stance_launch_test(failover_busy 35 300 ${IT}/failover_busy.sh)
+set_property(TEST integration.failover_busy APPEND PROPERTY LABELS retry)
+
 # stance-spy against a running set; record, replay, compare (issue 5).
 stance_launch_test(spy_record_replay 14 300 ${IT}/spy_record_replay.sh)
 

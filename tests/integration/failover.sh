@@ -1,16 +1,15 @@
 #!/usr/bin/env bash
 # Failover (issue 5): every controller stage runs with a hot standby
-# (deploy/sets/local-failover.json: strength 10 and 5, the failover QoS with
-# a 3.5 ms Deadline and a 4 ms manual-by-topic liveliness). The primary of STAGE is
-# SIGKILLed 1.5 s (wall clock) into a lockstep run of 3 simulated seconds.
-# The standby's output must take over with no tick lost and the robot must
-# keep standing: the simulator sees the stage's instance switch from 10 to 5
-# for good, every tick around it had its command in time (the standby's
-# output for the tick in flight gets through when it re-sends it: at once
-# when its own reader of the topic sees the readers release the silent
-# primary, --republish-on-release, else after 4.8 ms, --republish-ms), the
-# simulator waited less than 20 ms for it, every standby stopped cleanly at
-# the end, and the torque did not jump. Two times from the SIGKILL are
+# (deploy/sets/local-failover.json: strength 10 and 5, the failover QoS's
+# SHARED ownership, each stage input choosing its owner: bus::OwnerArbiter).
+# The primary of STAGE is SIGKILLed 1.5 s (wall clock) into a lockstep run
+# of 3 simulated seconds. The standby's output must take over with no tick
+# lost and the robot must keep standing: the simulator sees the stage's
+# instance switch from 10 to 5 once and for good, every tick around it had
+# its command in time (the readers take the standby's output for the tick in
+# flight 3 ms after it came, --takeover-ms), the simulator waited less than
+# 20 ms for it, every standby stopped cleanly at the end, and the torque did
+# not jump. Two times from the SIGKILL are
 # printed: the next stage's first use of the standby's output, and the
 # simulator's receipt of the first command through it; bench-set
 # --failover measures them over many kills.
@@ -51,9 +50,11 @@ check "around the takeover (±50 ticks) every tick had its command in time, in n
   'len('"$sw"') > 0 and len('"$near"') > 80 and all(r["command"] == "0" and r["mode"] == "0" for r in '"$near"')'
 check "the $victim instance switched to the standby (10 -> 5) for good" \
   'len('"$sw"') > 0 and '"$sw"'[-1]["from"] == 10 and '"$sw"'[-1]["to"] == 5'
+check "one instance switch in the run, the takeover (no flapping)" \
+  'len(S.get("instance_switches", [])) == 1 and S.get("instance_switches_not_kept", 0) == 0'
 check "the standby's $victim output drove the last ticks (> 500 commands)" \
   'get(S, "instances.'$victim'.5", 0) > 500'
-check "the standby's command for the tick in flight came within 20 ms (3.5 ms deadline + 4.8 ms re-send)" \
+check "the standby's command for the tick in flight came within 20 ms (3 ms takeover)" \
   ''"$sw"'[-1]["gap_ms"] < 20.0'
 check "the first command through the standby came within 20 ms of the SIGKILL" \
   '0 < ('"$sw"'[-1]["arrival_monotonic_ns"] - L["kills"][0]["sent_monotonic_ns"]) * 1e-6 < 20.0'

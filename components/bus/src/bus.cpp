@@ -293,6 +293,8 @@ struct Bus::Impl {
   std::vector<std::unique_ptr<Listener>> listeners;
   std::atomic<bool> stopped{false};
   std::atomic<int> in_flight{0};  // reader callbacks running now, on Fast DDS's threads
+  std::mutex stop_mutex;
+  std::vector<std::function<void()>> stop_hooks;  // Bus::OnStop
   WatchRegistry watches;
   std::unique_ptr<DiscoveryListener> discovery;
   std::vector<std::unique_ptr<WriterListener>> writer_listeners;
@@ -393,8 +395,18 @@ std::string Bus::guid_prefix() const {
   return impl_->participant ? GuidPrefix(impl_->participant->guid().guidPrefix) : "";
 }
 
+void Bus::OnStop(std::function<void()> hook) {
+  std::lock_guard<std::mutex> lock(impl_->stop_mutex);
+  impl_->stop_hooks.push_back(std::move(hook));
+}
+
 void Bus::Stop() {
   impl_->stopped.store(true);
+  {
+    std::lock_guard<std::mutex> lock(impl_->stop_mutex);
+    for (auto& hook : impl_->stop_hooks) hook();
+    impl_->stop_hooks.clear();
+  }
   // A callback that started before the flag finishes before Stop() returns,
   // so the caller may then destroy what its callbacks use.
   while (impl_->in_flight.load() != 0) std::this_thread::yield();

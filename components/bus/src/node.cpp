@@ -36,6 +36,11 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
   auto* identity = app.add_option("--identity", o.bus.identity,
                                   "With --security: the identity (a folder of DIR) to join as");
   if (!o.bus.identity.empty()) identity->capture_default_str();
+  app.add_option("--takeover-ms", o.takeover_ms,
+                 "How long an input waits for its owner's sample of a tick that another "
+                 "instance of the upstream stage has sent, before it takes that one (failover)")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
   app.add_flag("--verbose,-v", o.verbose, "Log debug lines");
 }
 

@@ -276,14 +276,15 @@ int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& s
   } catch (const std::invalid_argument& e) {
     throw bus::InputError(ao.robot + ": " + e.what());
   }
-  auto states = dds.MakeReader<msg::RobotState>(
-      [&](const msg::RobotState& m, std::int64_t t) { stage->OnState(m, t); });
-  auto phase1 = dds.MakeReader<msg::ContactSolution>(
-      [&](const msg::ContactSolution& m, std::int64_t t) { stage->OnSolution(m, t, 1); },
-      bus::kPhase1Topic);
-  auto phase2 = dds.MakeReader<msg::ContactSolution>(
-      [&](const msg::ContactSolution& m, std::int64_t t) { stage->OnSolution(m, t, 2); },
-      bus::kPhase2Topic);
+  auto states = bus::MakeStageInput<msg::RobotState>(
+      dds, [&](const msg::RobotState& m, std::int64_t t) { stage->OnState(m, t); },
+      bus::TopicOf<msg::RobotState>::kDefaultTopic, bus::Stage::kSimulator, opt);
+  auto phase1 = bus::MakeStageInput<msg::ContactSolution>(
+      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage->OnSolution(m, t, 1); },
+      bus::kPhase1Topic, bus::Stage::kPhase1, opt);
+  auto phase2 = bus::MakeStageInput<msg::ContactSolution>(
+      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage->OnSolution(m, t, 2); },
+      bus::kPhase2Topic, bus::Stage::kPhase2, opt);
   std::atomic<bool> stop{false};
   std::thread timing([&] { stage->Loop(stop); });
   bus::Log(bus::LogLevel::kInfo, "ready: %s, %lld joints, domain %d (%s), strength %d",

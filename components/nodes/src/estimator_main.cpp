@@ -191,8 +191,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
   msg::ContactProblem message;
   bus::TickGate ticks;
 
-  auto reader = dds.MakeReader<msg::RobotState>([&](const msg::RobotState& in,
-                                                    std::int64_t taken_ns) {
+  auto on_state = [&](const msg::RobotState& in, std::int64_t taken_ns) {
     n.inputs.fetch_add(1, std::memory_order_relaxed);
     const std::uint64_t tick = in.header().tick();
     // The simulator repeats tick 0 until the chain answers: a repeat is
@@ -234,7 +233,9 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
     if (out.Write(message)) n.outputs.fetch_add(1, std::memory_order_relaxed);
     again.Sent(message);
     report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
-  });
+  };
+  auto reader = bus::MakeStageInput<msg::RobotState>(
+      dds, on_state, bus::TopicOf<msg::RobotState>::kDefaultTopic, bus::Stage::kSimulator, opt);
 
   char walk[160] = "";
   if (robot.motion.planner() != nullptr) {

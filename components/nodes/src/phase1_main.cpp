@@ -48,7 +48,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
   bus::TickGate ticks;
   bus::RepeatFilter repeats(bus::Stage::kEstimator);
 
-  auto reader = dds.MakeReader<msg::ContactProblem>(
+  auto reader = bus::MakeStageInput<msg::ContactProblem>(
+      dds,
       [&](const msg::ContactProblem& in, std::int64_t taken_ns) {
         n.inputs.fetch_add(1, std::memory_order_relaxed);
         const std::uint64_t tick = in.header().tick();
@@ -98,7 +99,8 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
         if (out.Write(solution)) n.outputs.fetch_add(1, std::memory_order_relaxed);
         again.Sent(solution);
         report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
-      });
+      },
+      bus::TopicOf<msg::ContactProblem>::kDefaultTopic, bus::Stage::kEstimator, opt);
 
   bus::Log(bus::LogLevel::kInfo,
            "ready on domain %d (%s), strength %d, solver %s (%s LCP, %s objective)", opt.bus.domain,

@@ -155,11 +155,12 @@ int Run(const bus::NodeOptions& opt, const contact::Phase2Parameters& params,
   bo.name = "stance/" + bus::InstanceName(opt, "phase2");
   bus::Bus dds(bo);
   Phase2Stage stage(dds, opt, params);
-  auto problems = dds.MakeReader<msg::ContactProblem>(
-      [&](const msg::ContactProblem& m, std::int64_t t) { stage.OnProblem(m, t); });
-  auto solutions = dds.MakeReader<msg::ContactSolution>(
-      [&](const msg::ContactSolution& m, std::int64_t t) { stage.OnPhase1(m, t); },
-      bus::kPhase1Topic);
+  auto problems = bus::MakeStageInput<msg::ContactProblem>(
+      dds, [&](const msg::ContactProblem& m, std::int64_t t) { stage.OnProblem(m, t); },
+      bus::TopicOf<msg::ContactProblem>::kDefaultTopic, bus::Stage::kEstimator, opt);
+  auto solutions = bus::MakeStageInput<msg::ContactSolution>(
+      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage.OnPhase1(m, t); },
+      bus::kPhase1Topic, bus::Stage::kPhase1, opt);
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, method %s", opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength, contact::ToString(params.method));
   return bus::ServeStage(signals, dds, stage.report(), [&] { return stage.matched(); },

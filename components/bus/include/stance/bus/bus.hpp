@@ -189,6 +189,10 @@ class Bus {
   /// and waits for the callbacks already running to return, so that what
   /// they use may be destroyed afterwards. Not from inside a callback.
   void Stop();
+  /// Runs `hook` in Stop(), after the flag and before the wait: for what
+  /// delivers samples from a thread of its own (OwnerArbiter), so that it
+  /// stops too. Not from inside a callback.
+  void OnStop(std::function<void()> hook);
   const BusOptions& options() const { return options_; }
   /// This participant's GUID prefix, hex (as in DiscoveryEvent::participant:
   /// Fast DDS reports a participant's own writers and readers too).

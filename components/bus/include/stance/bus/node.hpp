@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 
 #include "stance/bus/bus.hpp"
+#include "stance/bus/owner_arbiter.hpp"
 #include "stance/bus/latency_window.hpp"
 #include "stance/bus/stamps.hpp"
 
@@ -51,6 +52,10 @@ struct NodeOptions {
   /// Instance name for logs and reports; default "<stage>#<strength>".
   std::string name;
   bool verbose = false;
+  /// How long an input waits for its owner's sample of a tick another
+  /// instance of the upstream stage has sent, before it takes that one and
+  /// the other instance owns the input [ms] (OwnerArbiter).
+  double takeover_ms = 3.0;
 };
 
 /// Adds --domain, --qos, --transport, --strength, --name, --security DIR,
@@ -394,6 +399,33 @@ class Republisher {
   std::shared_ptr<Watch> watch_;
   std::thread thread_;
 };
+
+/// A reader of a control topic written by `producer`, its samples chosen by
+/// an OwnerArbiter (options.takeover_ms) before `callback` sees them: when a
+/// standby or a hot swap's old and new instance write the topic too, the
+/// stage takes one instance's output and changes instance only at a real
+/// failure. Each change of owner is logged with its reason.
+template <class Msg>
+Reader<Msg> MakeStageInput(Bus& bus, typename Reader<Msg>::Callback callback,
+                           const std::string& topic, Stage producer, const NodeOptions& options) {
+  auto arbiter = std::make_shared<OwnerArbiter<Msg>>(
+      producer, options.takeover_ms, std::move(callback),
+      [topic, takeover_ms = options.takeover_ms](const OwnerRule::Switch& s) {
+        if (s.by_strength) {
+          Log(LogLevel::kInfo, "owner of %s: instance %u -> %u at tick %llu (stronger)",
+              topic.c_str(), s.from, s.to, static_cast<unsigned long long>(s.tick));
+        } else {
+          Log(LogLevel::kInfo,
+              "owner of %s: instance %u -> %u at tick %llu (no sample of it from %u within %.1f ms)",
+              topic.c_str(), s.from, s.to, static_cast<unsigned long long>(s.tick), s.from,
+              takeover_ms);
+        }
+      });
+  bus.OnStop([arbiter] { arbiter->Stop(); });
+  return bus.MakeReader<Msg>(
+      [arbiter](const Msg& sample, std::int64_t taken_ns) { arbiter->OnSample(sample, taken_ns); },
+      topic);
+}
 
 /// A stage's main loop, until SIGINT/SIGTERM: a StageReport every second,
 /// and one log line "INFO serving: ..." as soon as the stage's output writer

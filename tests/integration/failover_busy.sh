@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# No failure, no switch (issue 19, ownership flapping): the failover set
+# (every controller stage with a standby) for 4 s in lockstep with a busy
+# core beside it (a spinning process at the default priority for the whole
+# run). A late tick of the whole chain, or a primary a little behind its
+# standby now and then, must not move any stage's input to the standby:
+# 0 instance switches (with DDS's deadline-based handover this set switched
+# 3205 times in 6 s on a busy machine, docs/benchmarks.md "Ownership").
+#   failover_busy.sh --bin BUILD/bin [--domain OFFSET] [--keep]
+source "$(dirname "$0")/lib.sh"
+it_name="failover_busy"
+it_init "$@"
+
+"$PY" -c 'while True: pass' &
+hog=$!
+run_set "$SETS/local-failover.json" --timing lockstep --duration 4
+kill "$hog" 2>/dev/null
+wait "$hog" 2>/dev/null
+show_results
+
+check "launcher exit 0: nothing crashed" 'rc == 0'
+check "summary: verdict stood, all 4000 ticks" 'S.get("verdict") == "stood" and S.get("ticks") == 4000'
+check "no instance switch in the run (no stage failed)" \
+  'len(S.get("instance_switches", [])) == 0 and S.get("instance_switches_not_kept", 0) == 0'
+check "every command came from the primaries (instance 10 of each stage)" \
+  'all(set(get(S, "instances." + n, {}).keys()) <= {"10"} for n in ("estimator", "phase1", "phase2", "actuation"))'
+it_finish
