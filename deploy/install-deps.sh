@@ -13,7 +13,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   coinor-libipopt-dev libdart-external-odelcpsolver-dev
   cyclonedds-dev cyclonedds-tools
-  gnuplot-nox iproute2 procps psmisc python3
+  gnuplot-nox iproute2 iptables procps psmisc python3
   clang-14 libfuzzer-14-dev
   libssl-dev openssl tshark
 )
