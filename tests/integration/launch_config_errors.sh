@@ -37,6 +37,8 @@ expect 2 "set\.json:2:[0-9]+: JSON parse error" '{"stages": [{"name": "sim"}],
 expect 2 "set\.json: missing key 'stages'" '{"domain": 3}'
 expect 2 "--kill phase9@3: no stage 'phase9'" '{"stages": [{"name": "sim"}]}' --kill phase9@3
 expect 2 "--kill sim: expected STAGE@SECONDS" '{"stages": [{"name": "sim"}]}' --kill sim
+expect 2 "--restart phase1@2: 'phase1' is not the simulator stage" '{"stages": [{"name": "phase1"}, {"name": "sim"}]}' --restart phase1@2
+expect 2 "--restart sim: expected SIM@SECONDS" '{"stages": [{"name": "sim"}]}' --restart sim
 expect 2 "--netns x=ns1: .* has no host 'x'" '{"stages": [{"name": "sim"}]}' --netns x=ns1
 # Valid: the command of each stage (controllers first, the simulator last).
 printf '%s\n' '{"robot": "r.json", "domain": 7, "transport": "shm", "timing": "lockstep", "duration": 2, "motion": "sway",
