@@ -12,4 +12,5 @@ target_link_libraries(stance_sim_node
   PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(stance-sim src/stance_sim_main.cpp)
-target_link_libraries(stance-sim PRIVATE stance_sim_node CLI11::CLI11 Threads::Threads)
+target_link_libraries(stance-sim PRIVATE stance_sim_node CLI11::CLI11 Threads::Threads
+  nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -304,6 +305,9 @@ struct SimNode::Impl {
     if (o.max_missed < 1) throw bus::InputError("--max-missed: must be at least 1");
     if (!(o.start_timeout > 0.0)) throw bus::InputError("--start-timeout: must be positive");
     if (!(o.start_resend_ms > 0.0)) throw bus::InputError("start_resend_ms: must be positive");
+    if (!(o.state_resend_ms >= 0.0)) {
+      throw bus::InputError("--state-resend-ms: must be 0 (off) or positive");
+    }
     nq = setup.model.nq();
     nf = setup.model.num_feet();
     if (nq > static_cast<Index>(msg::MAX_JOINTS)) {
@@ -490,6 +494,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   std::int64_t tick_start = t_started;  // lockstep: when state k was published
   std::vector<TelemetryRow>& rows = inbox->rows;
   const std::int64_t timeout_ns = static_cast<std::int64_t>(options.command_timeout_ms * 1e6);
+  const std::int64_t state_resend_ns = static_cast<std::int64_t>(options.state_resend_ms * 1e6);
   std::int64_t period_start = t_started;  // realtime: start of the period that steps tick k
   bool have_held = false;
   bool late_fresh = false;  // realtime: a late command newer than the held one
@@ -516,7 +521,23 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
         }
       } else if (k > 0) {
         const std::int64_t deadline = bus::NowNs() + timeout_ns;
-        Wait(lock, deadline, stop, &stopped);
+        if (state_resend_ns > 0) {
+          // Re-publish state k every state_resend_ms until command k comes
+          // (a lossy link: the state or the command was lost), or the timeout.
+          bool resent = false;
+          while (!Wait(lock, std::min(deadline, bus::NowNs() + state_resend_ns), stop, &stopped) &&
+                 !stopped && bus::NowNs() < deadline) {
+            lock.unlock();  // never write while holding the slot (above)
+            bus::StampPublished(state_msg.header(), bus::Stage::kSimulator);
+            writer.Write(state_msg);
+            lock.lock();
+            ++sum.state_resends;
+            resent = true;
+          }
+          if (resent) ++sum.resent_ticks;
+        } else {
+          Wait(lock, deadline, stop, &stopped);
+        }
         if (stopped) break;
       }
       late_fresh = false;
@@ -765,8 +786,14 @@ void SimNode::Impl::WriteCsv(const std::string& path) const {
     for (Index j = 0; j < nq; ++j) std::fprintf(f, ",%.9g", r.tau[static_cast<std::size_t>(j)]);
     std::fprintf(f, ",%.9g,%.9g\n", r.base_x, r.base_y);
   }
-  const bool ok = std::ferror(f) == 0;
-  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(path + ": writing the telemetry failed");
+  // A full disk shows as a failed write (ENOSPC), here or at the close's flush:
+  // the error names the file and the reason, it is never ignored.
+  int err = std::ferror(f) != 0 ? errno : 0;
+  if (std::fflush(f) != 0 && err == 0) err = errno != 0 ? errno : EIO;
+  if (std::fclose(f) != 0 && err == 0) err = errno != 0 ? errno : EIO;
+  if (err != 0) {
+    throw std::runtime_error(path + ": writing the telemetry failed: " + std::strerror(err));
+  }
 }
 
 SimNode::SimNode(const stand::StandConfig& config, bus::Bus& bus, const SimNodeOptions& options)
@@ -831,6 +858,8 @@ std::string ToJson(const SimSummary& s) {
   j["duplicate_commands"] = s.duplicate_commands;
   j["rejected_commands"] = s.rejected_commands;
   j["max_consecutive_missed"] = s.max_consecutive_missed;
+  j["state_resends"] = s.state_resends;
+  j["resent_ticks"] = s.resent_ticks;
   j["overruns"] = s.overruns;
   j["modes"] = {{"normal", s.normal}, {"fallback", s.fallback}, {"safe", s.safe}};
   j["solver_failures"] = s.solver_failures;

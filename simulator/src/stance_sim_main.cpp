@@ -10,10 +10,16 @@
 //         failure (diverged, no controller at start, interrupted by a
 //         signal); 2 bad input (flags, config, model); 3 DDS setup.
 #include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 
@@ -28,11 +34,55 @@ using stance::bus::InputError;
 using stance::bus::Log;
 using stance::bus::LogLevel;
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text << "\n";
-  out.close();
-  if (!out) throw std::runtime_error(path + ": cannot write the summary file");
+// The summary file is made at the start, filled with spaces (not JSON yet:
+// a reader sees no summary while the run lasts), so that its blocks are
+// allocated: a disk that fills up during the run still takes the summary,
+// written over them at the end without truncating first (docs/robustness.md,
+// "Faults"). 64 KiB: a summary is a few KiB.
+constexpr std::size_t kSummaryReserve = 64 * 1024;
+
+std::string Errno(int err) { return std::strerror(err != 0 ? err : EIO); }
+
+void ReserveFile(const std::string& path, std::size_t size) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error(path + ": cannot create the summary file: " + Errno(errno));
+  const std::string blank(8192, ' ');
+  std::size_t left = size;
+  int err = 0;
+  while (left > 0 && err == 0) {
+    const ssize_t n = ::write(fd, blank.data(), std::min(left, blank.size()));
+    if (n <= 0) {
+      err = n < 0 ? errno : EIO;
+    } else {
+      left -= static_cast<std::size_t>(n);
+    }
+  }
+  if (err == 0 && ::fsync(fd) != 0 && errno != EINVAL) err = errno;
+  ::close(fd);
+  if (err != 0) {
+    throw std::runtime_error(path + ": cannot reserve " + std::to_string(size) +
+                             " bytes for the summary: " + Errno(err));
+  }
+}
+
+// Writes text (and a newline) over the reserved file, then cuts it to length.
+void WriteReserved(const std::string& path, const std::string& text) {
+  const std::string data = text + "\n";
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT, 0644);
+  if (fd < 0) throw std::runtime_error(path + ": cannot write the summary file: " + Errno(errno));
+  std::size_t off = 0;
+  int err = 0;
+  while (off < data.size() && err == 0) {
+    const ssize_t n = ::pwrite(fd, data.data() + off, data.size() - off, static_cast<off_t>(off));
+    if (n <= 0) {
+      err = n < 0 ? errno : EIO;
+    } else {
+      off += static_cast<std::size_t>(n);
+    }
+  }
+  if (err == 0 && ::ftruncate(fd, static_cast<off_t>(data.size())) != 0) err = errno;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) throw std::runtime_error(path + ": writing the summary failed: " + Errno(err));
 }
 
 }  // namespace
@@ -84,6 +134,10 @@ int main(int argc, char** argv) {
                  "throttling limit (sched_rt_runtime_us), which otherwise stalls it ~50 ms a second")
       ->check(CLI::Range(-1.0, 10.0))
       ->capture_default_str();
+  app.add_option("--state-resend-ms", options.state_resend_ms,
+                 "Lockstep: re-publish state k this often while command k has not come (0: "
+                 "off), for a lossy link; counted in the summary (state_resends, resent_ticks)")
+      ->capture_default_str();
   app.add_option("--telemetry", telemetry, "Write per-tick telemetry to this CSV file");
   app.add_option("--summary", summary_path, "Also write the JSON summary to this file");
   return stance::bus::RunNode(app, argc, argv, node, "simulator", [&]() -> int {
@@ -115,6 +169,8 @@ int main(int argc, char** argv) {
         sim.nominal_height(), sim.planned_ticks(), timing.c_str(), node.bus.domain,
         node.bus.transport.c_str());
 
+    if (!summary_path.empty()) ReserveFile(summary_path, kSummaryReserve);
+
     // Signals and the 1 Hz stage report on their own thread, off the tick path.
     std::atomic<bool> done{false};
     std::thread watcher([&] {
@@ -144,9 +200,28 @@ int main(int argc, char** argv) {
     sim.PublishReport();
     bus.Stop();
 
-    if (!telemetry.empty()) sim.WriteTelemetryCsv(telemetry);
-    const std::string json = stance::sim::ToJson(summary);
-    if (!summary_path.empty()) WriteText(summary_path, json);
+    // What could not be written is said in the log and in the summary; the run's
+    // verdict stands (the robot was controlled all the same).
+    nlohmann::json write_errors = nlohmann::json::array();
+    if (!telemetry.empty()) {
+      try {
+        sim.WriteTelemetryCsv(telemetry);
+      } catch (const std::runtime_error& e) {
+        // A partial CSV is of no use and holds the space the summary may need.
+        const bool removed = std::remove(telemetry.c_str()) == 0;
+        Log(LogLevel::kError, "%s; the telemetry is lost%s", e.what(),
+            removed ? " (the partial file was removed)" : "");
+        write_errors.push_back({{"file", telemetry}, {"error", e.what()},
+                                {"partial_removed", removed}});
+      }
+    }
+    nlohmann::json j = nlohmann::json::parse(stance::sim::ToJson(summary));
+    j["write_errors"] = write_errors;
+    const nlohmann::json report = nlohmann::json::parse(sim.ReportJson(), nullptr, false);
+    j["log_lines_lost"] = report.is_object() ? report.value("log_lines_lost", std::uint64_t{0})
+                                             : std::uint64_t{0};
+    const std::string json = j.dump();
+    if (!summary_path.empty()) WriteReserved(summary_path, json);
     std::printf("%s\n", json.c_str());
     std::fflush(stdout);
     Log(LogLevel::kInfo, "report %s", sim.ReportJson().c_str());

@@ -10,6 +10,8 @@ Names available to EXPR:
   counters(name)   the stage's exit counters (the last JSON object in its log)
   switches(name)   summary.json's instance switches of a stage, in order
   ticks_near(tick, width=50)   telemetry.csv rows within width ticks of tick
+  rows()           every telemetry.csv row (dicts of strings)
+  first_normal()   index of the first telemetry row with a normal command (mode 0), or None
   os, re, json
 """
 import csv
@@ -78,6 +80,15 @@ def switches(name):
 def ticks_near(tick, width=50):
     with open(os.path.join(logs, "telemetry.csv")) as f:
         return [r for r in csv.DictReader(f) if abs(int(r["tick"]) - tick) <= width]
+
+
+def rows():
+    with open(os.path.join(logs, "telemetry.csv")) as f:
+        return list(csv.DictReader(f))
+
+
+def first_normal():
+    return next((i for i, r in enumerate(rows()) if int(r["mode"]) == 0), None)
 
 
 try:

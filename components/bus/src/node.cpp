@@ -2,6 +2,8 @@
 #include "stance/bus/node.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdarg>
 #include <cstdio>
@@ -157,6 +159,15 @@ LogLevel& LogThreshold() {
   static LogLevel level = LogLevel::kInfo;
   return level;
 }
+// Log lines that could not be written (stderr is the stage's log file; a full
+// disk or a failing device makes the write fail). Counted, never fatal: the
+// stage goes on controlling the robot. The next line that gets through is
+// preceded by one saying how many were lost, and the exit counters
+// (ReportJson) carry the total.
+std::uint64_t g_log_lost = 0;      // under LogMutex
+std::uint64_t g_log_told = 0;      // lost lines already reported in the log
+int g_log_errno = 0;               // of the last failed write
+std::atomic<std::uint64_t> g_log_lost_total{0};
 const char* LevelName(LogLevel l) {
   switch (l) {
     case LogLevel::kDebug:
@@ -192,9 +203,27 @@ void Log(LogLevel level, const char* format, ...) {
   char when[32];
   std::strftime(when, sizeof when, "%H:%M:%S", &local);
   std::lock_guard<std::mutex> lock(LogMutex());
-  std::fprintf(stderr, "%s.%06ld %s %s %s\n", when, ts.tv_nsec / 1000, LogName().c_str(),
-               LevelName(level), text);
-  std::fflush(stderr);
+  if (g_log_lost > g_log_told) {
+    const int n = std::fprintf(stderr, "%s.%06ld %s ERROR %llu log line(s) before this one were "
+                               "lost: writing the log (stderr) failed: %s\n",
+                               when, ts.tv_nsec / 1000, LogName().c_str(),
+                               static_cast<unsigned long long>(g_log_lost - g_log_told),
+                               std::strerror(g_log_errno));
+    if (n >= 0 && std::fflush(stderr) == 0) {
+      g_log_told = g_log_lost;
+    } else {
+      std::clearerr(stderr);
+    }
+  }
+  errno = 0;
+  const int n = std::fprintf(stderr, "%s.%06ld %s %s %s\n", when, ts.tv_nsec / 1000,
+                             LogName().c_str(), LevelName(level), text);
+  if (n < 0 || std::fflush(stderr) != 0 || std::ferror(stderr) != 0) {
+    g_log_errno = errno != 0 ? errno : EIO;
+    ++g_log_lost;
+    g_log_lost_total.store(g_log_lost, std::memory_order_relaxed);
+    std::clearerr(stderr);
+  }
 }
 
 void LogInputSwitch(const RepeatFilter& repeats, const msg::TickHeader& header,
@@ -350,6 +379,7 @@ std::string StageReporter::Json() {
   j["rejected_by_reason"] = by_reason;
   j["tick_jumps"] = r.tick_jumps();
   j["resyncs"] = r.resyncs();
+  j["log_lines_lost"] = g_log_lost_total.load(std::memory_order_relaxed);
   j["compute_us"] = {{"median", r.compute_median_us()},
                      {"p99", r.compute_p99_us()},
                      {"max", r.compute_max_us()},

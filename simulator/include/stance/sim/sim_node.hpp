@@ -103,6 +103,11 @@ struct SimNodeOptions {
   long max_missed = 200;  ///< Consecutive missing commands → controller_lost.
   double start_timeout = 30.0;     ///< [s] for command 0.
   double start_resend_ms = 20.0;   ///< State 0 is re-published this often at startup.
+  /// Lockstep: while command k has not come, state k is re-published this
+  /// often (0: off), for a lossy link: a lost state or command then costs one
+  /// re-send, not the whole command timeout. Actuation answers a repeated state
+  /// it already answered by sending that command again.
+  double state_resend_ms = 0.0;
   bool progress = true;            ///< One log line per simulated second.
   /// Lockstep: idle this fraction of each tick's wall time before publishing
   /// the next state; < 0: automatic (enough to stay under the kernel's RT
@@ -192,6 +197,8 @@ struct SimSummary {
   long duplicate_commands = 0;  ///< A second command for a tick (e.g. answers to state 0 re-sent).
   long rejected_commands = 0;   ///< Non-finite torque, wrong nq, mode not 0/1/2.
   long max_consecutive_missed = 0;
+  long state_resends = 0;   ///< Lockstep: states re-published while waiting (state_resend_ms).
+  long resent_ticks = 0;    ///< Ticks whose state was re-published at least once.
   long overruns = 0;  ///< Realtime: steps that ended after the next period start.
   long normal = 0, fallback = 0, safe = 0;  ///< Modes of the commands applied in time.
   long solver_failures = 0;
