@@ -73,7 +73,28 @@ class ActuationStage {
     const std::uint64_t tick = in.header().tick();
     // An older tick, or one far ahead (a stray sample), is dropped.
     if (!bus::AdmitTick(ticks_, tick, n, "robot_state")) return;
-    if (have_tick_ && tick == tick_ && sent_) return;  // the start-up repeat of tick 0: answered
+    if (have_tick_ && tick == tick_ && !sent_) return;  // not answered yet: its deadline holds
+    if (have_tick_ && tick == tick_ && sent_) {
+      // The same state again: the simulator re-sends a state only while it
+      // waits for its command (tick 0 at its start-up, every 20 ms; any tick with
+      // --state-resend-ms), so command
+      // tick_ did not reach it: lost on the way, or written before the
+      // simulator's reader was matched (the topic is VOLATILE; seen over a lossy
+      // link, where the simulator then waited for command 0 until its start
+      // timeout). Send it again; the simulator takes the first that arrives and
+      // counts the others as duplicates.
+      n.repeats.fetch_add(1, std::memory_order_relaxed);
+      ++resent_;
+      if (resent_ == 1 || resent_ % 1000 == 0) {
+        bus::Log(bus::LogLevel::kWarn,
+                 "tick %llu: the state came again, so its command did not arrive: re-sent "
+                 "(%llu so far)",
+                 static_cast<unsigned long long>(tick), static_cast<unsigned long long>(resent_));
+      }
+      bus::StampPublished(message_.header(), bus::Stage::kActuation);
+      if (out_.Write(message_)) n.outputs.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
     if (have_tick_ && tick > tick_ && !sent_) ++skipped_;  // moved on before tick_ was answered
     have_tick_ = true;
     tick_ = tick;
@@ -243,6 +264,7 @@ class ActuationStage {
   bus::TickGate ticks_;  // of the robot state, which sets the tick
   bool have_tick_ = false, sent_ = false, state_ok_ = false;
   std::uint64_t tick_ = 0, skipped_ = 0;
+  std::uint64_t resent_ = 0;  // commands re-sent for a repeated state
   std::uint32_t timing_ = 0;
   std::int64_t state_taken_ns_ = 0;
   msg::TickHeader state_header_;
