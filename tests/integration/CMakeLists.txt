@@ -84,3 +84,14 @@ stance_launch_test(security_capture 113 150 ${IT}/security_capture.sh)
 foreach(t security_set_stands security_intruder security_access security_capture)
   set_property(TEST integration.${t} APPEND PROPERTY LABELS security retry)
 endforeach()
+
+# Faults with real processes (issue 19, item 4; docs/robustness.md "Faults"),
+# domain offsets 24-26: 5 % loss and 1 ms delay on the netns link
+# (deploy/link-fault: NFQUEUE, this kernel has no netem); the simulator
+# killed and restarted mid-run (stance-launch --restart) while the controller
+# stages run on; the log folder read-only or full before the start, and its
+# disk filling up during a run. They need root (netns, iptables, mount):
+# skipped (77) without.
+stance_launch_test(netns_loss 24 300 ${IT}/netns_loss.sh)
+stance_launch_test(sim_restart 25 300 ${IT}/sim_restart.sh)
+stance_launch_test(logs_unwritable 26 300 ${IT}/logs_unwritable.sh)
