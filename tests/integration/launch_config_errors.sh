@@ -70,6 +70,17 @@ if ! grep -q -- "--security" <<<"$out"; then echo "ok    --security '' turns it 
 out=$(cd "$tmp" && "$PY" "$launch" "$tmp/set.json" --bin /opt/b --logs /tmp/L --dry-run --security mine 2>/dev/null)
 if [ "$(grep -c -- "--security $tmp/mine --identity" <<<"$out")" -eq 2 ]; then echo "ok    --security DIR, relative to the working directory"; else
   echo "FAIL: --security mine: $out"; fails=$((fails + 1)); fi
+# Found by deploy/fuzz-programs (each was a Python traceback, or accepted): exit 2, file and key named.
+expect 2 "set\.json: 'stages\[0\]\.host' must be a host name" '{"stages": [{"name": "sim", "host": ["a"]}]}'
+expect 2 "set\.json: 'duration' must be a positive number of seconds, got Infinity" '{"duration": 1e400, "stages": [{"name": "sim"}]}'
+expect 2 "set\.json: 'stop_timeout' must be a positive number of seconds, got NaN" '{"stop_timeout": NaN, "stages": [{"name": "sim"}]}'
+expect 2 "set\.json: 'env' must be an object of strings \(variable names without '='\)" '{"env": {"A=B": "1"}, "stages": [{"name": "sim"}]}'
+expect 2 "set\.json: 'stages\[0\]\.args\[0\]': a string with a NUL character" '{"stages": [{"name": "sim", "args": ["a\u0000b"]}]}'
+expect 2 "set\.json: the top level \(the set config\) must be an object, got an array" '[{"name": "sim"}]'
+expect 2 "set\.json: 'stages\[1\]' must be an object, got a string" '{"stages": [{"name": "sim"}, "phase1"]}'
+expect 2 "set\.json: JSON nested too deeply" "$(printf '%.0s[' $(seq 1 100000))"
+expect 2 "set\.json:1:13: not UTF-8 text: byte 0xff at offset 12" "$(printf '{"stages": "\xff"}')"
+expect 2 "set\.json: unknown key 'ti\\\\u2028mi' \(allowed" '{"ti\u2028mi": 1, "stages": [{"name": "sim"}]}'
 for f in "$repo"/deploy/sets/*.json; do
   if "$PY" "$launch" "$f" --dry-run --bin /opt/b --logs /tmp/L >/dev/null 2>&1; then echo "ok    $(basename "$f") is valid"
   else echo "FAIL: $f: $("$PY" "$launch" "$f" --dry-run --bin /opt/b --logs /tmp/L 2>&1 >/dev/null)"; fails=$((fails + 1)); fi
