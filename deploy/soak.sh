@@ -5,13 +5,19 @@
 #   deploy/soak.sh MINUTES [--bin DIR] [--domain N] [--out DIR] [--interval S]
 #                  [--threshold-kib K] [--threshold-pct P] [--set FILE]
 #
-# Every --interval seconds (5) it reads VmRSS and VmHWM of the five stages
-# from /proc/PID/status (the pids from the launcher's launch.log). The
+# Every --interval seconds (5) it reads VmRSS and VmHWM (and VmRSS's parts:
+# RssAnon, RssFile, RssShmem) of the five stages from /proc/PID/status (the pids from the launcher's launch.log). The
 # start-up sample is the first one at max(30 s, 10 % of the run) after the
 # simulator found the controller; the end sample is the last one before the
 # simulator exited. Growth = end - start, for VmRSS and for VmHWM. "memory
 # flat" when, for every stage, both growths are at most
-# max(--threshold-kib (1024), --threshold-pct (2) % of the start-up VmRSS).
+# max(--threshold-kib (1024), --threshold-pct (0) % of the start-up VmRSS).
+# 1 MiB: RSS moves in 4 KiB pages and glibc's arenas in 64 KiB steps, so
+# 1 MiB is 16 such steps above noise, while a leak of one 64-byte block a
+# tick (3.7 MiB a minute at 1 kHz) is caught within the first minute and,
+# over 30 min, any leak above about 0.6 bytes a tick. No percentage by
+# default: the simulator's 634 MiB (per-tick arrays reserved for the whole
+# run at its start) would make 2 % a 12 MiB allowance.
 # It also reports the launcher's and the simulator's numbers (verdict, late
 # commands, missed ticks, solver failures, safe and fallback ticks, overruns),
 # the controller stages' exit counters, and late commands / missed ticks per
@@ -28,11 +34,11 @@
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/.." && pwd)
-usage() { sed -n '2,27p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,33p' "$0" | sed 's/^# \{0,1\}//'; }
 bad() { echo "soak: $*" >&2; echo "soak: try --help" >&2; exit 2; }
 is_num() { [[ $1 =~ ^[0-9]+([.][0-9]+)?$ ]]; }
 
-minutes="" bin="$repo/build/bin" domain=95 out="" interval=5 th_kib=1024 th_pct=2
+minutes="" bin="$repo/build/bin" domain=95 out="" interval=5 th_kib=1024 th_pct=0
 set_file="$repo/deploy/sets/local-realtime.json"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -85,7 +91,8 @@ def say(msg):
 
 
 def status(pid):
-    """VmRSS, VmHWM [KiB] of pid, or None when it is gone (or is not a stance stage)."""
+    """VmRSS, VmHWM, RssAnon, RssFile, RssShmem [KiB] of pid, or None when it is gone
+    (or is not a stance stage)."""
     try:
         with open("/proc/%d/cmdline" % pid, "rb") as f:
             if b"stance-" not in f.read():
@@ -94,10 +101,10 @@ def status(pid):
             text = f.read()
     except OSError:
         return None
-    v = dict(re.findall(r"^(VmRSS|VmHWM):\s+(\d+) kB", text, re.M))
+    v = dict(re.findall(r"^(VmRSS|VmHWM|RssAnon|RssFile|RssShmem):\s+(\d+) kB", text, re.M))
     if "VmRSS" not in v:
         return None
-    return int(v["VmRSS"]), int(v["VmHWM"])
+    return tuple(int(v.get(k, -1)) for k in ("VmRSS", "VmHWM", "RssAnon", "RssFile", "RssShmem"))
 
 
 cmd = [sys.executable, os.path.join(repo, "deploy", "stance-launch"), set_file,
@@ -128,7 +135,8 @@ STARTED = re.compile(r"started (\S+) \(pid (\d+)\)")
 next_sample, next_progress = t0, t0 + 60.0
 rows = open(os.path.join(out, "rss.csv"), "w", newline="")
 w = csv.writer(rows)
-w.writerow(["t_s", "sim_s", "stage", "pid", "vmrss_kib", "vmhwm_kib"])
+w.writerow(["t_s", "sim_s", "stage", "pid", "vmrss_kib", "vmhwm_kib", "rssanon_kib", "rssfile_kib",
+            "rssshmem_kib"])
 while True:
     done = launcher.poll() is not None
     now = time.monotonic()
@@ -151,9 +159,9 @@ while True:
             if name in pids:
                 st = status(pids[name])
                 if st is not None:
-                    samples.append((t, sim_s, name, st[0], st[1]))
+                    samples.append((t, sim_s, name) + st)
                     w.writerow(["%.1f" % t, "" if sim_s is None else "%.1f" % sim_s, name,
-                                pids[name], st[0], st[1]])
+                                pids[name]] + list(st))
         rows.flush()
     if now >= next_progress:
         next_progress += 60.0
@@ -219,6 +227,10 @@ for name in STAGES:
         "start_vmrss_kib": a[3], "end_vmrss_kib": b[3], "vmrss_growth_kib": b[3] - a[3],
         "max_vmrss_kib": max(s[3] for s in after),
         "start_vmhwm_kib": a[4], "end_vmhwm_kib": b[4], "vmhwm_growth_kib": b[4] - a[4],
+        # Where VmRSS grew: heap and stacks (anon), mapped files, shared memory
+        # (Fast DDS's shm segments: pages count once a process touched them).
+        "rssanon_growth_kib": b[5] - a[5], "rssfile_growth_kib": b[6] - a[6],
+        "rssshmem_growth_kib": b[7] - a[7],
         "threshold_kib": round(limit, 1),
     })
     # Least-squares slope of VmRSS after start-up [KiB/min].
@@ -323,16 +335,17 @@ def mib(k):
 
 
 md = ["# Soak %s, %g min, %s (%d CPUs)" % (started_at, minutes, report["host"], os.cpu_count()), "",
-      "| process | VmRSS first | VmRSS at %.0f s | VmRSS end | growth | VmHWM growth | slope | limit | memory |"
-      % warm, "|---|---|---|---|---|---|---|---|---|"]
+      "| process | VmRSS first | VmRSS at %.0f s | VmRSS end | growth | of it anon / file / shmem | VmHWM growth | slope | limit | memory |"
+      % warm, "|---|---|---|---|---|---|---|---|---|---|"]
 for name in STAGES:
     p = procs.get(name, {})
     if "start_vmrss_kib" not in p:
-        md.append("| %s | - | - | - | - | - | - | - | %s |" % (name, p.get("verdict", "no samples")))
+        md.append("| %s | - | - | - | - | - | - | - | - | %s |" % (name, p.get("verdict", "no samples")))
         continue
-    md.append("| %s | %s MiB | %s MiB | %s MiB | %+d KiB | %+d KiB | %s KiB/min | %.0f KiB | %s |" % (
+    md.append("| %s | %s MiB | %s MiB | %s MiB | %+d KiB | %+d / %+d / %+d KiB | %+d KiB | %s KiB/min | %.0f KiB | %s |" % (
         name, mib(p["first_vmrss_kib"]), mib(p["start_vmrss_kib"]), mib(p["end_vmrss_kib"]),
-        p["vmrss_growth_kib"], p["vmhwm_growth_kib"], p["vmrss_slope_kib_per_min"],
+        p["vmrss_growth_kib"], p["rssanon_growth_kib"], p["rssfile_growth_kib"],
+        p["rssshmem_growth_kib"], p["vmhwm_growth_kib"], p["vmrss_slope_kib_per_min"],
         p["threshold_kib"], p["verdict"]))
 sm = report["summary"]
 md += ["", "Simulator: verdict %s, %s ticks, real-time factor %s, late commands %s, missed ticks %s "

@@ -58,6 +58,20 @@ stance_launch_test(drive_timeout 17 120 ${IT}/drive_timeout.sh)
 # The paper's Fig. 5 and Table I, in process and on the set (issue 17).
 stance_launch_test(reproduce_paper 18 600 ${IT}/reproduce_paper.sh)
 
+# Soak (issue 19, item 5): deploy/soak.sh on the realtime set for
+# STANCE_SOAK_MINUTES (1; 0 skips): it ran, its report exists, the robot stood.
+# Domain offset 30. The memory verdict is printed, not asserted (1 min is noisy).
+stance_launch_test(soak 30 300 ${IT}/soak.sh)
+set_property(TEST integration.soak APPEND PROPERTY LABELS soak)
+
+# Every input program on mutated files (issue 19, item 1; deploy/fuzz-programs):
+# 300 each here (at most 25 s a program, about 2 min on a loaded 2-core VM;
+# the JSON lines say how many ran), 10^4 by hand (docs/robustness.md). No DDS.
+add_test(NAME integration.fuzz_programs
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/fuzz-programs --count 300 --max-seconds 25 --jobs 2
+    --bin ${STANCE_NODE_BIN} --out ${CMAKE_CURRENT_BINARY_DIR}/fuzz-programs)
+set_tests_properties(integration.fuzz_programs PROPERTIES TIMEOUT 300 LABELS "integration;fuzz")
+
 # Hostile samples (issue 18, item 3): a rogue writer at strength 10⁶ on each
 # control topic for 1 s (stance-inject); no crash, no NaN torque, safe while
 # it owns the topic, normal after, the robot stands.
