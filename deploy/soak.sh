@@ -8,8 +8,8 @@
 # Every --interval seconds (5) it reads VmRSS and VmHWM (and VmRSS's parts:
 # RssAnon, RssFile, RssShmem) of the five stages from /proc/PID/status (the pids from the launcher's launch.log). The
 # start-up sample is the first one at max(30 s, 10 % of the run) after the
-# simulator found the controller; the end sample is the last one before the
-# simulator exited. Growth = end - start, for VmRSS and for VmHWM. "memory
+# simulator found the controller; the end sample is the last one while it
+# still stepped (before it writes its telemetry and summary). Growth = end - start, for VmRSS and for VmHWM. "memory
 # flat" when, for every stage, both growths are at most
 # max(--threshold-kib (1024), --threshold-pct (0) % of the start-up VmRSS).
 # 1 MiB: RSS moves in 4 KiB pages and glibc's arenas in 64 KiB steps, so
@@ -207,13 +207,17 @@ for c in L.get("crashed", []):
 
 # Start-up sample: the first at max(30 s, 10 % of the run) of simulated wall time.
 warm = max(30.0, 0.1 * duration)
+t_ticks = S.get("wall_s") if isinstance(S.get("wall_s"), (int, float)) else duration
 procs = {}
 for name in STAGES:
     mine = [s for s in samples if s[2] == name and s[1] is not None]
     stage_rec = next((x for x in L.get("stages", []) if x.get("name") == name), {})
     rec = {"pid": pids.get(name), "samples": len(mine), "exit_code": stage_rec.get("exit_code"),
            "signal": stage_rec.get("signal_name"), "crashed": stage_rec.get("crashed")}
-    after = [s for s in mine if s[1] >= warm]
+    # The end sample: the last one while the simulator still ticked (its wall_s
+    # counts from about when the launcher saw it find the controller); after
+    # that it builds its telemetry CSV and summary, +14 MiB for 30 min.
+    after = [s for s in mine if warm <= s[1] <= t_ticks]
     if len(after) < 2:
         rec["verdict"] = "too short"
         findings.append("%s: fewer than 2 samples after start-up (%g s)" % (name, warm))
