@@ -5,13 +5,17 @@
 #   deploy/soak.sh MINUTES [--bin DIR] [--domain N] [--out DIR] [--interval S]
 #                  [--threshold-kib K] [--threshold-pct P] [--set FILE]
 #
-# Every --interval seconds (5) it reads VmRSS and VmHWM (and VmRSS's parts:
-# RssAnon, RssFile, RssShmem) of the five stages from /proc/PID/status (the pids from the launcher's launch.log). The
-# start-up sample is the first one at max(30 s, 10 % of the run) after the
-# simulator found the controller; the end sample is the last one while it
-# still stepped (before it writes its telemetry and summary). Growth = end - start, for VmRSS and for VmHWM. "memory
-# flat" when, for every stage, both growths are at most
-# max(--threshold-kib (1024), --threshold-pct (0) % of the start-up VmRSS).
+# Every --interval seconds (5) it reads VmRSS, VmHWM and VmRSS's parts
+# (RssAnon, RssFile, RssShmem) of the five stages from /proc/PID/status (the
+# pids from the launcher's launch.log). The start-up sample is the first one
+# at max(30 s, 10 % of the run) after the simulator found the controller; the
+# end sample is the last one while it still stepped (before it writes its
+# telemetry and summary). Growth = end - start. "memory flat" when, for
+# every stage, the private part (RssAnon + RssFile) grew by at most
+# max(--threshold-kib (1024), --threshold-pct (0) % of the start-up VmRSS),
+# the shared part (RssShmem) by at most the Fast DDS shm segment_size of the
+# set's QoS (2 MiB: a segment's pages count once touched, and its buffers go
+# round the whole segment in time), and VmHWM by at most the sum of both.
 # 1 MiB: RSS moves in 4 KiB pages and glibc's arenas in 64 KiB steps, so
 # 1 MiB is 16 such steps above noise, while a leak of one 64-byte block a
 # tick (3.7 MiB a minute at 1 kHz) is caught within the first minute and,
@@ -34,7 +38,7 @@
 set -u
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/.." && pwd)
-usage() { sed -n '2,33p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,37p' "$0" | sed 's/^# \{0,1\}//'; }
 bad() { echo "soak: $*" >&2; echo "soak: try --help" >&2; exit 2; }
 is_num() { [[ $1 =~ ^[0-9]+([.][0-9]+)?$ ]]; }
 
@@ -207,6 +211,17 @@ for c in L.get("crashed", []):
 
 # Start-up sample: the first at max(30 s, 10 % of the run) of simulated wall time.
 warm = max(30.0, 0.1 * duration)
+# The set's QoS file (its "qos", else the nodes' default) and its largest shm segment_size.
+try:
+    set_cfg = json.load(open(set_file))
+    qos_file = os.path.join(os.path.dirname(os.path.abspath(set_file)), set_cfg["qos"]) \
+        if isinstance(set_cfg.get("qos"), str) else os.path.join(repo, "deploy", "qos",
+                                                                  "stance_profiles.xml")
+    sizes = [int(x) for x in re.findall(r"<segment_size>\s*(\d+)\s*</segment_size>",
+                                        open(qos_file).read())]
+    shm_kib = max(sizes) / 1024.0 if sizes else 0.0
+except (OSError, ValueError):
+    qos_file, shm_kib = None, 0.0
 t_ticks = S.get("wall_s") if isinstance(S.get("wall_s"), (int, float)) else duration
 procs = {}
 for name in STAGES:
@@ -243,11 +258,20 @@ for name in STAGES:
     den = sum((x - mx) ** 2 for x in xs)
     rec["vmrss_slope_kib_per_min"] = round(sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / den, 2) \
         if den > 0 else None
-    flat = rec["vmrss_growth_kib"] <= limit and rec["vmhwm_growth_kib"] <= limit
+    # Private memory (anon + file) against the limit; shared memory against the
+    # Fast DDS shm segment size: a segment's pages count in RssShmem once the
+    # process touched them, and its buffers go round the whole segment in time.
+    private = rec["rssanon_growth_kib"] + rec["rssfile_growth_kib"]
+    shm = rec["rssshmem_growth_kib"]
+    rec["private_growth_kib"] = private
+    flat = private <= limit and shm <= shm_kib and \
+        rec["vmhwm_growth_kib"] <= limit + max(0, shm)
     rec["verdict"] = "flat" if flat else "grew"
     if not flat:
-        findings.append("%s: memory grew after start-up: VmRSS %+d KiB, VmHWM %+d KiB (limit %.0f KiB)"
-                        % (name, rec["vmrss_growth_kib"], rec["vmhwm_growth_kib"], limit))
+        findings.append("%s: memory grew after start-up: VmRSS %+d KiB (anon + file %+d, shmem %+d), "
+                        "VmHWM %+d KiB (limits %.0f KiB, shmem %.0f KiB)"
+                        % (name, rec["vmrss_growth_kib"], private, shm, rec["vmhwm_growth_kib"],
+                           limit, shm_kib))
     c = stage_rec.get("counters")
     if isinstance(c, dict):
         rec["counters"] = {k: c.get(k) for k in ("inputs", "outputs", "stale", "mismatched",
@@ -290,9 +314,11 @@ report = {
     "started_at": started_at, "host": socket.gethostname(), "cpus": os.cpu_count(),
     "load_avg_at_end": [round(x, 2) for x in load_avg] if load_avg else None,
     "command": cmd, "minutes": minutes, "interval_s": interval, "startup_s": warm,
-    "threshold": {"kib": th_kib, "pct_of_start_vmrss": th_pct,
-                  "rule": "VmRSS and VmHWM growth after start-up <= max(%g KiB, %g %% of the start-up VmRSS)"
-                  % (th_kib, th_pct)},
+    "threshold": {"kib": th_kib, "pct_of_start_vmrss": th_pct, "shmem_kib": shm_kib,
+                  "rule": "growth after start-up of RssAnon + RssFile <= max(%g KiB, %g %% of the "
+                          "start-up VmRSS), of RssShmem <= %g KiB (the Fast DDS shm segment_size "
+                          "of %s), of VmHWM <= the first limit + the RssShmem growth"
+                  % (th_kib, th_pct, shm_kib, os.path.relpath(qos_file, repo) if qos_file else "-")},
     "launcher_exit": launch_rc, "wall_min": round(wall / 60.0, 2),
     "summary": {k: S.get(k) for k in keys if k in S},
     "processes": procs, "late_per_minute": per_min,
@@ -307,21 +333,27 @@ if shutil.which("gnuplot") and samples:
     dat = os.path.join(out, "rss.dat")
     with open(dat, "w") as f:
         for name in STAGES:
-            f.write("# %s\n" % name)
-            for s in samples:
-                if s[2] == name and s[1] is not None:
-                    f.write("%.1f %.3f %.3f\n" % (s[1] / 60.0, s[3] / 1024.0, s[4] / 1024.0))
+            f.write("# %s: minutes, VmRSS MiB, VmHWM MiB, VmRSS - first sample KiB\n" % name)
+            mine = [s for s in samples if s[2] == name and s[1] is not None]
+            for s in mine:
+                f.write("%.1f %.3f %.3f %d\n" % (s[1] / 60.0, s[3] / 1024.0, s[4] / 1024.0,
+                                                 s[3] - mine[0][3]))
             f.write("\n\n")
     png = os.path.join(out, "rss.png")
     gp = ('if (strstrt(GPVAL_TERMINALS, "pngcairo") > 0) { set terminal pngcairo size 1400,800 '
           'enhanced font "Sans,10" } else { set terminal png size 1400,800 }\n'
           'set output "%s"\nset grid\nset key outside right top noenhanced\n'
-          'set title "stance soak: VmRSS per process (%g min, realtime set)" noenhanced\n'
-          'set xlabel "minutes since the simulator found the controller"\nset ylabel "VmRSS [MiB]"\n'
-          'set arrow from %g, graph 0 to %g, graph 1 nohead dt 2\n'
+          'set multiplot layout 2,1 title "stance soak: memory per process (%g min, realtime set); '
+          'dashed: the start-up sample" noenhanced\n'
+          'set arrow 1 from %g, graph 0 to %g, graph 1 nohead dt 2\n'
+          'set title "VmRSS [MiB], log scale"\nset logscale y\nset ylabel "MiB"\n'
           'plot ' % (png, minutes, warm / 60.0, warm / 60.0) +
           ", ".join('"%s" index %d using 1:2 with lines lw 2 title "%s"' % (dat, i, n)
-                    for i, n in enumerate(STAGES)) + "\n")
+                    for i, n in enumerate(STAGES)) + "\n" +
+          'unset logscale y\nset title "VmRSS growth since the first sample [KiB]"\nset ylabel "KiB"\n'
+          'set xlabel "minutes since the simulator found the controller"\n'
+          'plot ' + ", ".join('"%s" index %d using 1:4 with steps lw 2 title "%s"' % (dat, i, n)
+                              for i, n in enumerate(STAGES)) + "\nunset multiplot\n")
     r = subprocess.run(["gnuplot"], input=gp, universal_newlines=True,
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     if r.returncode != 0 or not os.path.isfile(png):
