@@ -228,6 +228,29 @@ TEST(RobotDescriptionErrors, ImpossibleInertiaNamesTheLink) {
       {"link 'odd'", "triangle"});
 }
 
+// Finite but absurd mass properties (damaged files, deploy/fuzz-programs):
+// refused by name before Simbody sees them (it threw its own exception, an
+// "internal error" of stance-stand, on 21 of 6325 mutated URDFs).
+TEST(RobotDescriptionErrors, AbsurdInertiaAndOffsetsNameTheLink) {
+  ExpectError(
+      TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="huge"/></joint>
+  <link name="huge"><inertial><mass value="1"/><inertia ixx="1e308" ixy="0" ixz="0" iyy="1e308" iyz="0" izz="1e308"/></inertial></link>)"),
+      {"link 'huge'", "inertia entry", "beyond"});
+  ExpectError(
+      TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="far"/></joint>
+  <link name="far"><inertial><origin xyz="0 1e5 0"/><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)"),
+      {"link 'far' <inertial>", "1000 m"});
+  // Far through a fixed joint: the centre of mass is far from its body's frame.
+  ExpectError(
+      TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="away"/><origin xyz="1e6 0 0"/></joint>
+  <link name="away"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)"),
+      {"link 'away' <inertial>", "centre of mass"});
+  ExpectError(
+      TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="dense"/></joint>
+  <link name="dense"><inertial><mass value="1e9"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)"),
+      {"link 'dense'", "mass"});
+}
+
 TEST(RobotDescriptionErrors, PlanarJointIsUnsupported) {
   ExpectError(TinyUrdf("", "planar"), {"joint 'j1'", "planar"});
 }

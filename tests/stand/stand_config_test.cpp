@@ -1,6 +1,9 @@
 // StandConfig: the JSON format of docs/stand-config.md; errors name the key.
 #include "stance/stand/stand_config.hpp"
 
+#include "stance/model/robot_description.hpp"
+#include "stance/stand/robot_setup.hpp"
+
 #include <gtest/gtest.h>
 
 namespace stance::stand {
@@ -14,6 +17,26 @@ void ExpectError(const std::string& json, const std::string& needle) {
     EXPECT_NE(std::string(e.what()).find("c.json"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
   }
+}
+
+// An error of the URDF a config names is reported against the config and
+// the key that led there (deploy/fuzz-programs: it named only the URDF).
+TEST(RobotSetup, AModelErrorOfTheConfigsUrdfNamesTheConfigAndItsKey) {
+  const std::string dir = STANCE_SOURCE_DIR "/deploy/robots";
+  const auto expect = [&](const std::string& json, const std::string& prefix,
+                          const std::string& needle) {
+    try {
+      RobotSetup setup(ParseStandConfig(json, "my.json", dir));
+      FAIL() << "no ModelError for " << json;
+    } catch (const model::ModelError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(prefix, 0), 0u) << what;
+      EXPECT_NE(what.find(needle), std::string::npos) << what;
+    }
+  };
+  expect(R"({"model": "quadruped.urdf", "feet": {"links": ["LF_foot", "LH_foot", "RF_foot", "nope"]}})",
+         "my.json: feet.links: ", "link 'nope': foot link not found");
+  expect(R"({"model": "no_such.urdf"})", "my.json: model: ", "cannot open the file");
 }
 
 TEST(StandConfig, DefaultConfigIsOurQuadruped) {

@@ -32,7 +32,14 @@ Model::Model(RobotDescription description) : description_(std::move(description)
   if (description_.bodies.empty()) {
     throw ModelError(description_.source, "", "the description has no bodies");
   }
-  simbody_ = std::make_unique<Simbody>(description_);
+  try {
+    simbody_ = std::make_unique<Simbody>(description_);
+  } catch (const SimTK::Exception::Base& e) {
+    // The description's checks come first; what Simbody still refuses (an
+    // inertia it finds invalid after shifting) is the model's error all the same.
+    throw ModelError(description_.source, "",
+                     std::string("Simbody refused the model: ") + e.getMessageText());
+  }
   const Index n = nq();
   lower_.resize(n);
   upper_.resize(n);

@@ -19,6 +19,12 @@ namespace stance::model {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The largest link mass [kg], inertia entry [kg·m²] and inertial offset [m]
+// accepted: far beyond any legged robot's (a 1000 kg link 10 m long has
+// about 10⁴ kg·m²), far below where summing and shifting links loses digits.
+constexpr double kMaxLinkMass = 1e6;
+constexpr double kMaxLinkInertia = 1e7;
+constexpr double kMaxOffset = 1e3;
 
 std::string Compose(const std::string& source, const std::string& element,
                     const std::string& message) {
@@ -148,6 +154,20 @@ class Builder {
     Matrix3 I;
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
     if (!I.allFinite()) Fail(element, "inertia is not finite");
+    // Finite but absurd values (a damaged file: 1e37 kg·m²) overflow or lose
+    // every digit when the links of a body are summed and shifted, and
+    // Simbody then refuses the body with an exception of its own.
+    if (in.mass > kMaxLinkMass) {
+      Fail(element, "mass " + Num(in.mass) + " kg is beyond " + Num(kMaxLinkMass) + " kg");
+    }
+    if (I.cwiseAbs().maxCoeff() > kMaxLinkInertia) {
+      Fail(element, "inertia entry " + Num(I.cwiseAbs().maxCoeff()) + " kg·m² is beyond " +
+                        Num(kMaxLinkInertia) + " kg·m²");
+    }
+    const urdf::Vector3& o = in.origin.position;
+    if (std::max({std::abs(o.x), std::abs(o.y), std::abs(o.z)}) > kMaxOffset) {
+      Fail(element + " <inertial>", "origin is more than " + Num(kMaxOffset) + " m from the link");
+    }
     if (in.mass == 0.0) {
       if (I.norm() > 0.0) {
         out_.warnings.push_back(element + ": mass 0 with a non-zero inertia; inertia ignored");
@@ -162,6 +182,10 @@ class Builder {
     // Evaluated as a new matrix, as before the body checks: the same bits.
     const Matrix3 I_B = X_BI.linear() * I * X_BI.linear().transpose();
     part.c = X_BI.translation();
+    if (part.c.cwiseAbs().maxCoeff() > kMaxOffset) {  // through the fixed joints to the body
+      Fail(element + " <inertial>", "its centre of mass is more than " + Num(kMaxOffset) +
+                                        " m from its body's frame");
+    }
     part.I_B = I_B;
     Vector3 moments;
     part.physical = InertiaDefect(I, &moments).empty();
@@ -297,6 +321,10 @@ class Builder {
         body.inertia_com_B = sum.inertia_origin -
                              sum.m * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
         body.inertia_com_B = 0.5 * (body.inertia_com_B + body.inertia_com_B.transpose()).eval();
+        if (!body.com_B.allFinite() || !body.inertia_com_B.allFinite()) {
+          Fail("link '" + body.link + "'", "the mass properties of the links fixed to it do not "
+                                           "sum to finite numbers");
+        }
         ReportPointMasses(body, dropped[b], light);
         CheckInertia(body, body_mass[b] < light);
       } else {

@@ -19,12 +19,20 @@ SimTK::Transform ToTransform(const Isometry3& X) {
   return SimTK::Transform(ToRotation(X.linear()), ToSimTK(X.translation()));
 }
 
-SimTK::Body::Rigid ToBody(const BodyDescription& body) {
+/// Simbody checks the mass properties itself and throws its own exception;
+/// the description's checks should have caught the body first, so one that
+/// gets here is still reported as the model's error, naming the link.
+SimTK::Body::Rigid ToBody(const RobotDescription& description, const BodyDescription& body) {
   const Vector3& c = body.com_B;
   const Matrix3 I_o =
       body.inertia_com_B + body.mass * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
-  const SimTK::Inertia inertia(I_o(0, 0), I_o(1, 1), I_o(2, 2), I_o(0, 1), I_o(0, 2), I_o(1, 2));
-  return SimTK::Body::Rigid(SimTK::MassProperties(body.mass, ToSimTK(c), inertia));
+  try {
+    const SimTK::Inertia inertia(I_o(0, 0), I_o(1, 1), I_o(2, 2), I_o(0, 1), I_o(0, 2), I_o(1, 2));
+    return SimTK::Body::Rigid(SimTK::MassProperties(body.mass, ToSimTK(c), inertia));
+  } catch (const SimTK::Exception::Base& e) {
+    throw ModelError(description.source, "link '" + body.link + "'",
+                     std::string("Simbody refused its mass properties: ") + e.getMessageText());
+  }
 }
 
 }  // namespace
@@ -34,7 +42,8 @@ std::vector<SimTK::MobilizedBodyIndex> AddBodies(const RobotDescription& descrip
   std::vector<SimTK::MobilizedBodyIndex> index;
   index.reserve(description.bodies.size());
   const SimTK::MobilizedBody::Free base(matter.updGround(), SimTK::Transform(),
-                                        ToBody(description.bodies.at(0)), SimTK::Transform());
+                                        ToBody(description, description.bodies.at(0)),
+                                        SimTK::Transform());
   index.push_back(base.getMobilizedBodyIndex());
   for (std::size_t k = 0; k < description.joints.size(); ++k) {
     const JointDescription& joint = description.joints[k];
@@ -51,10 +60,10 @@ std::vector<SimTK::MobilizedBodyIndex> AddBodies(const RobotDescription& descrip
     const SimTK::Transform X_PF = ToTransform(joint.X_PJ * X_JM);
     const SimTK::Transform X_BM = ToTransform(X_JM);
     if (prismatic) {
-      const SimTK::MobilizedBody::Slider m(parent, X_PF, ToBody(body), X_BM);
+      const SimTK::MobilizedBody::Slider m(parent, X_PF, ToBody(description, body), X_BM);
       index.push_back(m.getMobilizedBodyIndex());
     } else {
-      const SimTK::MobilizedBody::Pin m(parent, X_PF, ToBody(body), X_BM);
+      const SimTK::MobilizedBody::Pin m(parent, X_PF, ToBody(description, body), X_BM);
       index.push_back(m.getMobilizedBodyIndex());
     }
   }

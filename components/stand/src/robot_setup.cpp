@@ -14,12 +14,27 @@
 namespace stance::stand {
 namespace {
 
+/// The URDF as the config says. An error of a URDF that a config file
+/// named is reported against the config too, with the key that led there:
+/// "a.json: feet.links: robot.urdf: link 'X': foot link not found in the
+/// model", or "a.json: model: robot.urdf: cannot open the file".
 model::Model LoadModel(const StandConfig& c) {
   model::LoadOptions options;
   options.feet = c.feet;
   options.inertia_policy = c.inertia_policy;
   options.max_repair_change = c.max_repair_change;
-  return model::Model::FromUrdfFile(c.model_path, options);
+  try {
+    return model::Model::FromUrdfFile(c.model_path, options);
+  } catch (const model::ModelError& e) {
+    // Only for a config file: stance-stand --urdf's defaults have none.
+    if (c.source.empty() || c.source == c.model_path || c.source.rfind("defaults for ", 0) == 0) {
+      throw;
+    }
+    const std::string what = e.what();
+    const bool about_feet = what.find("foot") != std::string::npos;
+    const char* key = !about_feet ? "model" : c.feet.links.empty() ? "feet" : "feet.links";
+    throw model::ModelError(c.source, key, what);
+  }
 }
 
 /// The SRDF's group state (when the config names one), then the config's own

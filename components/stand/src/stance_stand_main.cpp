@@ -146,7 +146,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "stance-stand: %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "stance-stand: %s: internal error: %s\n", config_path.c_str(), e.what());
+    // The input in use: --urdf replaces the config's model (and the config
+    // is then only read when given).
+    const std::string& input = urdf.empty() ? config_path : urdf;
+    std::fprintf(stderr, "stance-stand: %s: internal error: %s\n", input.c_str(), e.what());
     return 1;
   }
   std::printf("%s\n", stance::stand::ToJson(report).c_str());
