@@ -13,6 +13,7 @@
 
 #include "bus_test_support.hpp"
 #include "clean_shm.hpp"
+#include "test_domain.hpp"
 
 namespace stance::bus {
 namespace {
@@ -23,7 +24,7 @@ const std::string kFailoverQos = STANCE_SOURCE_DIR "/deploy/qos/stance_failover.
 }  // namespace
 
 namespace testing {
-const int kTestDomain = 32;
+const int kTestDomain = stance::testing::TestDomain(32);  // STANCE_TEST_DOMAIN_BASE shifts it
 }  // namespace testing
 
 namespace {

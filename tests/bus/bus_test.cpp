@@ -11,6 +11,7 @@
 
 #include "bus_test_support.hpp"
 #include "clean_shm.hpp"
+#include "test_domain.hpp"
 
 #include <atomic>
 #include <chrono>
@@ -27,7 +28,7 @@ const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing
 }  // namespace
 
 namespace testing {
-const int kTestDomain = 31;
+const int kTestDomain = stance::testing::TestDomain(31);  // STANCE_TEST_DOMAIN_BASE shifts it
 }  // namespace testing
 
 namespace {

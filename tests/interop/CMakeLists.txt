@@ -58,9 +58,13 @@ add_test(NAME interop.cyclone_echo_bad_type COMMAND ${ECHO} --type Nonsense)
 set_tests_properties(interop.cyclone_echo_bad_type PROPERTIES WILL_FAIL TRUE)
 
 # Nobody publishes on domain 91: the reader must give up with exit code 1.
+# Domains 90 and 91 shift by $STANCE_TEST_DOMAIN_BASE - 40, as the
+# integration tests' do (tests/integration/lib.sh).
 add_test(NAME interop.cyclone_echo_timeout
   COMMAND ${CMAKE_COMMAND} -E env CYCLONEDDS_URI=file://${CYCLONE_XML}
-          ${CMAKE_CURRENT_SOURCE_DIR}/exit_code.sh 1 ${ECHO} --domain 91 --count 1 --timeout 1)
+          ${CMAKE_CURRENT_SOURCE_DIR}/exit_code.sh 1 bash -c
+          "exec \"\$0\" --domain \$((91 + \${STANCE_TEST_DOMAIN_BASE:-40} - 40)) --count 1 --timeout 1"
+          ${ECHO})
 set_tests_properties(interop.cyclone_echo_timeout PROPERTIES TIMEOUT 20)
 
 # Fast DDS writer → Cyclone reader on domain 90 (no other test uses it). The

@@ -8,6 +8,8 @@
 # Logs and the JSON lines stay in OUT_DIR.
 set -u
 echo_bin=$1 pub_bin=$2 cyclone_xml=$3 fastdds_xml=$4 domain=$5 out=$6
+# Shifted by $STANCE_TEST_DOMAIN_BASE - 40, as tests/integration/lib.sh does.
+domain=$(( domain + ${STANCE_TEST_DOMAIN_BASE:-40} - 40 ))
 samples=20       # the reader stops after this many
 min_samples=10   # the check needs at least this many matching the pattern
 reader_timeout=20

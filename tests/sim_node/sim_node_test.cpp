@@ -15,6 +15,7 @@
 #include <string>
 
 #include "fake_actuation.hpp"
+#include "test_domain.hpp"
 #include "stance/core/allocation_counter.hpp"
 #include "stance/stand/robot_setup.hpp"
 #include "stance/stand/stand_config.hpp"
@@ -37,7 +38,7 @@ stand::StandConfig Config(double duration) {
 
 bus::BusOptions BusOn(int domain) {
   bus::BusOptions o;
-  o.domain = domain;
+  o.domain = stance::testing::TestDomain(domain);  // STANCE_TEST_DOMAIN_BASE shifts it
   o.name = "stance/test-sim";
   return o;
 }
@@ -65,7 +66,7 @@ struct Rig {
         setup(config),
         sim_bus(BusOn(domain)),
         node(config, sim_bus, options),
-        fake(domain, setup, torques, std::move(policy)) {}
+        fake(stance::testing::TestDomain(domain), setup, torques, std::move(policy)) {}
 
   SimSummary Go(const std::function<bool()>& stop = {}) {
     const auto t0 = std::chrono::steady_clock::now();
