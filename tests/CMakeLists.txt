@@ -6,9 +6,15 @@ include(GoogleTest)
 # that measure timing on the bus, which other tests running beside them
 # disturb; RETRY (label "retry") for the timing-sensitive failover ones that
 # deploy/run-tests.sh gives a second attempt (docs/benchmarks.md, "Flaky tests").
+#
+# Every such binary is a dependency of the target stance-unit-tests (what
+# deploy/sanitize.sh builds: the unit tests without the programs of the
+# launched sets).
+add_custom_target(stance-unit-tests)
 function(stance_add_test name)
   cmake_parse_arguments(ARG "SERIAL;RETRY" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  add_dependencies(stance-unit-tests ${name})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   set(properties TIMEOUT 300)
   if(ARG_SERIAL)

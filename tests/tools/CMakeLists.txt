@@ -1,9 +1,17 @@
 # Command-line behaviour of stance-solve and stance-bench: outputs, exit codes, error messages.
 set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
 set(DATA ${CMAKE_SOURCE_DIR}/tests/data)
+# Label "cli"; the programs they run are dependencies of the target
+# stance-cli-tests (deploy/sanitize.sh builds it beside stance-unit-tests).
 function(stance_cli_test name code out_re err_re)
   add_test(NAME ${name} COMMAND ${EXPECT} ${code} "${out_re}" "${err_re}" -- ${ARGN})
+  set_tests_properties(${name} PROPERTIES LABELS cli)
 endfunction()
+add_custom_target(stance-cli-tests)
+add_dependencies(stance-cli-tests stance-solve stance-drive stance-estimator)
+if(TARGET stance-bench)
+  add_dependencies(stance-cli-tests stance-bench)
+endif()
 
 set(SOLVE $<TARGET_FILE:stance-solve>)
 stance_cli_test(stance_solve.help 0 "Usage:.*SUBCOMMAND" "" ${SOLVE} --help)

@@ -20,6 +20,23 @@ void __libc_free(void*);
 }
 // NOLINTEND(bugprone-reserved-identifier)
 
+// Under ASan or TSan (deploy/sanitize.sh) the sanitizer owns malloc: forwarding
+// to glibc's entry points would hand sanitizer-tracked pointers to glibc's
+// free and back. There the C allocator is left to the sanitizer and counted
+// through its allocation hook, which sees the same calls (malloc, calloc,
+// realloc, the memalign family, and operator new through malloc).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define STANCE_SANITIZER_OWNS_MALLOC 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define STANCE_SANITIZER_OWNS_MALLOC 1
+#endif
+#endif
+#ifdef STANCE_SANITIZER_OWNS_MALLOC
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+#endif
+
 namespace {
 thread_local bool g_active = false;
 thread_local std::size_t g_heap = 0;
@@ -57,6 +74,13 @@ void* AlignedNewOrThrow(std::size_t size, std::align_val_t align) {
 }
 }  // namespace
 
+#ifdef STANCE_SANITIZER_OWNS_MALLOC
+namespace {
+void OnMalloc(const volatile void*, std::size_t) { CountHeap(); }
+void OnFree(const volatile void*) {}
+[[maybe_unused]] const int g_hooks = __sanitizer_install_malloc_and_free_hooks(OnMalloc, OnFree);
+}  // namespace
+#else
 extern "C" {
 void* malloc(std::size_t size) {
   CountHeap();
@@ -87,6 +111,7 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
 }
 void free(void* p) { __libc_free(p); }
 }
+#endif  // STANCE_SANITIZER_OWNS_MALLOC
 
 void* operator new(std::size_t size) { return NewOrThrow(size); }
 void* operator new[](std::size_t size) { return NewOrThrow(size); }

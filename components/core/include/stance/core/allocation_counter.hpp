@@ -3,7 +3,9 @@
 // operator new/delete and interposes the C allocator (malloc, calloc, realloc,
 // memalign family), which Eigen's aligned allocator and the standard
 // containers end in; both are counted on the current thread while a
-// CountAllocations scope is alive. Never link it into a library.
+// CountAllocations scope is alive. Never link it into a library. Under ASan
+// or TSan the sanitizer keeps the C allocator and the counter counts through
+// its allocation hook instead (the same calls).
 //
 // STANCE_TRAP_ON_ALLOCATION=1 traps on the first counted allocation, so that
 // a debugger shows where a tick path allocates.
