@@ -49,7 +49,8 @@ if(STANCE_SANITIZE)
     message(FATAL_ERROR "STANCE_SANITIZE: thread and address cannot be combined")
   endif()
   # -fno-sanitize-recover: an undefined-behaviour report ends the test (fails it).
-  add_compile_options(-fsanitize=${STANCE_SANITIZE} -fno-omit-frame-pointer -g)
+  # Debug info comes from the build type (deploy/sanitize.sh: -O1 -g1, line tables).
+  add_compile_options(-fsanitize=${STANCE_SANITIZE} -fno-omit-frame-pointer)
   if("undefined" IN_LIST sanitizers)
     add_compile_options(-fno-sanitize-recover=undefined)
   endif()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The README's test command: installs the Debian packages, builds stance and
 # runs every test (unit, CLI and integration) through ctest, then the fuzz
-# targets briefly (deploy/fuzz.sh).
+# targets briefly (deploy/fuzz.sh), then the unit tests under ASan + UBSan and
+# the bus tests under TSan (deploy/sanitize.sh, two more build trees).
 #   deploy/run-tests.sh [extra ctest arguments]
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -25,5 +26,10 @@ ctest --output-on-failure --timeout 900 -L retry --repeat until-pass:2 "$@" || r
 fuzz_seconds=${STANCE_FUZZ_SECONDS:-20}
 if [ "$fuzz_seconds" -gt 0 ]; then
   "$here/deploy/fuzz.sh" all "$fuzz_seconds" || rc=$?
+fi
+# The unit and CLI tests under ASan + UBSan, the bus and sim-node tests under
+# TSan (gcc, -O1, build-asan/ and build-tsan/); STANCE_SANITIZE=0 skips them.
+if [ "${STANCE_SANITIZE:-1}" != 0 ]; then
+  "$here/deploy/sanitize.sh" all || rc=$?
 fi
 exit "$rc"
