@@ -15,6 +15,7 @@
 
 #include "bus_test_support.hpp"
 #include "clean_shm.hpp"
+#include "test_domain.hpp"
 
 namespace stance::bus {
 namespace {
@@ -25,7 +26,7 @@ const std::string kFailoverQos = STANCE_SOURCE_DIR "/tests/bus/data/exclusive_de
 }  // namespace
 
 namespace testing {
-const int kTestDomain = 32;
+const int kTestDomain = stance::testing::TestDomain(32);  // STANCE_TEST_DOMAIN_BASE shifts it
 }  // namespace testing
 
 namespace {
