@@ -66,8 +66,15 @@ struct ArbitratedRig {
     StampPublished(c.header(), Stage::kActuation);
     return c;
   }
+  /// Both ways: the reader's match can come before the writers' (a writer
+  /// that has not matched the reader yet drops the sample: VOLATILE).
   bool Matched() {
-    return testing::WaitFor([&] { return input.counters().matched_writers.load() >= 2; }, 10.0);
+    return testing::WaitFor(
+        [&] {
+          return input.counters().matched_writers.load() >= 2 && primary.matched() >= 1 &&
+                 standby.matched() >= 1;
+        },
+        10.0);
   }
   int Count(std::uint32_t instance) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -92,15 +99,21 @@ struct ArbitratedRig {
 TEST(StageInput, WithTheFailoverQosTakesThePrimaryThroughChainGapsAndTheStandbyForGoodWhenItStops) {
   ArbitratedRig rig;
   ASSERT_TRUE(rig.Matched());
-  // Start-up: both send tick 0; the primary owns the input from then on.
-  ASSERT_TRUE(rig.standby.Write(rig.Command(0, kStandby)));
-  ASSERT_TRUE(rig.primary.Write(rig.Command(0, kPrimary)));
-  ASSERT_TRUE(testing::WaitFor([&] { return rig.Count(kPrimary) == 1; }, 2.0));
+  // Start-up: both send tick 0 (again every 5 ms, as the simulator repeats
+  // tick 0 until the chain answers); the primary owns the input from then on.
+  ASSERT_TRUE(testing::WaitFor(
+      [&] {
+        rig.standby.Write(rig.Command(0, kStandby));
+        rig.primary.Write(rig.Command(0, kPrimary));
+        return testing::WaitFor([&] { return rig.Count(kPrimary) >= 1; }, 0.005);
+      },
+      2.0));
   std::this_thread::sleep_for(std::chrono::milliseconds(2 * static_cast<int>(kTakeoverMs)));
   {
+    // Counted from here (OwnerRule's tests cover the start-up itself).
     std::lock_guard<std::mutex> lock(rig.mutex);
-    EXPECT_EQ(rig.from_standby, 0);
-    rig.from_primary = 0;
+    EXPECT_EQ(rig.last_instance, kPrimary);
+    rig.from_primary = rig.from_standby = rig.switches = 0;
   }
   // Both instances answer every tick, the standby first every other tick;
   // every 25th tick the whole chain is silent for 30 ms (a late simulator
