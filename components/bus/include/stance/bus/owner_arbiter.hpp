@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -190,8 +191,9 @@ class OwnerRule {
 /// (on the reader's thread) and hands the owner's to `deliver`; keeps one
 /// held sample (preallocated) and a thread that hands it over when it is
 /// due. `deliver` is called under this object's lock, from either thread,
-/// one call at a time. Stop() ends the thread; after it nothing is
-/// delivered. `Msg` has a TickHeader header() whose instance()[producer]
+/// one call at a time, so it must not call OnSample or Stop; the counters
+/// are atomics and take no lock (a caller may hold a lock `deliver` takes).
+/// Stop() ends the thread; after it nothing is delivered. `Msg` has a TickHeader header() whose instance()[producer]
 /// tells the writing instance.
 template <class Msg>
 class OwnerArbiter {
@@ -216,17 +218,17 @@ class OwnerArbiter {
     const auto instance = static_cast<std::uint32_t>(sample.header().instance()[index_]);
     switch (rule_.OnSample(instance, sample.header().tick(), taken_ns)) {
       case OwnerRule::Verdict::kTake:
-        if (rule_.switched() && on_switch_) on_switch_(rule_.last_switch());
+        if (rule_.switched()) Switched();
         deliver_(sample, taken_ns);
         break;
       case OwnerRule::Verdict::kHold:
         held_ = sample;
-        ++held_count_;
+        held_count_.fetch_add(1, std::memory_order_relaxed);
         lock.unlock();
         wake_.notify_one();
         break;
       case OwnerRule::Verdict::kDrop:
-        ++dropped_;
+        dropped_.fetch_add(1, std::memory_order_relaxed);
         break;
     }
   }
@@ -242,18 +244,9 @@ class OwnerArbiter {
   }
 
   /// Samples of other instances dropped, held, and changes of owner so far.
-  std::uint64_t dropped() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return dropped_;
-  }
-  std::uint64_t held() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return held_count_;
-  }
-  std::uint64_t switches() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return rule_.switches();
-  }
+  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+  std::uint64_t held() const { return held_count_.load(std::memory_order_relaxed); }
+  std::uint64_t switches() const { return switches_.load(std::memory_order_relaxed); }
 
  private:
   void Loop() {
@@ -270,9 +263,13 @@ class OwnerArbiter {
         continue;
       }
       if (!rule_.Expire(now)) continue;
-      if (rule_.switched() && on_switch_) on_switch_(rule_.last_switch());
+      if (rule_.switched()) Switched();
       deliver_(held_, now);
     }
+  }
+  void Switched() {  // under the lock
+    switches_.fetch_add(1, std::memory_order_relaxed);
+    if (on_switch_) on_switch_(rule_.last_switch());
   }
 
   const std::size_t index_;
@@ -283,7 +280,7 @@ class OwnerArbiter {
   OnSwitch on_switch_;
   Msg held_;
   bool stopped_ = false;
-  std::uint64_t dropped_ = 0, held_count_ = 0;
+  std::atomic<std::uint64_t> dropped_{0}, held_count_{0}, switches_{0};
   std::thread thread_;  // last: started once everything above exists
 };
 
