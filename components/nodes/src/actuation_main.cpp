@@ -73,7 +73,11 @@ class ActuationStage {
     const std::uint64_t tick = in.header().tick();
     // An older tick, or one far ahead (a stray sample), is dropped.
     if (!bus::AdmitTick(ticks_, tick, n, "robot_state")) return;
-    if (have_tick_ && tick == tick_ && !sent_) return;  // not answered yet: its deadline holds
+    // The same state again before it was answered (the simulator re-sends
+    // state 0 at start-up every 20 ms until command 0 comes) is taken again
+    // below with a fresh deadline: keeping the first arrival's deadline sent
+    // ticks 0-5 in safe mode while the chain's first samples were still on
+    // their way (integration.set_stands_lockstep, 2026-12-23).
     if (have_tick_ && tick == tick_ && sent_) {
       // The same state again: the simulator re-sends a state only while it
       // waits for its command (tick 0 at its start-up, every 20 ms; any tick with
