@@ -64,19 +64,9 @@ class OwnerRule {
   Verdict OnSample(std::uint32_t instance, std::uint64_t tick, std::int64_t now_ns) {
     switched_ = false;
     if (!have_owner_) {
-      if (held_ && instance > held_instance_) {  // the stronger of the first two
-        ClearHeld();
-        have_owner_ = true;
-        owner_ = instance;
-        owner_tick_ = tick;
-        return Verdict::kTake;
-      }
       if (held_ && instance < held_instance_) return Verdict::kDrop;
-      if (held_) {  // the same instance again, and no stronger one yet: it owns
-        ClearHeld();
-        have_owner_ = true;
-        owner_ = instance;
-        owner_tick_ = tick;
+      if (held_) {  // the stronger of the first two, or the same one again: it owns
+        FirstOwner(instance, tick);
         return Verdict::kTake;
       }
       due_ns_ = now_ns + takeover_ns_;
@@ -113,10 +103,7 @@ class OwnerRule {
     switched_ = false;
     if (!held_ || now_ns < due_ns_) return false;
     if (!have_owner_) {  // the first owner: no switch
-      have_owner_ = true;
-      owner_ = held_instance_;
-      owner_tick_ = held_tick_;
-      ClearHeld();
+      FirstOwner(held_instance_, held_tick_);
       return true;
     }
     Demote(owner_);
@@ -142,6 +129,12 @@ class OwnerRule {
   /// True when the owner has not delivered `tick` (nor a later one of the same sequence).
   bool OwnerLacks(std::uint64_t tick) const {
     return tick > owner_tick_ || owner_tick_ - tick > TickGate::kDefaultMaxJump;
+  }
+  void FirstOwner(std::uint32_t instance, std::uint64_t tick) {
+    ClearHeld();
+    have_owner_ = true;
+    owner_ = instance;
+    owner_tick_ = tick;
   }
   void SwitchTo(std::uint32_t instance, std::uint64_t tick, bool by_strength) {
     last_switch_ = Switch{owner_, instance, tick, by_strength};
