@@ -158,13 +158,16 @@ TEST(Bus, DownstreamLeavesOutTheWatchReadersOfEveryParticipant) {
   sub.MakeReader<msg::JointCommand>(ignore, topic, [] {});     // another participant's watch
   pub.MakeReader<msg::JointCommand>(ignore, topic, [] {});     // this participant's own watch
   ASSERT_TRUE(WaitFor([&] { return writer.matched() == 3; }, 10.0)) << "matched " << writer.matched();
-  EXPECT_TRUE(WaitFor([&] { return writer.downstream() == 1; }, 2.0))
+  // Matching and the discovery that marks a watch come on different threads:
+  // 10 s as for matching (a TSan build on a busy host took more than 2 s).
+  EXPECT_TRUE(WaitFor([&] { return writer.downstream() == 1; }, 10.0))
       << "downstream " << writer.downstream() << " of " << writer.matched() << " matched";
   // A second downstream reader counts.
   Bus late(Options("late"));
   late.MakeReader<msg::JointCommand>(ignore);
   ASSERT_TRUE(WaitFor([&] { return writer.matched() == 4; }, 10.0)) << "matched " << writer.matched();
-  EXPECT_TRUE(WaitFor([&] { return writer.downstream() == 2; }, 2.0)) << "downstream " << writer.downstream();
+  EXPECT_TRUE(WaitFor([&] { return writer.downstream() == 2; }, 10.0))
+      << "downstream " << writer.downstream();
 }
 
 TEST(Bus, WithDefaultQosTheStrongerWriterOwnsTheTopic) {
