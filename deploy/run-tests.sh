@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's test command: installs the Debian packages, builds stance and
-# runs every test (unit, CLI and integration) through ctest, then the fuzz
+# runs every test (unit, CLI and integration) through ctest, then the same
+# libraries built without DDS (deploy/pure-build.sh), then the fuzz
 # targets briefly (deploy/fuzz.sh), then the unit tests under ASan + UBSan and
 # the bus tests under TSan (deploy/sanitize.sh, two more build trees).
 #   deploy/run-tests.sh [extra ctest arguments]
@@ -21,6 +22,11 @@ cd "$build"
 rc=0
 ctest --output-on-failure --timeout 900 -j"$(nproc)" -LE retry "$@" || rc=$?
 ctest --output-on-failure --timeout 900 -L retry --repeat until-pass:2 "$@" || rc=$?
+# The pure libraries alone (STANCE_WITH_DDS=OFF, Fast DDS hidden from CMake):
+# configure, build and their tests in build-pure/ (docs/architecture.md).
+if [ "${STANCE_PURE_BUILD:-1}" != 0 ]; then
+  "$here/deploy/pure-build.sh" "$here/build-pure" || rc=$?
+fi
 # The libFuzzer targets (clang, ASan + UBSan, a second build tree), a short
 # run each from the repository's seeds; STANCE_FUZZ_SECONDS=0 skips them.
 fuzz_seconds=${STANCE_FUZZ_SECONDS:-20}

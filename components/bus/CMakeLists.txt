@@ -20,7 +20,7 @@ add_custom_command(
   COMMENT "fastddsgen idl/stance.idl"
   VERBATIM)
 add_library(stance_msg ${MSG_SOURCES})
-target_include_directories(stance_msg SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+stance_library(stance_msg bus INCLUDE_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated SYSTEM)
 target_link_libraries(stance_msg PUBLIC fastrtps fastcdr)
 target_compile_options(stance_msg PRIVATE -w)
 
@@ -35,10 +35,8 @@ add_library(stance_bus
   src/security.cpp
   src/stamps.cpp
 )
-target_include_directories(stance_bus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+stance_library(stance_bus bus)
+# The bus knows the messages and the vocabulary types (core, contact), no robot.
 target_link_libraries(stance_bus
-  PUBLIC stance_msg stance_contact stance_estimator stance_model stance_core CLI11::CLI11
-         nlohmann_json::nlohmann_json
+  PUBLIC stance_msg stance_contact stance_core CLI11::CLI11 nlohmann_json::nlohmann_json
   PRIVATE OpenSSL::Crypto)
-target_compile_definitions(stance_bus PRIVATE
-  STANCE_DEFAULT_QOS_FILE="${PROJECT_SOURCE_DIR}/deploy/qos/stance_profiles.xml")

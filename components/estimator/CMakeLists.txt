@@ -4,6 +4,6 @@ add_library(stance_estimator
   src/desired_motion.cpp
   src/gait.cpp
 )
-target_include_directories(stance_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+stance_library(stance_estimator estimator)
 # Only the ContactProblem struct of stance_contact is used.
 target_link_libraries(stance_estimator PUBLIC stance_model stance_contact stance_core)

@@ -12,7 +12,7 @@ add_library(stance_model
   src/simbody_builder.cpp
   src/model.cpp
 )
-target_include_directories(stance_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+stance_library(stance_model model)
 target_link_libraries(stance_model
   PUBLIC stance_core SimTKsimbody SimTKmath SimTKcommon
   PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML

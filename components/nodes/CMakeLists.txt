@@ -1,13 +1,22 @@
 # One program per controller stage: a thin DDS node over the stage's library.
-# The simulator's node lives in simulator/ (stance-sim).
+# The simulator's node lives in simulator/ (stance-sim). Phase I and II know
+# no robot: they link the bus and the contact library only.
 add_executable(stance-estimator src/estimator_main.cpp)
-target_link_libraries(stance-estimator PRIVATE stance_bus stance_estimator stance_stand)
+target_link_libraries(stance-estimator PRIVATE stance_bus stance_estimator stance_config)
 
 add_executable(stance-phase1 src/phase1_main.cpp)
-target_link_libraries(stance-phase1 PRIVATE stance_bus stance_contact stance_reference)
+target_link_libraries(stance-phase1 PRIVATE stance_bus stance_contact)
+if(STANCE_WITH_REFERENCE)
+  # --solver ipopt (the paper's Phase I by an interior-point method).
+  target_link_libraries(stance-phase1 PRIVATE stance_reference)
+  target_compile_definitions(stance-phase1 PRIVATE STANCE_WITH_REFERENCE=1)
+endif()
 
 add_executable(stance-phase2 src/phase2_main.cpp)
 target_link_libraries(stance-phase2 PRIVATE stance_bus stance_contact)
 
 add_executable(stance-actuation src/actuation_main.cpp)
-target_link_libraries(stance-actuation PRIVATE stance_bus stance_actuation stance_stand Threads::Threads)
+target_link_libraries(stance-actuation PRIVATE stance_bus stance_actuation stance_config Threads::Threads)
+
+install(TARGETS stance-estimator stance-phase1 stance-phase2 stance-actuation
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

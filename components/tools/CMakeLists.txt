@@ -1,10 +1,20 @@
 # Command-line programs over the libraries.
 add_executable(stance-solve stance_solve.cpp)
 target_link_libraries(stance-solve PRIVATE stance_lcp_text stance_contact_json CLI11::CLI11)
-install(TARGETS stance-solve RUNTIME DESTINATION bin)
+install(TARGETS stance-solve RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-if(STANCE_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
+if(STANCE_WITH_REFERENCE)
+  if(STANCE_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+    add_subdirectory(bench)
+  endif()
+  # One run of the paper's standing experiment with the solvers asked for
+  # (deploy/reproduce-paper, docs/paper/).
+  add_executable(stance-paper stance_paper.cpp)
+  target_link_libraries(stance-paper PRIVATE stance_stand stance_reference stance_contact_json CLI11::CLI11 nlohmann_json::nlohmann_json)
+endif()
+
+if(NOT STANCE_WITH_DDS)
+  return()
 endif()
 
 # The cost of one DDS hop with stance's topics and QoS (docs/benchmarks.md).
@@ -18,12 +28,7 @@ target_link_libraries(stance-spy PRIVATE stance_bus CLI11::CLI11 nlohmann_json::
 # Drive a running set: velocity commands on stance/motion_command (docs/launch.md).
 add_executable(stance-drive stance_drive.cpp)
 target_link_libraries(stance-drive PRIVATE stance_bus CLI11::CLI11)
-install(TARGETS stance-drive RUNTIME DESTINATION bin)
-
-# One run of the paper's standing experiment with the solvers asked for
-# (deploy/reproduce-paper, docs/paper/).
-add_executable(stance-paper stance_paper.cpp)
-target_link_libraries(stance-paper PRIVATE stance_stand stance_reference stance_contact_json CLI11::CLI11 nlohmann_json::nlohmann_json)
+install(TARGETS stance-spy stance-drive RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Fault injection: hostile samples on a control topic of a running set
 # (tests/integration/hostile_*.sh, docs/observe.md).

@@ -29,7 +29,7 @@
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/bus/stamps.hpp"
-#include "stance/estimator/gait.hpp"
+#include "stance/core/motion_command.hpp"
 
 namespace {
 
@@ -37,7 +37,7 @@ using namespace stance;
 
 struct DriveOptions {
   std::string gait = "trot";
-  estimator::MotionCommand command;
+  MotionCommand command;
   double rate = 20.0;       ///< [Hz]
   double duration = -1.0;   ///< [s]; < 0: until a signal
   bool once = false;
@@ -47,7 +47,7 @@ struct DriveOptions {
 
 /// Every number finite; speeds only with a gait that moves. Throws bus::InputError.
 void Check(const DriveOptions& d) {
-  const estimator::MotionCommand& c = d.command;
+  const MotionCommand& c = d.command;
   const std::pair<const char*, double> numbers[] = {{"--speed", c.forward_speed},
                                                     {"--lateral", c.lateral_speed},
                                                     {"--yaw-rate", c.yaw_rate},
@@ -56,27 +56,27 @@ void Check(const DriveOptions& d) {
   for (const auto& [flag, value] : numbers) {
     if (!std::isfinite(value)) throw bus::InputError(std::string(flag) + ": not a finite number");
   }
-  if (c.gait == estimator::Gait::kStand &&
+  if (c.gait == Gait::kStand &&
       (c.forward_speed != 0.0 || c.lateral_speed != 0.0 || c.yaw_rate != 0.0)) {
     throw bus::InputError(
         "--speed/--lateral/--yaw-rate: gait stand does not move; use --gait crawl or trot");
   }
 }
 
-std::string Describe(const estimator::MotionCommand& c) {
+std::string Describe(const MotionCommand& c) {
   char text[200];
   char height[32] = "nominal";
   if (c.base_height > 0.0) std::snprintf(height, sizeof height, "%.3f m", c.base_height);
   std::snprintf(text, sizeof text,
                 "%s, forward %.3f m/s, lateral %.3f m/s, yaw rate %.3f rad/s, height %s",
-                estimator::ToString(c.gait), c.forward_speed, c.lateral_speed, c.yaw_rate, height);
+                ToString(c.gait), c.forward_speed, c.lateral_speed, c.yaw_rate, height);
   return text;
 }
 
 class Driver {
  public:
   explicit Driver(bus::Bus& dds) : writer_(dds.MakeWriter<msg::MotionCommand>()) {}
-  bool Send(const estimator::MotionCommand& c) {
+  bool Send(const MotionCommand& c) {
     bus::ToMessage(c, message_);
     message_.sequence_number(sequence_);
     message_.source_ns(bus::NowNs());
@@ -156,8 +156,8 @@ int SendAtRate(bus::Signals& signals, Driver& driver, const DriveOptions& d) {
   }
   char line[320];
   if (d.stop_on_exit) {
-    estimator::MotionCommand stop = d.command;
-    stop.gait = estimator::Gait::kStand;
+    MotionCommand stop = d.command;
+    stop.gait = Gait::kStand;
     stop.forward_speed = stop.lateral_speed = stop.yaw_rate = 0.0;
     const bool sent = driver.Send(stop);
     const bool acked = sent && driver.Flush(0.5);
@@ -187,9 +187,9 @@ int main(int argc, char** argv) {
   opt.bus.identity = "driver";  // --security: its certificate and permissions
   bus::AddNodeOptions(app, opt);
   DriveOptions d;
-  d.command.gait = estimator::Gait::kTrot;
+  d.command.gait = Gait::kTrot;
   std::vector<std::string> gaits;
-  for (const auto& [name, gait] : estimator::GaitNames()) gaits.push_back(name);
+  for (const auto& [name, gait] : GaitNames()) gaits.push_back(name);
   app.add_option("--gait", d.gait, "Gait to run")->check(CLI::IsMember(gaits))->capture_default_str();
   app.add_option("--speed", d.command.forward_speed,
                  "Forward speed along the heading [m/s] (the planner clamps it to its max_speed)")
@@ -222,7 +222,7 @@ int main(int argc, char** argv) {
   bus::SetLogIdentity(bus::InstanceName(opt, "drive"),
                       opt.verbose ? bus::LogLevel::kDebug : bus::LogLevel::kInfo);
   return bus::RunGuarded([&]() -> int {
-    d.command.gait = estimator::GaitNames().at(d.gait);
+    d.command.gait = GaitNames().at(d.gait);
     d.stop_on_exit = !no_stop && !d.once;
     Check(d);
     bus::BusOptions bo = opt.bus;

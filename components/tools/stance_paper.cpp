@@ -29,7 +29,7 @@
 #include "stance/reference/dantzig_qp.hpp"
 #include "stance/reference/ipopt_qp.hpp"
 #include "stance/reference/reference_phases.hpp"
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"
 #include "stance/stand/stand_loop.hpp"
 
 namespace {
@@ -40,7 +40,7 @@ using namespace stance;
 /// indeterminacy also arises on three legs; and a touchdown).
 struct Scenario {
   const char* what;
-  stand::MotionType motion;
+  config::MotionType motion;
   double duration;     ///< [s]
   double drop_height;  ///< [m]
   /// Phase I's objective by default: the paper's where the base stands still;
@@ -51,11 +51,11 @@ struct Scenario {
 const std::map<std::string, Scenario>& Scenarios() {
   static const std::map<std::string, Scenario> s = {
       {"four_feet", {"standing on four feet from rest (the paper's Fig. 5 and Table I)",
-                     stand::MotionType::kStand, 0.3, 0.0, "paper"}},
+                     config::MotionType::kStand, 0.3, 0.0, "paper"}},
       {"touchdown",
-       {"dropped 1 cm, landing on four feet", stand::MotionType::kStand, 0.3, 0.01, "paper"}},
+       {"dropped 1 cm, landing on four feet", config::MotionType::kStand, 0.3, 0.01, "paper"}},
       {"three_legs", {"crawl in place: one leg at a time lifts, three support the robot",
-                      stand::MotionType::kCrawl, 4.2, 0.0, "tracking"}},
+                      config::MotionType::kCrawl, 4.2, 0.0, "tracking"}},
   };
   return s;
 }
@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
       "stance-paper: one closed-loop run of the paper's standing experiment (Zapolsky & "
       "Drumwright, Sec. VI) with the Phase I and Phase II solvers asked for; prints one JSON "
       "summary line. deploy/reproduce-paper runs every combination (docs/paper/)."};
-  std::string config_path = stand::DefaultConfigPath();
+  std::string config_path = config::DefaultConfigPath();
   std::string scenario_name = "four_feet", phase1_name = "lemke", phase2_name = "newton";
   std::string objective_name, ticks_path, failures_dir;
   double duration = -1.0;
@@ -133,13 +133,13 @@ int main(int argc, char** argv) {
   nlohmann::json summary;
   bool all_solved = false;
   try {
-    stand::StandConfig config = stand::LoadStandConfigFile(config_path);
-    stand::SetMotionType(scenario.motion, config);
+    config::StandConfig config = config::LoadStandConfigFile(config_path);
+    config::SetMotionType(scenario.motion, config);
     config.duration = duration > 0.0 ? duration : scenario.duration;
     config.drop_height = scenario.drop_height;
     config.phase1_objective = contact::Phase1ObjectiveNames().at(objective_name);
     config.phase2 = phase2_name != "none";
-    if (stand::Walks(scenario.motion)) {  // in place, from early on
+    if (config::Walks(scenario.motion)) {  // in place, from early on
       config.walk.forward_speed = 0.0;
       config.walk.lateral_speed = 0.0;
       config.walk.yaw_rate = 0.0;
@@ -159,7 +159,7 @@ int main(int argc, char** argv) {
       const std::string path = failures_dir + "/phase1-tick-" + std::to_string(tick) + ".json";
       std::ofstream out(path);
       out << contact::ToJson(problem).dump(1) << "\n";
-      if (!out) throw stand::ConfigError("--failures: cannot write " + path);
+      if (!out) throw config::ConfigError("--failures: cannot write " + path);
       std::fprintf(stderr, "stance-paper: tick %ld: Phase I %s (LCP %s): %s\n", tick,
                    contact::ToString(r.status), lcp::ToString(r.lcp.status), path.c_str());
     };
@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
     const Index nq = loop.model().nq();
     if (!ticks_path.empty()) {
       csv = std::fopen(ticks_path.c_str(), "w");
-      if (csv == nullptr) throw stand::ConfigError("--ticks: cannot write " + ticks_path);
+      if (csv == nullptr) throw config::ConfigError("--ticks: cannot write " + ticks_path);
       std::fprintf(csv, "t,contacts,contact_set_changed,dtau_norm,phase1_us,phase2_us,phase1_ok,"
                         "phase2_ok");
       for (Index j = 0; j < nq; ++j) std::fprintf(csv, ",tau_%ld", static_cast<long>(j));
@@ -239,14 +239,14 @@ int main(int argc, char** argv) {
     summary["ticks"] = report.ticks;
     summary["unsolved_ticks"] = unsolved;
     summary["phase2_fallbacks"] = report.phase2_fallbacks;
-    summary["verdict"] = stand::ToString(report.verdict);
+    summary["verdict"] = ToString(report.verdict);
     summary["reason"] = report.reason;
     summary["tilt_deg"] = report.max_tilt_deg;
     summary["base_height_error_m"] = report.max_height_error;
     summary["dtau_norm_Nm_per_s"] = Stats(rates, 1.0);
     summary["phase1_ms"] = Stats(phase1_s, 1e3);
     summary["phase2_ms"] = Stats(phase2_s, 1e3);
-  } catch (const stand::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "stance-paper: %s\n", e.what());
     return 2;
   } catch (const model::ModelError& e) {

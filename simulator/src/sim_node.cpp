@@ -22,8 +22,8 @@
 #include "stance/bus/latency_window.hpp"
 #include "stance/bus/stamps.hpp"
 #include "stance/sim/simulator.hpp"
-#include "stance/stand/robot_setup.hpp"
-#include "stance/stand/stand_monitor.hpp"
+#include "stance/config/robot_setup.hpp"
+#include "stance/sim/stand_monitor.hpp"
 
 namespace stance::sim {
 namespace {
@@ -230,16 +230,16 @@ struct Inbox {
 
 namespace {
 
-stand::StandConfig Adjusted(stand::StandConfig c, const SimNodeOptions& o) {
+config::StandConfig Adjusted(config::StandConfig c, const SimNodeOptions& o) {
   if (o.duration >= 0.0) c.duration = o.duration;
-  if (o.motion) stand::SetMotionType(*o.motion, c);
+  if (o.motion) config::SetMotionType(*o.motion, c);
   return c;
 }
 
-stand::RobotSetup MakeSetup(const stand::StandConfig& c) {
+config::RobotSetup MakeSetup(const config::StandConfig& c) {
   try {
-    return stand::RobotSetup(c);
-  } catch (const stand::ConfigError& e) {
+    return config::RobotSetup(c);
+  } catch (const config::ConfigError& e) {
     throw bus::InputError(e.what());
   } catch (const model::ModelError& e) {
     throw bus::InputError(c.source + ": model: " + e.what());
@@ -270,7 +270,7 @@ void BaseTravel(const Vector3& p_start, const std::vector<TelemetryRow>& rows, l
   sum.base_velocity_last_s = {(last.base_x - x0) / dt, (last.base_y - y0) / dt};
 }
 
-Simulator MakeSimulator(const stand::RobotSetup& s) {
+Simulator MakeSimulator(const config::RobotSetup& s) {
   try {
     // The same world as the in-process loop: the config's simulator block,
     // with h and μ copied from the control and ground sections.
@@ -286,13 +286,13 @@ Simulator MakeSimulator(const stand::RobotSetup& s) {
 }  // namespace
 
 struct SimNode::Impl {
-  Impl(const stand::StandConfig& c, bus::Bus& b, const SimNodeOptions& o)
+  Impl(const config::StandConfig& c, bus::Bus& b, const SimNodeOptions& o)
       : options(o),
         setup(MakeSetup(Adjusted(c, o))),
         simulator(MakeSimulator(setup)),
         reporter(b, bus::Stage::kSimulator, o.node),
         inbox(std::make_shared<Inbox>()) {
-    const stand::StandConfig& cfg = setup.config;
+    const config::StandConfig& cfg = setup.config;
     const std::string& src = cfg.source;
     if (!(cfg.duration > 0.0) || !std::isfinite(cfg.duration)) {
       throw bus::InputError(src + ": duration: must be a positive number of seconds (got " +
@@ -323,7 +323,7 @@ struct SimNode::Impl {
     ticks = std::max<long>(1, static_cast<long>(std::llround(cfg.duration / cfg.h)));
     h_ns = static_cast<std::int64_t>(std::llround(cfg.h * 1e9));
 
-    model::RobotState initial = setup.nominal;
+    RobotState initial = setup.nominal;
     initial.p_WB.z() += cfg.drop_height;
     simulator.Reset(initial);
 
@@ -367,7 +367,7 @@ struct SimNode::Impl {
   void WriteCsv(const std::string& path) const;
 
   SimNodeOptions options;
-  stand::RobotSetup setup;
+  config::RobotSetup setup;
   Simulator simulator;
   bus::StageReporter reporter;
   std::shared_ptr<Inbox> inbox;
@@ -385,7 +385,7 @@ struct SimNode::Impl {
 };
 
 void SimNode::Impl::Publish(std::uint64_t tick, StepStatus status) {
-  const model::RobotState& s = simulator.state();
+  const RobotState& s = simulator.state();
   bus::BeginTick(state_msg.header(), tick, s.time);
   bus::ToMessage(s, state_msg);  // sizes checked at construction
   state_msg.nf(static_cast<std::uint32_t>(nf));
@@ -424,17 +424,17 @@ bool SimNode::Impl::Wait(std::unique_lock<std::mutex>& lock, std::int64_t deadli
 SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   if (ran) throw std::logic_error("SimNode::Run: runs once");
   ran = true;
-  const stand::StandConfig& cfg = setup.config;
+  const config::StandConfig& cfg = setup.config;
   const bool realtime = options.timing == Timing::kRealtime;
   const double h = cfg.h;
   SimSummary sum;
   sum.robot = setup.model.name();
   sum.config = cfg.source;
   sum.timing = options.timing;
-  sum.motion = stand::ToString(cfg.motion);
+  sum.motion = ToString(cfg.motion);
   sum.h = h;
   sum.nominal_height_m = setup.height;
-  stand::StandMonitor monitor(cfg.criteria, setup.height, nf);
+  sim::StandMonitor monitor(cfg.criteria, setup.height, nf);
   bus::StageCounters& counters = reporter.counters();
   const std::int64_t run_start = bus::NowNs();
   const long progress_every = std::max<long>(1, std::lround(1.0 / h));
@@ -638,7 +638,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
       ++k;
       break;
     }
-    const model::RobotState& now = simulator.state();
+    const RobotState& now = simulator.state();
     const bool standing = monitor.Update(now, simulator.contacts());
     row.base_x = now.p_WB.x();
     row.base_y = now.p_WB.y();
@@ -754,9 +754,9 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
                  std::to_string(simulator.time()) + " s";
   } else {
     std::string reason;
-    const stand::Verdict v = monitor.Finish("", &reason);
-    sum.verdict = v == stand::Verdict::kStood        ? RunVerdict::kStood
-                  : v == stand::Verdict::kOutOfBounds ? RunVerdict::kOutOfBounds
+    const sim::Verdict v = monitor.Finish("", &reason);
+    sum.verdict = v == sim::Verdict::kStood        ? RunVerdict::kStood
+                  : v == sim::Verdict::kOutOfBounds ? RunVerdict::kOutOfBounds
                                                       : RunVerdict::kFell;
     sum.reason = reason;
   }
@@ -797,7 +797,7 @@ void SimNode::Impl::WriteCsv(const std::string& path) const {
   }
 }
 
-SimNode::SimNode(const stand::StandConfig& config, bus::Bus& bus, const SimNodeOptions& options)
+SimNode::SimNode(const config::StandConfig& config, bus::Bus& bus, const SimNodeOptions& options)
     : impl_(std::make_unique<Impl>(config, bus, options)) {}
 SimNode::~SimNode() = default;
 SimSummary SimNode::Run(const std::function<bool()>& stop) { return impl_->Run(stop); }
@@ -807,7 +807,7 @@ bus::StageCounters& SimNode::counters() { return impl_->reporter.counters(); }
 void SimNode::PublishReport() { impl_->reporter.Publish(); }
 std::string SimNode::ReportJson() { return impl_->reporter.Json(); }
 const model::Model& SimNode::model() const { return impl_->setup.model; }
-const model::RobotState& SimNode::nominal() const { return impl_->setup.nominal; }
+const RobotState& SimNode::nominal() const { return impl_->setup.nominal; }
 double SimNode::nominal_height() const { return impl_->setup.height; }
 long SimNode::planned_ticks() const { return impl_->ticks; }
 

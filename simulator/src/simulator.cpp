@@ -110,7 +110,7 @@ Simulator::Simulator(Simulator&&) noexcept = default;
 Simulator& Simulator::operator=(Simulator&&) noexcept = default;
 Simulator::~Simulator() = default;
 
-void Simulator::Reset(const model::RobotState& initial) {
+void Simulator::Reset(const RobotState& initial) {
   if (initial.q.size() != model_->nq() || initial.v.size() != model_->nv()) {
     throw std::invalid_argument("Simulator::Reset: expected q (" + std::to_string(model_->nq()) +
                                 ") and v (" + std::to_string(model_->nv()) + ")");

@@ -26,7 +26,7 @@
 #include "stance/bus/bus.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/sim/sim_node.hpp"
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"
 
 namespace {
 
@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   stance::bus::NodeOptions node;
   node.bus.identity = "sim";  // --security: its certificate and permissions
   stance::bus::AddNodeOptions(app, node);
-  std::string robot = stance::stand::DefaultConfigPath();
+  std::string robot = stance::config::DefaultConfigPath();
   std::string timing = "lockstep";
   double duration = -1.0;
   std::string motion;
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
   app.add_option("--motion", motion,
                  "Override the config's desired motion: stand, sway, crawl or trot (the walking "
                  "criteria judge a walk)")
-      ->check(CLI::IsMember(stance::stand::MotionTypeNames()));
+      ->check(CLI::IsMember(stance::config::MotionTypeNames()));
   app.add_option("--command-timeout-ms", options.command_timeout_ms,
                  "Lockstep: how long to wait for command k before stepping with zero torque")
       ->check(CLI::PositiveNumber)
@@ -146,12 +146,12 @@ int main(int argc, char** argv) {
     options.timing =
         timing == "realtime" ? stance::sim::Timing::kRealtime : stance::sim::Timing::kLockstep;
     options.duration = duration;
-    if (!motion.empty()) options.motion = stance::stand::MotionTypeNames().at(motion);
+    if (!motion.empty()) options.motion = stance::config::MotionTypeNames().at(motion);
 
-    stance::stand::StandConfig config;
+    stance::config::StandConfig config;
     try {
-      config = stance::stand::LoadStandConfigFile(robot);
-    } catch (const stance::stand::ConfigError& e) {
+      config = stance::config::LoadStandConfigFile(robot);
+    } catch (const stance::config::ConfigError& e) {
       throw InputError(std::string("--robot: ") + e.what());
     }
     stance::bus::BusOptions bus_options = node.bus;

@@ -102,7 +102,7 @@ TEST(ConvertContactProblem, NoAllocationOnceSized) {
 }
 
 TEST(ConvertRobotState, RoundTripAndJointCountCheck) {
-  model::RobotState s;
+  RobotState s;
   s.time = 1.25;
   s.p_WB = Vector3(0.1, 0.2, 0.3);
   s.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Vector3::UnitZ()));
@@ -111,7 +111,7 @@ TEST(ConvertRobotState, RoundTripAndJointCountCheck) {
   msg::RobotState m;
   ASSERT_TRUE(Ok(ToMessage(s, m)));
   m.header().sim_time(1.25);
-  model::RobotState r;
+  RobotState r;
   ASSERT_TRUE(Ok(FromMessage(m, 12, r)));
   EXPECT_EQ(r.time, 1.25);
   EXPECT_EQ(r.p_WB, s.p_WB);
@@ -159,9 +159,9 @@ TEST(ConvertSolution, ResultLargerThanTheMessageIsReportedAsBadInput) {
   EXPECT_EQ(m.n(), 0u);
 }
 
-estimator::MotionCommand SomeCommand() {
-  estimator::MotionCommand c;
-  c.gait = estimator::Gait::kCrawl;
+MotionCommand SomeCommand() {
+  MotionCommand c;
+  c.gait = Gait::kCrawl;
   c.forward_speed = 0.125;
   c.lateral_speed = -0.0625;
   c.yaw_rate = 0.3;
@@ -172,13 +172,13 @@ estimator::MotionCommand SomeCommand() {
 }
 
 TEST(ConvertMotionCommand, RoundTripIsExactForEveryGait) {
-  for (const auto& [name, gait] : estimator::GaitNames()) {
-    estimator::MotionCommand c = SomeCommand();
+  for (const auto& [name, gait] : GaitNames()) {
+    MotionCommand c = SomeCommand();
     c.gait = gait;
     msg::MotionCommand m;
     ToMessage(c, m);
     EXPECT_EQ(m.gait(), static_cast<std::uint32_t>(gait)) << name;
-    estimator::MotionCommand back;
+    MotionCommand back;
     ASSERT_TRUE(Ok(FromMessage(m, back))) << name;
     EXPECT_EQ(back.gait, c.gait) << name;
     EXPECT_EQ(back.forward_speed, c.forward_speed);
@@ -205,11 +205,11 @@ TEST(ConvertMotionCommand, EachBadFieldIsRejectedByNameAndLeavesTheCommandAsItWa
       msg::MotionCommand m;
       ToMessage(SomeCommand(), m);
       (m.*set)(bad);
-      estimator::MotionCommand out;  // stand, zeros
+      MotionCommand out;  // stand, zeros
       const ConvertError e = FromMessage(m, out);
       ASSERT_FALSE(Ok(e)) << name << " = " << bad;
       EXPECT_EQ(std::string(e).rfind(std::string(name) + ":", 0), 0u) << e;
-      EXPECT_EQ(out.gait, estimator::Gait::kStand);
+      EXPECT_EQ(out.gait, Gait::kStand);
       EXPECT_EQ(out.forward_speed, 0.0);
     }
   }
@@ -217,7 +217,7 @@ TEST(ConvertMotionCommand, EachBadFieldIsRejectedByNameAndLeavesTheCommandAsItWa
     msg::MotionCommand m;
     ToMessage(SomeCommand(), m);
     m.gait(gait);
-    estimator::MotionCommand out;
+    MotionCommand out;
     const ConvertError e = FromMessage(m, out);
     ASSERT_FALSE(Ok(e)) << gait;
     EXPECT_EQ(std::string(e).rfind("gait:", 0), 0u) << e;
@@ -227,7 +227,7 @@ TEST(ConvertMotionCommand, EachBadFieldIsRejectedByNameAndLeavesTheCommandAsItWa
 
 TEST(ConvertMotionCommand, NoAllocation) {
   msg::MotionCommand m;
-  estimator::MotionCommand out;
+  MotionCommand out;
   ToMessage(SomeCommand(), m);
   ASSERT_TRUE(Ok(FromMessage(m, out)));  // GaitNames() built before counting
   CountAllocations count;

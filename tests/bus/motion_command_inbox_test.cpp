@@ -15,9 +15,9 @@ namespace {
 using Pick = MotionCommandInbox::Pick;
 constexpr std::int64_t kMs = 1'000'000;
 
-estimator::MotionCommand Trot(double speed) {
-  estimator::MotionCommand c;
-  c.gait = estimator::Gait::kTrot;
+MotionCommand Trot(double speed) {
+  MotionCommand c;
+  c.gait = Gait::kTrot;
   c.forward_speed = speed;
   c.yaw_rate = 0.2;
   c.base_height = 0.3;
@@ -26,7 +26,7 @@ estimator::MotionCommand Trot(double speed) {
 
 TEST(MotionCommandInbox, NothingBeforeTheFirstCommandAndNoTimeoutEither) {
   MotionCommandInbox inbox(0.5);
-  estimator::MotionCommand out;
+  MotionCommand out;
   EXPECT_EQ(inbox.Take(0, out), Pick::kNone);
   EXPECT_EQ(inbox.Take(100'000 * kMs, out), Pick::kNone);  // 100 s, never a command
   EXPECT_EQ(inbox.timeouts(), 0u);
@@ -36,7 +36,7 @@ TEST(MotionCommandInbox, TheNewestCommandIsTakenOnce) {
   MotionCommandInbox inbox(0.5);
   inbox.Put(Trot(0.1), 0, 10 * kMs);
   inbox.Put(Trot(0.2), 1, 20 * kMs);
-  estimator::MotionCommand out;
+  MotionCommand out;
   ASSERT_EQ(inbox.Take(21 * kMs, out), Pick::kNew);
   EXPECT_EQ(out.forward_speed, 0.2);
   EXPECT_EQ(inbox.Take(22 * kMs, out), Pick::kNone);
@@ -46,12 +46,12 @@ TEST(MotionCommandInbox, TheNewestCommandIsTakenOnce) {
 
 TEST(MotionCommandInbox, SilenceLongerThanTheTimeoutStopsOnceKeepingHeight) {
   MotionCommandInbox inbox(0.5);
-  estimator::MotionCommand out;
+  MotionCommand out;
   inbox.Put(Trot(0.3), 0, 0);
   ASSERT_EQ(inbox.Take(1 * kMs, out), Pick::kNew);
   EXPECT_EQ(inbox.Take(500 * kMs, out), Pick::kNone);  // exactly the timeout: not yet
   ASSERT_EQ(inbox.Take(501 * kMs, out), Pick::kTimedOut);
-  EXPECT_EQ(out.gait, estimator::Gait::kStand);
+  EXPECT_EQ(out.gait, Gait::kStand);
   EXPECT_EQ(out.forward_speed, 0.0);
   EXPECT_EQ(out.lateral_speed, 0.0);
   EXPECT_EQ(out.yaw_rate, 0.0);
@@ -60,7 +60,7 @@ TEST(MotionCommandInbox, SilenceLongerThanTheTimeoutStopsOnceKeepingHeight) {
   EXPECT_EQ(inbox.timeouts(), 1u);
   inbox.Put(Trot(0.25), 7, 1000 * kMs);
   ASSERT_EQ(inbox.Take(1001 * kMs, out), Pick::kResumed);
-  EXPECT_EQ(out.gait, estimator::Gait::kTrot);
+  EXPECT_EQ(out.gait, Gait::kTrot);
   EXPECT_EQ(out.forward_speed, 0.25);
   ASSERT_EQ(inbox.Take(1502 * kMs, out), Pick::kTimedOut);  // a second silence
   EXPECT_EQ(inbox.timeouts(), 2u);
@@ -68,7 +68,7 @@ TEST(MotionCommandInbox, SilenceLongerThanTheTimeoutStopsOnceKeepingHeight) {
 
 TEST(MotionCommandInbox, CommandsInTimeNeverTimeOut) {
   MotionCommandInbox inbox(0.5);
-  estimator::MotionCommand out;
+  MotionCommand out;
   for (int k = 0; k < 100; ++k) {
     inbox.Put(Trot(0.3), static_cast<std::uint64_t>(k), k * 400 * kMs);
     EXPECT_NE(inbox.Take(k * 400 * kMs + 399 * kMs, out), Pick::kTimedOut) << k;
@@ -78,9 +78,9 @@ TEST(MotionCommandInbox, CommandsInTimeNeverTimeOut) {
 
 TEST(MotionCommandInbox, SilenceAfterAStopCommandIsNoTimeout) {
   MotionCommandInbox inbox(0.5);
-  estimator::MotionCommand out;
-  estimator::MotionCommand stop = Trot(0.0);
-  stop.gait = estimator::Gait::kStand;
+  MotionCommand out;
+  MotionCommand stop = Trot(0.0);
+  stop.gait = Gait::kStand;
   stop.yaw_rate = 0.0;
   inbox.Put(stop, 0, 0);
   ASSERT_EQ(inbox.Take(0, out), Pick::kNew);
@@ -93,7 +93,7 @@ TEST(MotionCommandInbox, SilenceAfterAStopCommandIsNoTimeout) {
 
 TEST(MotionCommandInbox, ZeroTimeoutNeverStops) {
   MotionCommandInbox inbox(0.0);
-  estimator::MotionCommand out;
+  MotionCommand out;
   inbox.Put(Trot(0.3), 0, 0);
   ASSERT_EQ(inbox.Take(0, out), Pick::kNew);
   EXPECT_EQ(inbox.Take(3600'000 * kMs, out), Pick::kNone);
@@ -101,7 +101,7 @@ TEST(MotionCommandInbox, ZeroTimeoutNeverStops) {
 
 TEST(MotionCommandInbox, TakeAllocatesNothing) {
   MotionCommandInbox inbox(0.5);
-  estimator::MotionCommand out;
+  MotionCommand out;
   CountAllocations count;
   for (int k = 0; k < 10; ++k) {
     inbox.Put(Trot(0.1 * k), static_cast<std::uint64_t>(k), k * 1000 * kMs);
@@ -118,13 +118,13 @@ TEST(MotionCommandInbox, PutFromAnotherThreadHandsOverWholeCommands) {
   std::atomic<bool> done{false};
   std::thread writer([&] {
     for (int k = 0; k < 20000; ++k) {
-      estimator::MotionCommand c = Trot(1e-4 * k);
+      MotionCommand c = Trot(1e-4 * k);
       c.yaw_rate = 2.0 * c.forward_speed;
       inbox.Put(c, static_cast<std::uint64_t>(k), 0);
     }
     done.store(true);
   });
-  estimator::MotionCommand out;
+  MotionCommand out;
   long taken = 0;
   while (!done.load()) {
     if (inbox.Take(0, out) == Pick::kNew) {

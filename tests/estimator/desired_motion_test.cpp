@@ -15,7 +15,7 @@ namespace {
 
 const std::string& kQuadruped = testing::kQuadrupedUrdf;
 
-model::RobotState Standing(const model::Model& model) { return testing::StandingQuadruped(model); }
+RobotState Standing(const model::Model& model) { return testing::StandingQuadruped(model); }
 
 TEST(DesiredMotion, PostureHoldsStill) {
   VectorX q(3);
@@ -31,8 +31,8 @@ TEST(DesiredMotion, PostureHoldsStill) {
 
 TEST(DesiredMotion, IkRecoversAKnownPosture) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
-  const model::RobotState stand = Standing(model);
-  model::RobotState guess = stand;
+  const RobotState stand = Standing(model);
+  RobotState guess = stand;
   guess.q.setConstant(0.3);
   guess.q[model.JointIndex("LF_KFE")] = -0.5;
   guess.q[model.JointIndex("RF_KFE")] = -0.5;
@@ -44,7 +44,7 @@ TEST(DesiredMotion, IkRecoversAKnownPosture) {
 
 TEST(DesiredMotion, SwayKeepsFeetInPlaceAndDerivativesAgree) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
-  const model::RobotState stand = Standing(model);
+  const RobotState stand = Standing(model);
   SwayParameters p;
   p.amplitude = 0.03;
   p.frequency = 0.8;
@@ -56,7 +56,7 @@ TEST(DesiredMotion, SwayKeepsFeetInPlaceAndDerivativesAgree) {
   const double dt = 1e-5;
   for (double t = 0.05; t < 2.0; t += 0.0937) {
     m.Evaluate(t, b);
-    model::RobotState r = stand;
+    RobotState r = stand;
     r.p_WB += m.Offset(t) * m.direction();
     r.q = b.q;
     const std::vector<Vector3> feet = model.FootCentres(r);

@@ -25,9 +25,9 @@ const std::string& kQuadruped = testing::kQuadrupedUrdf;
 const std::string& kLarge = testing::kLargeQuadrupedUrdf;
 constexpr double kG = 9.81;
 
-model::RobotState RandomState(const model::Model& model, std::mt19937& rng) {
+RobotState RandomState(const model::Model& model, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  model::RobotState s = model.MakeRobotState();
+  RobotState s = model.MakeRobotState();
   s.p_WB = Vector3(u(rng), u(rng), 0.5 + u(rng));
   s.q_WB = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized();
   for (Index k = 0; k < model.nq(); ++k) s.q[k] = u(rng);
@@ -35,7 +35,7 @@ model::RobotState RandomState(const model::Model& model, std::mt19937& rng) {
   return s;
 }
 
-model::RobotState Standing(const model::Model& model, double theta) {
+RobotState Standing(const model::Model& model, double theta) {
   return testing::StandingQuadruped(model, theta);
 }
 
@@ -69,7 +69,7 @@ TEST(Estimator, MassMatrixAndBiasAgreeWithSimbodyForwardDynamics) {
   const DesiredMotion motion = DesiredMotion::Posture(VectorX::Zero(model.nq()));
   const MotionSample desired = motion.MakeSample();
   for (int trial = 0; trial < 10; ++trial) {
-    const model::RobotState robot = RandomState(model, rng);
+    const RobotState robot = RandomState(model, rng);
     VectorX tau(model.nv());
     for (Index i = 0; i < tau.size(); ++i) tau[i] = u(rng);
     SimTK::Vector tau_s(static_cast<int>(tau.size()));
@@ -96,7 +96,7 @@ TEST(Estimator, ContactJacobiansMatchFiniteDifferencesOfFootPoints) {
   const MotionSample desired = DesiredMotion::Posture(VectorX::Zero(model.nq())).MakeSample();
   double worst = 0.0;
   for (int trial = 0; trial < 10; ++trial) {
-    const model::RobotState robot = RandomState(model, rng);
+    const RobotState robot = RandomState(model, rng);
     Workspace ws(model);
     contact::ContactProblem problem;
     ASSERT_EQ(Estimate(model, params, robot, desired, ws, problem), EstimateStatus::kOk);
@@ -105,7 +105,7 @@ TEST(Estimator, ContactJacobiansMatchFiniteDifferencesOfFootPoints) {
     // q(ε) = q ⊕ ε v (base: p += ε v_lin, R = exp(ε ω) R; joints: q += ε q̇).
     SimTK::State s = model.default_state();
     auto place = [&](double eps) {
-      model::RobotState r = robot;
+      RobotState r = robot;
       r.p_WB += eps * robot.v.segment<3>(3);
       const Vector3 w = robot.v.head<3>();
       r.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(eps * w.norm(), w.normalized())) * robot.q_WB;
@@ -146,7 +146,7 @@ TEST(Estimator, ContactJacobiansMatchFiniteDifferencesOfFootPoints) {
 TEST(Estimator, StaticTorquesOfStandingRobotMatchHandCalculation) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
   const double theta = 0.75, s = std::sin(theta);
-  const model::RobotState robot = Standing(model, theta);
+  const RobotState robot = Standing(model, theta);
   Workspace ws(model);
   contact::ContactProblem problem;
   const MotionSample desired = DesiredMotion::Posture(robot.q).MakeSample();
@@ -197,11 +197,11 @@ TEST(Estimator, StaticTorquesOfStandingRobotMatchHandCalculation) {
 TEST(Estimator, ContactSetHasHysteresis) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
   const EstimatorParameters params;  // activate ≤ 2 mm, release > 6 mm
-  const model::RobotState touching = Standing(model, 0.75);
+  const RobotState touching = Standing(model, 0.75);
   const MotionSample desired = DesiredMotion::Posture(touching.q).MakeSample();
   contact::ContactProblem problem;
   auto lifted = [&](double dz, double vz) {
-    model::RobotState r = touching;
+    RobotState r = touching;
     r.p_WB.z() += dz;
     r.v[5] = vz;
     return r;
@@ -229,7 +229,7 @@ TEST(Estimator, DesiredAccelerationIsReferencePlusPd) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  model::RobotState robot = RandomState(model, rng);
+  RobotState robot = RandomState(model, rng);
   MotionSample desired = DesiredMotion::Posture(VectorX::Zero(12)).MakeSample();
   for (Index k = 0; k < 12; ++k) {
     desired.q[k] = u(rng);
@@ -252,11 +252,11 @@ TEST(Estimator, DesiredAccelerationIsReferencePlusPd) {
 
 TEST(Estimator, BaseTaskMakesDesiredAccelerationsConsistentWithTheStance) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
-  const model::RobotState nominal = Standing(model, 0.75);
+  const RobotState nominal = Standing(model, 0.75);
   // Perturbed: base 1 mm high and drifting, joints off, feet still touching.
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  model::RobotState robot = nominal;
+  RobotState robot = nominal;
   robot.p_WB.z() -= 0.0005;
   for (Index i = 0; i < model.nv(); ++i) robot.v[i] = 0.01 * u(rng);
   for (Index k = 0; k < model.nq(); ++k) robot.q[k] += 0.002 * u(rng);
@@ -297,7 +297,7 @@ TEST(Estimator, BaseTaskMakesDesiredAccelerationsConsistentWithTheStance) {
 
 TEST(Estimator, BadStateIsAStatusNotAnException) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
-  model::RobotState robot = Standing(model, 0.75);
+  RobotState robot = Standing(model, 0.75);
   robot.v[3] = std::nan("");
   Workspace ws(model);
   contact::ContactProblem problem;
@@ -312,7 +312,7 @@ TEST(Estimator, BadStateIsAStatusNotAnException) {
 
 TEST(Estimator, ContactForcesUseTheContactFrames) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
-  const model::RobotState robot = Standing(model, 0.75);
+  const RobotState robot = Standing(model, 0.75);
   Workspace ws(model);
   contact::ContactProblem problem;
   Estimate(model, EstimatorParameters(), robot, DesiredMotion::Posture(robot.q).MakeSample(), ws,
@@ -341,7 +341,7 @@ TEST(Estimator, OwnTreeOperatorsEqualSimbodysCalcMResidualAndStationJacobian) {
     const SimTK::SimbodyMatterSubsystem& matter = model.matter();
     const int nv = static_cast<int>(model.nv());
     for (int trial = 0; trial < 20; ++trial) {
-      const model::RobotState robot = RandomState(model, rng);
+      const RobotState robot = RandomState(model, rng);
       Workspace ws(model);
       contact::ContactProblem problem;
       const MotionSample desired = DesiredMotion::Posture(robot).MakeSample();
@@ -396,13 +396,13 @@ TEST(Estimator, OwnTreeOperatorsEqualSimbodysCalcMResidualAndStationJacobian) {
 
 TEST(Estimator, TickDoesNotAllocate) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
-  const model::RobotState robot = Standing(model, 0.75);
+  const RobotState robot = Standing(model, 0.75);
   Workspace ws(model);
   contact::ContactProblem problem;
   const MotionSample desired = DesiredMotion::Posture(robot).MakeSample();  // base task on
   Estimate(model, EstimatorParameters(), robot, desired, ws, problem);      // sizes everything
   ASSERT_TRUE(ws.base_task_active());
-  model::RobotState moved = robot;
+  RobotState moved = robot;
   moved.v[0] = 0.01;
   std::size_t count = 0;
   {

@@ -98,7 +98,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 0: {
       static msg::RobotState m;
       if (!Deserialize<msg::RobotState, msg::RobotStatePubSubType>(data, size, m)) return 0;
-      model::RobotState state;
+      RobotState state;
       bus::FromMessage(m, 12, state);
       return 0;
     }
@@ -131,7 +131,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     default: {
       static msg::MotionCommand m;
       if (!Deserialize<msg::MotionCommand, msg::MotionCommandPubSubType>(data, size, m)) return 0;
-      estimator::MotionCommand c;
+      MotionCommand c;
       bus::FromMessage(m, c);
       return 0;
     }

@@ -5,13 +5,13 @@
 #include <cstdint>
 #include <string>
 
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    stance::stand::ParseStandConfig(text, "fuzz.json", "/nonexistent");
-  } catch (const stance::stand::ConfigError&) {
+    stance::config::ParseStandConfig(text, "fuzz.json", "/nonexistent");
+  } catch (const stance::config::ConfigError&) {
   }
   return 0;
 }

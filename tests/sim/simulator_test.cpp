@@ -41,18 +41,18 @@ model::Model Box(const Vector3& gravity = Vector3(0, 0, -kG)) {
   return model::Model(model::ParseUrdfString(xml, "box.urdf", options));
 }
 
-model::RobotState BoxAt(const model::Model& model, double z) {
-  model::RobotState s = model.MakeRobotState();
+RobotState BoxAt(const model::Model& model, double z) {
+  RobotState s = model.MakeRobotState();
   s.p_WB.z() = z;
   return s;
 }
 
-model::RobotState Standing(const model::Model& model) { return testing::StandingQuadruped(model); }
+RobotState Standing(const model::Model& model) { return testing::StandingQuadruped(model); }
 
 TEST(Simulator, FreeFallFollowsGravity) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
   Simulator sim(model, SimulatorParameters());
-  model::RobotState s = Standing(model);
+  RobotState s = Standing(model);
   s.p_WB.z() = 5.0;
   s.v[3] = 0.3;  // sideways drift
   sim.Reset(s);
@@ -140,7 +140,7 @@ TEST(Simulator, TorqueIsHeldOverTheTick) {
   SimulatorParameters p;
   p.substeps = 8;
   Simulator sim(model, p);
-  model::RobotState s = Standing(model);
+  RobotState s = Standing(model);
   s.p_WB.z() = 5.0;
   sim.Reset(s);
   VectorX tau = VectorX::Zero(12);
@@ -202,7 +202,7 @@ TEST(Simulator, BadTorquesAreRejected) {
 TEST(Simulator, StandingQuadrupedUnderJointPdRunsFasterThanRealTime) {
   const model::Model model = model::Model::FromUrdfFile(kQuadruped);
   Simulator sim(model, SimulatorParameters());
-  const model::RobotState s = Standing(model);
+  const RobotState s = Standing(model);
   sim.Reset(s);
   VectorX tau(12);
   const int ticks = 2000;

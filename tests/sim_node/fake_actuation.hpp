@@ -28,7 +28,7 @@
 #include "stance/contact/phase1.hpp"
 #include "stance/contact/phase2.hpp"
 #include "stance/estimator/estimator.hpp"
-#include "stance/stand/robot_setup.hpp"
+#include "stance/config/robot_setup.hpp"
 
 namespace stance::testing {
 
@@ -49,7 +49,7 @@ enum class Torques { kPd, kController };
 
 class FakeActuation {
  public:
-  FakeActuation(int domain, const stand::RobotSetup& setup, Torques torques, Policy policy = {})
+  FakeActuation(int domain, const config::RobotSetup& setup, Torques torques, Policy policy = {})
       : setup_(setup),
         torques_(torques),
         policy_(std::move(policy)),
@@ -183,14 +183,14 @@ class FakeActuation {
     }
   }
 
-  const stand::RobotSetup& setup_;
+  const config::RobotSetup& setup_;
   Torques torques_;
   Policy policy_;
   bus::Bus bus_;
   bus::Writer<msg::JointCommand> writer_;
   bus::Reader<msg::RobotState> reader_;
   Index nq_ = 0;
-  model::RobotState state_;
+  RobotState state_;
   estimator::EstimatorParameters ep_;
   estimator::Workspace ews_;
   estimator::MotionSample sample_;

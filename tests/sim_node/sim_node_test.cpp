@@ -17,8 +17,9 @@
 #include "fake_actuation.hpp"
 #include "test_domain.hpp"
 #include "stance/core/allocation_counter.hpp"
-#include "stance/stand/robot_setup.hpp"
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/robot_setup.hpp"
+#include "stance/config/stand_config.hpp"
+#include "stance/sim/simulator.hpp"
 
 namespace stance::sim {
 namespace {
@@ -30,8 +31,8 @@ using stance::testing::Answer;
 using stance::testing::FakeActuation;
 using stance::testing::Torques;
 
-stand::StandConfig Config(double duration) {
-  stand::StandConfig c = stand::LoadStandConfigFile(stand::DefaultConfigPath());
+config::StandConfig Config(double duration) {
+  config::StandConfig c = config::LoadStandConfigFile(config::DefaultConfigPath());
   c.duration = duration;
   return c;
 }
@@ -77,8 +78,8 @@ struct Rig {
   const TelemetryRow& row(long k) const { return node.telemetry()[static_cast<std::size_t>(k)]; }
   Index nq() const { return setup.model.nq(); }
 
-  stand::StandConfig config;
-  stand::RobotSetup setup;
+  config::StandConfig config;
+  config::RobotSetup setup;
   bus::Bus sim_bus;
   SimNode node;
   FakeActuation fake;
@@ -270,7 +271,7 @@ TEST(SimNodeLockstep, ControllerLostEndsTheRun) {
 }
 
 TEST(SimNode, NoControllerWithinTheStartTimeout) {
-  const stand::StandConfig c = Config(0.1);
+  const config::StandConfig c = Config(0.1);
   bus::Bus b(BusOn(67));
   SimNodeOptions o = Options();
   o.start_timeout = 0.3;
@@ -290,7 +291,7 @@ TEST(SimNode, NoControllerWithinTheStartTimeout) {
 }
 
 TEST(SimNode, BadOptionsAreInputErrors) {
-  const stand::StandConfig c = Config(0.1);
+  const config::StandConfig c = Config(0.1);
   bus::Bus b(BusOn(68));
   SimNodeOptions o = Options();
   o.max_missed = 0;
@@ -298,7 +299,7 @@ TEST(SimNode, BadOptionsAreInputErrors) {
   o = Options();
   o.duration = 0.0;
   EXPECT_THROW(SimNode(c, b, o), bus::InputError);
-  stand::StandConfig bad = c;
+  config::StandConfig bad = c;
   bad.model_path = "/nonexistent.urdf";
   try {
     SimNode node(bad, b, Options());

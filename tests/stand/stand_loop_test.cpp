@@ -16,6 +16,16 @@
 namespace stance::stand {
 namespace {
 
+// The robot config's vocabulary (components/config) and the monitor's (simulator/).
+using config::ConfigError;
+using config::DefaultConfigPath;
+using config::DefaultStandConfig;
+using config::LoadStandConfigFile;
+using config::MotionType;
+using config::SetMotionType;
+using config::StandConfig;
+using sim::Verdict;
+
 const std::string kSource = STANCE_SOURCE_DIR;
 
 void Print(const char* name, const StandReport& r) {
@@ -370,6 +380,10 @@ TEST(StandLoop, ReportIsOneLineOfJson) {
 
 namespace stance::stand {
 namespace {
+
+using config::DefaultConfigPath;
+using config::LoadStandConfigFile;
+using config::StandConfig;
 
 TEST(StandLoop, PhaseSolversReplaceThePhasesAndTicksReportTheAppliedTorques) {
   // The hooks stance-paper uses: called once per tick, and with the library's

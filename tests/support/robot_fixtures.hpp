@@ -21,8 +21,8 @@ inline const std::string kForeignQuadrupedUrdf = SourcePath("tests/data/foreign_
 /// Standing posture of deploy/robots/quadruped.urdf (HFE = θ, KFE = −2θ;
 /// thigh and shank 0.22 m), base level at the height where the sphere feet
 /// (radius 2 cm) just touch z = 0.
-inline model::RobotState StandingQuadruped(const model::Model& model, double theta = 0.75) {
-  model::RobotState s = model.MakeRobotState();
+inline RobotState StandingQuadruped(const model::Model& model, double theta = 0.75) {
+  RobotState s = model.MakeRobotState();
   for (const char* leg : {"LF", "RF", "LH", "RH"}) {
     s.q[model.JointIndex(std::string(leg) + "_HFE")] = theta;
     s.q[model.JointIndex(std::string(leg) + "_KFE")] = -2.0 * theta;

@@ -2,6 +2,7 @@
 #include "stance/bus/bus.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/bus/security.hpp"
+#include "stance/core/data_files.hpp"
 
 #include <atomic>
 #include <cstdlib>
@@ -55,7 +56,7 @@ bool FileExists(const std::string& path) {
 std::string ResolveQosFile(const std::string& requested) {
   if (!requested.empty()) return requested;
   if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env && *env) return env;
-  return STANCE_DEFAULT_QOS_FILE;
+  return DataFile("qos/stance_profiles.xml");
 }
 
 /// Profiles are process-wide in Fast DDS, and a name defined again by a

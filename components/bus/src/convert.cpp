@@ -27,7 +27,7 @@ void Fit(MatrixX& m, Index rows, Index cols) {
 
 }  // namespace
 
-ConvertError ToMessage(const model::RobotState& state, msg::RobotState& out) {
+ConvertError ToMessage(const RobotState& state, msg::RobotState& out) {
   const Index nq = state.q.size();
   if (nq > static_cast<Index>(msg::MAX_JOINTS)) return "q: more joints than MAX_JOINTS";
   if (state.v.size() != 6 + nq) return "v: size is not 6 + nq";
@@ -39,7 +39,7 @@ ConvertError ToMessage(const model::RobotState& state, msg::RobotState& out) {
   return nullptr;
 }
 
-ConvertError FromMessage(const msg::RobotState& in, Index nq, model::RobotState& state) {
+ConvertError FromMessage(const msg::RobotState& in, Index nq, RobotState& state) {
   if (static_cast<Index>(in.nq()) != nq) return "nq: the state's joint count is not the model's";
   const std::size_t n = static_cast<std::size_t>(nq);
   if (!AllFinite(in.p_WB(), 3) || !AllFinite(in.q_WB(), 4) || !AllFinite(in.q(), n) ||
@@ -235,7 +235,7 @@ ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& 
   return nullptr;
 }
 
-void ToMessage(const estimator::MotionCommand& c, msg::MotionCommand& out) {
+void ToMessage(const MotionCommand& c, msg::MotionCommand& out) {
   out.gait(static_cast<std::uint32_t>(c.gait));
   out.forward_speed(c.forward_speed);
   out.lateral_speed(c.lateral_speed);
@@ -245,9 +245,9 @@ void ToMessage(const estimator::MotionCommand& c, msg::MotionCommand& out) {
   out.pitch(c.pitch);
 }
 
-ConvertError FromMessage(const msg::MotionCommand& in, estimator::MotionCommand& c) {
+ConvertError FromMessage(const msg::MotionCommand& in, MotionCommand& c) {
   bool known = false;
-  for (const auto& [name, gait] : estimator::GaitNames()) {
+  for (const auto& [name, gait] : GaitNames()) {
     known = known || static_cast<std::uint32_t>(gait) == in.gait();
   }
   if (!known) return "gait: not a known gait (0 stand, 1 crawl, 2 trot)";
@@ -257,7 +257,7 @@ ConvertError FromMessage(const msg::MotionCommand& in, estimator::MotionCommand&
   if (!std::isfinite(in.base_height())) return "base_height: not a finite number";
   if (!std::isfinite(in.roll())) return "roll: not a finite number";
   if (!std::isfinite(in.pitch())) return "pitch: not a finite number";
-  c.gait = static_cast<estimator::Gait>(in.gait());
+  c.gait = static_cast<Gait>(in.gait());
   c.forward_speed = in.forward_speed();
   c.lateral_speed = in.lateral_speed();
   c.yaw_rate = in.yaw_rate();

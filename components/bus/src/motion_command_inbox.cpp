@@ -10,7 +10,7 @@ MotionCommandInbox::MotionCommandInbox(double timeout_s)
                       ? static_cast<std::int64_t>(std::llround(timeout_s * 1e9))
                       : 0) {}
 
-void MotionCommandInbox::Put(const estimator::MotionCommand& command, std::uint64_t sequence,
+void MotionCommandInbox::Put(const MotionCommand& command, std::uint64_t sequence,
                              std::int64_t taken_ns) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -24,7 +24,7 @@ void MotionCommandInbox::Put(const estimator::MotionCommand& command, std::uint6
 }
 
 MotionCommandInbox::Pick MotionCommandInbox::Take(std::int64_t now_ns,
-                                                  estimator::MotionCommand& out) {
+                                                  MotionCommand& out) {
   bool fresh = false, silent = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -43,13 +43,13 @@ MotionCommandInbox::Pick MotionCommandInbox::Take(std::int64_t now_ns,
     return resumed ? Pick::kResumed : Pick::kNew;
   }
   // A driver that said stop and went quiet needs no stop of ours.
-  const bool moving = applied_.gait != estimator::Gait::kStand || applied_.forward_speed != 0.0 ||
+  const bool moving = applied_.gait != Gait::kStand || applied_.forward_speed != 0.0 ||
                       applied_.lateral_speed != 0.0 || applied_.yaw_rate != 0.0;
   if (!silent || timed_out_ || !moving) return Pick::kNone;
   timed_out_ = true;
   timeouts_.fetch_add(1, std::memory_order_relaxed);
   out = applied_;
-  out.gait = estimator::Gait::kStand;
+  out.gait = Gait::kStand;
   out.forward_speed = out.lateral_speed = out.yaw_rate = 0.0;
   return Pick::kTimedOut;
 }

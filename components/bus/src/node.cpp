@@ -22,7 +22,7 @@ void AddNodeOptions(CLI::App& app, NodeOptions& o) {
       ->capture_default_str();
   app.add_option("--qos", o.bus.qos_file,
                  "Fast DDS XML profiles file (default: $FASTRTPS_DEFAULT_PROFILES_FILE, else "
-                 "deploy/qos/stance_profiles.xml)");
+                 "qos/stance_profiles.xml of share/stance: deploy/qos/ in the source tree)");
   app.add_option("--transport", o.bus.transport,
                  "Participant profile: shm (one host) or udp (across hosts)")
       ->capture_default_str();

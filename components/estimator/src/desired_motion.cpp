@@ -18,7 +18,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 /// Foot centres (3nf) and their joint Jacobian (3nf × nq) for `robot`.
-void FootKinematics(const model::Model& model, SimTK::State& s, const model::RobotState& robot,
+void FootKinematics(const model::Model& model, SimTK::State& s, const RobotState& robot,
                     VectorX& p, MatrixX& J) {
   model::ToSimbody(robot, s);
   model.system().realize(s, SimTK::Stage::Position);
@@ -42,7 +42,7 @@ void FootKinematics(const model::Model& model, SimTK::State& s, const model::Rob
 
 }  // namespace
 
-VectorX SolveFootIk(const model::Model& model, const model::RobotState& guess,
+VectorX SolveFootIk(const model::Model& model, const RobotState& guess,
                     const std::vector<Vector3>& p_WC_target, double tolerance, int max_iterations) {
   const Index nf = model.num_feet();
   if (static_cast<Index>(p_WC_target.size()) != nf || guess.q.size() != model.nq()) {
@@ -53,7 +53,7 @@ VectorX SolveFootIk(const model::Model& model, const model::RobotState& guess,
   for (Index k = 0; k < nf; ++k)
     target.segment<3>(3 * k) = p_WC_target[static_cast<std::size_t>(k)];
   SimTK::State s = model.default_state();
-  model::RobotState robot = guess;
+  RobotState robot = guess;
   robot.v = VectorX::Zero(model.nv());
   VectorX p;
   MatrixX J;
@@ -80,7 +80,7 @@ DesiredMotion DesiredMotion::Posture(const VectorX& q_stand) {
   return m;
 }
 
-DesiredMotion DesiredMotion::Posture(const model::RobotState& nominal) {
+DesiredMotion DesiredMotion::Posture(const RobotState& nominal) {
   DesiredMotion m;
   m.q_stand_ = nominal.q;
   m.has_base_ = true;
@@ -89,7 +89,7 @@ DesiredMotion DesiredMotion::Posture(const model::RobotState& nominal) {
   return m;
 }
 
-DesiredMotion DesiredMotion::Sway(const model::Model& model, const model::RobotState& nominal,
+DesiredMotion DesiredMotion::Sway(const model::Model& model, const RobotState& nominal,
                                   const SwayParameters& sway) {
   if (sway.samples < 3 || sway.samples % 2 == 0) {
     throw std::invalid_argument("SwayParameters::samples must be odd and >= 3");
@@ -125,7 +125,7 @@ DesiredMotion DesiredMotion::Sway(const model::Model& model, const model::RobotS
   for (Index k = 0; k < model.num_feet(); ++k) e_stack.segment<3>(3 * k) = e;
   // Solve outwards from the centre so each solve starts next to its neighbour.
   for (int side : {+1, -1}) {
-    model::RobotState robot = nominal;
+    RobotState robot = nominal;
     for (int j = 0; j <= mid; ++j) {
       const int k = mid + side * j;
       const double d = -sway.amplitude + k * m.step_;
@@ -221,7 +221,7 @@ DesiredMotion::DesiredMotion(DesiredMotion&&) noexcept = default;
 DesiredMotion& DesiredMotion::operator=(DesiredMotion&&) noexcept = default;
 DesiredMotion::~DesiredMotion() = default;
 
-DesiredMotion DesiredMotion::Walk(const model::Model& model, const model::RobotState& nominal,
+DesiredMotion DesiredMotion::Walk(const model::Model& model, const RobotState& nominal,
                                   double ground_height, const GaitParameters& gait,
                                   const MotionCommand& command, double start) {
   DesiredMotion m = Posture(nominal);
@@ -245,7 +245,7 @@ DesiredMotion DesiredMotion::Walk(const model::Model& model, const model::RobotS
   return m;
 }
 
-void DesiredMotion::Next(const model::RobotState& state, const std::vector<FootState>& feet,
+void DesiredMotion::Next(const RobotState& state, const std::vector<FootState>& feet,
                          MotionSample& out) {
   Evaluate(state.time, out);
   if (!planner_) return;

@@ -182,7 +182,7 @@ void Workspace::ResetContacts() {
 }
 
 EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& params,
-                        const model::RobotState& state, const MotionSample& desired,
+                        const RobotState& state, const MotionSample& desired,
                         Workspace& workspace, contact::ContactProblem& problem) {
   const Index nq = model.nq();
   const Index nv = model.nv();

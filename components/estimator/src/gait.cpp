@@ -39,25 +39,9 @@ void Require(bool ok, const std::string& what) {
 
 }  // namespace
 
-const char* ToString(Gait gait) {
-  switch (gait) {
-    case Gait::kStand: return "stand";
-    case Gait::kCrawl: return "crawl";
-    case Gait::kTrot: return "trot";
-  }
-  return "unknown";
-}
-
 double Yaw(const Eigen::Quaterniond& q_WB) {
   const Vector3 x_axis = q_WB.normalized().toRotationMatrix().col(0);
   return std::atan2(x_axis.y(), x_axis.x());
-}
-
-const std::map<std::string, Gait>& GaitNames() {
-  static const std::map<std::string, Gait> names{{"stand", Gait::kStand},
-                                                 {"crawl", Gait::kCrawl},
-                                                 {"trot", Gait::kTrot}};
-  return names;
 }
 
 GaitPlanner::GaitPlanner(const GaitParameters& params, const std::vector<Vector3>& nominal_feet_B,

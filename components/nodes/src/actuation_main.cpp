@@ -19,7 +19,7 @@
 #include "stance/actuation/actuation.hpp"
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
-#include "stance/stand/robot_setup.hpp"
+#include "stance/config/robot_setup.hpp"
 
 namespace {
 
@@ -49,7 +49,7 @@ struct Slot {
 class ActuationStage {
  public:
   ActuationStage(bus::Bus& dds, const bus::NodeOptions& opt, const ActuationOptions& ao,
-                 const stand::RobotSetup& robot)
+                 const config::RobotSetup& robot)
       : opt_(opt),
         ao_(ao),
         nq_(robot.model.nq()),
@@ -199,7 +199,7 @@ class ActuationStage {
 
  private:
   static actuation::ActuationParameters MakeParameters(const ActuationOptions& ao,
-                                                       const stand::RobotSetup& robot) {
+                                                       const config::RobotSetup& robot) {
     actuation::ActuationParameters p;
     p.effort_limit = robot.model.effort_limits();
     p.posture = robot.nominal.q;
@@ -280,16 +280,16 @@ class ActuationStage {
   actuation::Reason last_reason_ = actuation::Reason::kNone;
 };
 
-stand::RobotSetup LoadRobot(const std::string& path) {
+config::RobotSetup LoadRobot(const std::string& path) {
   try {
-    return stand::RobotSetup(stand::LoadStandConfigFile(path));
+    return config::RobotSetup(config::LoadStandConfigFile(path));
   } catch (const std::exception& e) {
     throw bus::InputError(e.what());
   }
 }
 
 int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& signals) {
-  const stand::RobotSetup robot = LoadRobot(ao.robot);
+  const config::RobotSetup robot = LoadRobot(ao.robot);
   if (robot.model.nq() > static_cast<Index>(msg::MAX_JOINTS)) {
     throw bus::InputError(ao.robot + ": the robot has more joints than a JointCommand holds");
   }
@@ -352,7 +352,7 @@ int main(int argc, char** argv) {
   bus::AddNodeOptions(app, opt);
   bus::AddRepublishOption(app, opt);
   ActuationOptions ao;
-  ao.robot = stand::DefaultConfigPath();
+  ao.robot = config::DefaultConfigPath();
   app.add_option("--robot", ao.robot, "Robot config (effort limits, standing posture)")
       ->capture_default_str();
   app.add_option("--phase2-wait-ms", ao.phase2_wait_ms,

@@ -21,7 +21,7 @@
 #include "stance/bus/node.hpp"
 #include "stance/estimator/estimator.hpp"
 #include "stance/model/model.hpp"
-#include "stance/stand/robot_setup.hpp"
+#include "stance/config/robot_setup.hpp"
 
 namespace {
 
@@ -38,11 +38,11 @@ struct EstimatorOptions {
 };
 
 /// --speed / --yaw-rate into the config's walk, within the planner's limits.
-void OverrideWalk(const char* flag, double value, double limit, stand::StandConfig& config,
+void OverrideWalk(const char* flag, double value, double limit, config::StandConfig& config,
                   double& field) {
   if (std::isnan(value)) return;
-  if (!stand::Walks(config.motion)) {
-    throw bus::InputError(std::string(flag) + ": the motion is " + stand::ToString(config.motion) +
+  if (!config::Walks(config.motion)) {
+    throw bus::InputError(std::string(flag) + ": the motion is " + ToString(config.motion) +
                           "; it needs a walk (--motion crawl or trot, or a config that walks)");
   }
   if (!std::isfinite(value) || std::abs(value) > limit) {
@@ -54,19 +54,19 @@ void OverrideWalk(const char* flag, double value, double limit, stand::StandConf
   field = value;
 }
 
-stand::RobotSetup LoadRobot(const EstimatorOptions& eo) {
-  stand::StandConfig config;
+config::RobotSetup LoadRobot(const EstimatorOptions& eo) {
+  config::StandConfig config;
   try {
-    config = stand::LoadStandConfigFile(eo.robot);
+    config = config::LoadStandConfigFile(eo.robot);
   } catch (const std::exception& e) {  // ConfigError: the message names the file
     throw bus::InputError(e.what());
   }
   // Another gait than the config's walks at that gait's default speed.
-  if (!eo.motion.empty()) stand::SetMotionType(stand::MotionTypeNames().at(eo.motion), config);
+  if (!eo.motion.empty()) config::SetMotionType(config::MotionTypeNames().at(eo.motion), config);
   OverrideWalk("--speed", eo.speed, config.gait.max_speed, config, config.walk.forward_speed);
   OverrideWalk("--yaw-rate", eo.yaw_rate, config.gait.max_yaw_rate, config, config.walk.yaw_rate);
   try {
-    return stand::RobotSetup(config);
+    return config::RobotSetup(config);
   } catch (const std::exception& e) {  // ConfigError, ModelError: the message names the file
     throw bus::InputError(e.what());
   }
@@ -114,7 +114,7 @@ class CommandInput {
  private:
   // The reader's thread.
   void Take(const msg::MotionCommand& in, std::int64_t taken_ns) {
-    estimator::MotionCommand c;
+    MotionCommand c;
     const bus::ConvertError bad = bus::FromMessage(in, c);
     if (!bus::Ok(bad)) {
       // Logged at most once a second: a broken driver sends 20 a second.
@@ -143,11 +143,11 @@ class CommandInput {
       bus::Log(bus::LogLevel::kInfo,
                "motion command %llu: %s, forward %.3f m/s, lateral %.3f m/s, yaw rate %.3f "
                "rad/s, height %.3f m (%s)",
-               static_cast<unsigned long long>(in.sequence_number()), estimator::ToString(c.gait),
+               static_cast<unsigned long long>(in.sequence_number()), ToString(c.gait),
                c.forward_speed, c.lateral_speed, c.yaw_rate, c.base_height, Counts().c_str());
     }
   }
-  static bool Differs(const estimator::MotionCommand& a, const estimator::MotionCommand& b) {
+  static bool Differs(const MotionCommand& a, const MotionCommand& b) {
     return a.gait != b.gait || a.forward_speed != b.forward_speed ||
            a.lateral_speed != b.lateral_speed || a.yaw_rate != b.yaw_rate ||
            a.base_height != b.base_height || a.roll != b.roll || a.pitch != b.pitch;
@@ -156,16 +156,16 @@ class CommandInput {
   const bool has_planner_;
   bus::MotionCommandInbox inbox_;
   bus::Reader<msg::MotionCommand> reader_;
-  estimator::MotionCommand command_;  // the tick's thread
+  MotionCommand command_;  // the tick's thread
   // The reader's thread:
   std::atomic<std::uint64_t> rejected_{0}, ignored_{0};
   std::int64_t last_reject_log_ns_ = std::numeric_limits<std::int64_t>::min() / 2;
   bool logged_any_ = false;
-  estimator::MotionCommand logged_;
+  MotionCommand logged_;
 };
 
 int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& signals) {
-  stand::RobotSetup robot = LoadRobot(eo);
+  config::RobotSetup robot = LoadRobot(eo);
   const model::Model& model = robot.model;
   // What the import changed (point masses, repaired inertias) and the
   // posture's notes, as stance-sim and stance-stand report them.
@@ -186,7 +186,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
 
   estimator::Workspace workspace(model);
   estimator::MotionSample sample = robot.motion.MakeSample();
-  model::RobotState state = model.MakeRobotState();
+  RobotState state = model.MakeRobotState();
   contact::ContactProblem problem;
   msg::ContactProblem message;
   bus::TickGate ticks;
@@ -247,7 +247,7 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
   }
   bus::Log(bus::LogLevel::kInfo, "ready: %s (%lld joints, %lld feet), motion %s%s, domain %d (%s)",
            model.name().c_str(), static_cast<long long>(model.nq()),
-           static_cast<long long>(model.num_feet()), stand::ToString(robot.config.motion), walk,
+           static_cast<long long>(model.num_feet()), ToString(robot.config.motion), walk,
            opt.bus.domain, opt.bus.transport.c_str());
   const int code =
       bus::ServeStage(signals, dds, report, [&] { return out.downstream(); }, again);
@@ -268,12 +268,12 @@ int main(int argc, char** argv) {
   bus::AddNodeOptions(app, opt);
   bus::AddRepublishOption(app, opt);
   EstimatorOptions eo;
-  eo.robot = stand::DefaultConfigPath();
+  eo.robot = config::DefaultConfigPath();
   app.add_option("--robot", eo.robot, "Robot config (docs/stand-config.md)")->capture_default_str();
   app.add_option("--motion", eo.motion,
                  "Desired motion, overriding the config's (crawl, trot: the config's walk when it "
                  "walks that gait, else the gait's default speed)")
-      ->check(CLI::IsMember(stand::MotionTypeNames()));
+      ->check(CLI::IsMember(config::MotionTypeNames()));
   app.add_option("--speed", eo.speed,
                  "Forward speed of the walk [m/s], overriding the config's (crawl, trot only)");
   app.add_option("--yaw-rate", eo.yaw_rate,

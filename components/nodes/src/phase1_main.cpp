@@ -17,9 +17,11 @@
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/contact/phase1.hpp"
+#if STANCE_WITH_REFERENCE  // CMake option STANCE_WITH_REFERENCE: --solver ipopt|dantzig
 #include "stance/reference/dantzig_qp.hpp"
 #include "stance/reference/ipopt_qp.hpp"
 #include "stance/reference/reference_phases.hpp"
+#endif
 
 namespace {
 
@@ -39,9 +41,11 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
                                                 bus::Stage::kPhase1, opt);
 
   contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
+#if STANCE_WITH_REFERENCE
   std::unique_ptr<reference::QpSolver> reference_solver;  // null: Lemke
   if (solver == "ipopt") reference_solver = std::make_unique<reference::IpoptQpSolver>();
   if (solver == "dantzig") reference_solver = std::make_unique<reference::DantzigQpSolver>();
+#endif
   contact::ContactProblem problem;
   contact::Phase1Result result;
   msg::ContactSolution solution;
@@ -72,9 +76,12 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
           result.x.setZero(0);
           report.Rejected(bad, tick);
         } else {
+#if STANCE_WITH_REFERENCE
           if (reference_solver) {
             reference::SolvePhase1(*reference_solver, problem, params, result);
-          } else {
+          } else
+#endif
+          {
             if (in.contact_set_changed() != 0) workspace.ResetWarmStart();
             contact::Phase1Solver::Solve(problem, params, workspace, result);
           }
@@ -125,12 +132,20 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-normal-limit", params.limit_normal_impulse,
                "Drop the row 1ᵀc_N ≤ κ (the paper's bound on the total normal impulse)");
   std::string solver = "lemke";
+#if STANCE_WITH_REFERENCE
   app.add_option("--solver", solver,
                  "lemke (ours, allocation-free), ipopt (the interior-point reference) or "
                  "dantzig (ODE's LCP solver); the references solve without the normal-impulse "
                  "row and take milliseconds")
       ->check(CLI::IsMember({"lemke", "ipopt", "dantzig"}))
       ->capture_default_str();
+#else
+  app.add_option("--solver", solver,
+                 "lemke (ours, allocation-free); this build has no reference solvers "
+                 "(CMake option STANCE_WITH_REFERENCE)")
+      ->check(CLI::IsMember({"lemke"}))
+      ->capture_default_str();
+#endif
   app.add_option("--objective", params.objective,
                  "What Phase I minimizes: tracking (the deviation from the estimator's desired "
                  "base motion, which it then realizes) or paper (the kinetic energy after the "

@@ -14,12 +14,12 @@
 #include <string>
 
 #include "stance/model/robot_description.hpp"
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"
 #include "stance/stand/stand_loop.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"stance-stand: closed-loop standing test of a legged robot in one process"};
-  std::string config_path = stance::stand::DefaultConfigPath();
+  std::string config_path = stance::config::DefaultConfigPath();
   double duration = -1.0;
   bool quiet = false;
   std::string motion;
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration, "Override the config's duration [s]");
   app.add_option("--motion", motion,
                  "Override the config's desired motion: stand, sway, crawl or trot")
-      ->check(CLI::IsMember(stance::stand::MotionTypeNames()));
+      ->check(CLI::IsMember(stance::config::MotionTypeNames()));
   double speed = 0.0, lateral = 0.0, yaw_rate = 0.0;
   CLI::Option* speed_option =
       app.add_option("--speed", speed, "Walk: forward speed [m/s] (crawl 0.1, trot 0.3)");
@@ -63,9 +63,9 @@ int main(int argc, char** argv) {
 
   stance::stand::StandReport report;
   try {
-    stance::stand::StandConfig config = !urdf.empty() && config_option->count() == 0
-                                            ? stance::stand::DefaultStandConfig(urdf)
-                                            : stance::stand::LoadStandConfigFile(config_path);
+    stance::config::StandConfig config = !urdf.empty() && config_option->count() == 0
+                                            ? stance::config::DefaultStandConfig(urdf)
+                                            : stance::config::LoadStandConfigFile(config_path);
     if (!urdf.empty()) config.model_path = urdf;
     if (!srdf.empty()) config.srdf_path = srdf;
     if (!group_state.empty()) config.group_state = group_state;
@@ -73,11 +73,11 @@ int main(int argc, char** argv) {
     if (foot_radius > 0.0) config.feet.radius = foot_radius;
     if (duration >= 0.0) config.duration = duration;
     if (!motion.empty()) {
-      stance::stand::SetMotionType(stance::stand::MotionTypeNames().at(motion), config);
+      stance::config::SetMotionType(stance::config::MotionTypeNames().at(motion), config);
     }
     if ((speed_option->count() + lateral_option->count() + yaw_option->count()) > 0 &&
-        !stance::stand::Walks(config.motion)) {
-      throw stance::stand::ConfigError(
+        !stance::config::Walks(config.motion)) {
+      throw stance::config::ConfigError(
           "--speed, --lateral-speed and --yaw-rate need a walking motion (--motion crawl|trot)");
     }
     if (speed_option->count() > 0) config.walk.forward_speed = speed;
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
     if (!telemetry.empty()) {
       csv = std::fopen(telemetry.c_str(), "w");
       if (csv == nullptr) {
-        throw stance::stand::ConfigError("--telemetry: cannot write " + telemetry);
+        throw stance::config::ConfigError("--telemetry: cannot write " + telemetry);
       }
       std::fprintf(csv, "t,base_x,base_y,base_z,ref_x,ref_y,ref_z,contacts,torque_fraction\n");
     }
@@ -129,14 +129,14 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "stance-stand: --telemetry: writing %s failed\n", telemetry.c_str());
       return 1;
     }
-    if (report.verdict != stance::stand::Verdict::kStood && config.joint_angles.empty() &&
+    if (report.verdict != stance::sim::Verdict::kStood && config.joint_angles.empty() &&
         config.srdf_path.empty()) {
       std::fprintf(stderr,
                    "stance-stand: hint: no standing posture was given, so the robot stood in its "
                    "URDF zero pose (joints at 0, or just inside their limits); give one: --srdf "
                    "FILE, or standing.srdf or standing.joint_angles in a --config\n");
     }
-  } catch (const stance::stand::ConfigError& e) {
+  } catch (const stance::config::ConfigError& e) {
     std::fprintf(stderr, "stance-stand: %s\n", e.what());
     return 2;
   } catch (const stance::model::ModelError& e) {
@@ -153,5 +153,5 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::printf("%s\n", stance::stand::ToJson(report).c_str());
-  return report.verdict == stance::stand::Verdict::kStood ? 0 : 1;
+  return report.verdict == stance::sim::Verdict::kStood ? 0 : 1;
 }

@@ -12,7 +12,7 @@
 #include "stance/contact/phase2.hpp"
 #include "stance/core/clock.hpp"
 #include "stance/estimator/estimator.hpp"
-#include "stance/stand/robot_setup.hpp"
+#include "stance/config/robot_setup.hpp"
 #include "stance/sim/simulator.hpp"
 
 namespace stance::stand {
@@ -22,19 +22,19 @@ constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
-struct StandLoop::Impl : RobotSetup {
-  explicit Impl(const StandConfig& c) : RobotSetup(c) {}
+struct StandLoop::Impl : config::RobotSetup {
+  explicit Impl(const config::StandConfig& c) : config::RobotSetup(c) {}
 
   StandReport Run(const ProgressCallback& progress, const TickCallback& tick,
                   const PhaseSolvers& solvers);
 };
 
-StandLoop::StandLoop(const StandConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+StandLoop::StandLoop(const config::StandConfig& config) : impl_(std::make_unique<Impl>(config)) {}
 StandLoop::StandLoop(StandLoop&&) noexcept = default;
 StandLoop& StandLoop::operator=(StandLoop&&) noexcept = default;
 StandLoop::~StandLoop() = default;
 const model::Model& StandLoop::model() const { return impl_->model; }
-const model::RobotState& StandLoop::nominal_state() const { return impl_->nominal; }
+const RobotState& StandLoop::nominal_state() const { return impl_->nominal; }
 double StandLoop::nominal_height() const { return impl_->height; }
 const std::vector<std::string>& StandLoop::warnings() const { return impl_->warnings; }
 StandReport StandLoop::Run(const ProgressCallback& progress, const TickCallback& tick,
@@ -45,7 +45,7 @@ StandReport StandLoop::Run(const ProgressCallback& progress, const TickCallback&
 StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCallback& tick,
                                  const PhaseSolvers& solvers) {
   const Stopwatch wall;
-  const StandConfig& c = config;
+  const config::StandConfig& c = config;
   const Index nq = model.nq(), nv = model.nv(), nf = model.num_feet();
   const std::size_t feet = static_cast<std::size_t>(nf);
   StandReport rep;
@@ -55,7 +55,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
   rep.weight = model.total_mass() * model.description().gravity.norm();
 
   sim::Simulator simulator(model, c.simulator);
-  model::RobotState initial = nominal;
+  RobotState initial = nominal;
   initial.p_WB.z() += c.drop_height;
   simulator.Reset(initial);
 
@@ -78,7 +78,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
   VectorX z_used;
 
   const long ticks = static_cast<long>(std::llround(c.duration / c.h));
-  StandMonitor monitor(c.criteria, height, nf);
+  sim::StandMonitor monitor(c.criteria, height, nf);
   std::vector<double> controller_us;  // per tick [µs], preallocated
   controller_us.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
   // Phase I + II per tick [µs], all and by contact count, preallocated.
@@ -105,7 +105,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
   long walk_samples = 0;
 
   for (long k = 0; k < ticks; ++k) {
-    const model::RobotState& state = simulator.state();
+    const RobotState& state = simulator.state();
 
     // --- controller ---
     const Stopwatch ctrl;
@@ -191,11 +191,11 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
     rep.sim_seconds += step.Seconds();
     ++rep.ticks;
     if (ss != sim::StepStatus::kOk) {
-      rep.verdict = Verdict::kDiverged;
+      rep.verdict = sim::Verdict::kDiverged;
       rep.reason = std::string("simulator: ") + sim::ToString(ss);
       break;
     }
-    const model::RobotState& now = simulator.state();
+    const RobotState& now = simulator.state();
     const std::vector<sim::FootContact>& truth = simulator.contacts();
 
     // --- measurements ---
@@ -311,7 +311,7 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
     rep.early_touchdowns = planner->early_touchdowns();
     rep.late_touchdowns = planner->late_touchdowns();
   }
-  if (rep.verdict == Verdict::kDiverged) return rep;
+  if (rep.verdict == sim::Verdict::kDiverged) return rep;
   std::string extra;
   if (rep.max_torque_fraction > 1.0) extra += "torque above its limit; ";
   if (rep.safe_ticks > 0) extra += "ticks without a solution; ";

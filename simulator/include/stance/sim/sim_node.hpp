@@ -43,7 +43,7 @@
 #include "stance/core/order_stats.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/model/model.hpp"
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"
 
 namespace stance::sim {
 
@@ -98,7 +98,7 @@ struct SimNodeOptions {
   bus::NodeOptions node;  ///< Strength (writer strength, instance id), name.
   Timing timing = Timing::kLockstep;
   double duration = -1.0;                   ///< [s]; < 0: the robot config's.
-  std::optional<stand::MotionType> motion;  ///< Overrides the config's motion.
+  std::optional<config::MotionType> motion;  ///< Overrides the config's motion.
   double command_timeout_ms = 50.0;         ///< Lockstep: wait for command k.
   long max_missed = 200;  ///< Consecutive missing commands → controller_lost.
   double start_timeout = 30.0;     ///< [s] for command 0.
@@ -243,7 +243,7 @@ class SimNode {
   /// JointCommand reader on `bus`, and every per-tick buffer. Throws
   /// bus::InputError (bad options; the config's or model's errors, with the
   /// file and field) or bus::BusError. `bus` must outlive the node.
-  SimNode(const stand::StandConfig& config, bus::Bus& bus, const SimNodeOptions& options);
+  SimNode(const config::StandConfig& config, bus::Bus& bus, const SimNodeOptions& options);
   ~SimNode();
   SimNode(const SimNode&) = delete;
   SimNode& operator=(const SimNode&) = delete;
@@ -270,7 +270,7 @@ class SimNode {
   std::string ReportJson();
 
   const model::Model& model() const;
-  const model::RobotState& nominal() const;
+  const RobotState& nominal() const;
   double nominal_height() const;
   long planned_ticks() const;
 

@@ -18,7 +18,7 @@
 
 #include <cstdint>
 
-#include "stance/contact/phase1.hpp"
+#include "stance/contact/phase_status.hpp"
 #include "stance/core/types.hpp"
 
 namespace stance::actuation {

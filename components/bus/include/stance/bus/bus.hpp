@@ -84,7 +84,8 @@ struct DiscoveryEvent {
 struct BusOptions {
   int domain = 0;
   /// Fast DDS XML profiles file; empty: $FASTRTPS_DEFAULT_PROFILES_FILE if set,
-  /// else the repository's deploy/qos/stance_profiles.xml.
+  /// else qos/stance_profiles.xml of the data folder (core/data_files.hpp: the
+  /// repository's deploy/qos/ from a build tree, share/stance/qos/ installed).
   std::string qos_file;
   /// Participant profile: "shm" or "udp" (or any profile in the file).
   std::string transport = "shm";

@@ -11,8 +11,8 @@
 #include "stance/contact/contact_problem.hpp"
 #include "stance/contact/phase1.hpp"
 #include "stance/contact/phase2.hpp"
-#include "stance/estimator/gait.hpp"
-#include "stance/model/robot_state.hpp"
+#include "stance/core/motion_command.hpp"
+#include "stance/core/robot_state.hpp"
 #include "stance/msg/stance.h"
 
 namespace stance::bus {
@@ -24,10 +24,10 @@ inline bool Ok(ConvertError e) { return e == nullptr; }
 
 // --- RobotState (simulator → estimator, actuation) ---
 /// Pose, joints and velocities; the header and the ground truth are the caller's.
-ConvertError ToMessage(const model::RobotState& state, msg::RobotState& out);
+ConvertError ToMessage(const RobotState& state, msg::RobotState& out);
 /// Into `state` (q sized nq, v sized 6 + nq). Fails on a different nq or
 /// non-finite values.
-ConvertError FromMessage(const msg::RobotState& in, Index nq, model::RobotState& state);
+ConvertError FromMessage(const msg::RobotState& in, Index nq, RobotState& state);
 
 // --- ContactProblem (estimator → Phase I, Phase II) ---
 /// `foot[i]` names contact i's foot (may be empty). Header and status: caller's.
@@ -43,11 +43,11 @@ ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& 
 
 // --- MotionCommand (a driver → estimator) ---
 /// Gait and the velocity, height and attitude; sequence_number and source_ns are the caller's.
-void ToMessage(const estimator::MotionCommand& command, msg::MotionCommand& out);
-/// Fails on a gait that is not an estimator::Gait or a non-finite number,
+void ToMessage(const MotionCommand& command, msg::MotionCommand& out);
+/// Fails on a gait that is not a Gait or a non-finite number,
 /// naming the field ("yaw_rate: not a finite number"); `command` is then
 /// left as it was. Limits are the planner's (GaitPlanner::SetCommand clamps).
-ConvertError FromMessage(const msg::MotionCommand& in, estimator::MotionCommand& command);
+ConvertError FromMessage(const msg::MotionCommand& in, MotionCommand& command);
 
 /// Copies `n` values (n ≤ capacity checked by the caller).
 template <class Array, class Vec>

@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <mutex>
 
-#include "stance/estimator/gait.hpp"
+#include "stance/core/motion_command.hpp"
 
 namespace stance::bus {
 
@@ -30,7 +30,7 @@ class MotionCommandInbox {
 
   /// Any thread (the reader's): a valid command, taken at `taken_ns`
   /// (CLOCK_MONOTONIC), numbered `sequence` by its driver.
-  void Put(const estimator::MotionCommand& command, std::uint64_t sequence, std::int64_t taken_ns);
+  void Put(const MotionCommand& command, std::uint64_t sequence, std::int64_t taken_ns);
 
   enum class Pick {
     kNone,      ///< Nothing new: keep the command in force.
@@ -39,7 +39,7 @@ class MotionCommandInbox {
     kTimedOut,  ///< `out` is the stop (once per silence).
   };
   /// The tick's thread, at the start of a tick at `now_ns` (CLOCK_MONOTONIC).
-  Pick Take(std::int64_t now_ns, estimator::MotionCommand& out);
+  Pick Take(std::int64_t now_ns, MotionCommand& out);
 
   /// Commands Put() so far, timeouts so far (any thread).
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
@@ -52,12 +52,12 @@ class MotionCommandInbox {
   const std::int64_t timeout_ns_;  // 0: never
   std::mutex mutex_;
   // Guarded by mutex_:
-  estimator::MotionCommand newest_;
+  MotionCommand newest_;
   bool pending_ = false;
   bool any_ = false;
   std::int64_t last_put_ns_ = 0;
   // The tick's thread only:
-  estimator::MotionCommand applied_;
+  MotionCommand applied_;
   bool timed_out_ = false;
   std::atomic<std::uint64_t> received_{0}, timeouts_{0}, last_sequence_{0};
 };

@@ -60,22 +60,12 @@
 #include <string>
 
 #include "stance/contact/contact_problem.hpp"
+#include "stance/contact/phase_status.hpp"
 #include "stance/core/arena.hpp"
 #include "stance/lcp/lemke.hpp"
 #include "stance/lcp/low_rank_lemke.hpp"
 
 namespace stance::contact {
-
-/// Outcome of a phase. Values travel on the bus: never renumber.
-enum class PhaseStatus : std::uint32_t {
-  kSolved = 0,          ///< Verified optimum.
-  kFallback = 1,        ///< (Phase II only) Phase II failed; Phase I's solution returned.
-  kSolverFailure = 2,   ///< The LCP solve failed (see lcp_status).
-  kVerifyFailure = 3,   ///< The LCP was solved but the contact solution failed its check.
-  kBadInput = 4,        ///< The problem is malformed (see Validate) or exceeds the workspace.
-  kSingularInertia = 5, ///< The base block A of M is not positive definite.
-};
-const char* ToString(PhaseStatus status);
 
 /// Which LCP form of Phase I is solved (see the top of this file).
 enum class Phase1LcpForm : std::uint32_t {

@@ -26,6 +26,7 @@
 #include <memory>
 #include <vector>
 
+#include "stance/core/motion_command.hpp"
 #include "stance/core/types.hpp"
 #include "stance/model/model.hpp"
 
@@ -75,22 +76,21 @@ struct FootState;
 struct FootFeedback;
 class GaitPlanner;
 struct GaitParameters;
-struct MotionCommand;
 
 class DesiredMotion {
  public:
   /// Hold `q_stand` (nq); no base reference.
   static DesiredMotion Posture(const VectorX& q_stand);
   /// Hold the joints at nominal.q and the base at nominal's pose.
-  static DesiredMotion Posture(const model::RobotState& nominal);
+  static DesiredMotion Posture(const RobotState& nominal);
   /// Sway the base about `nominal` (base pose and q_stand in nominal.q; the
   /// feet's nominal positions are those of this state).
-  static DesiredMotion Sway(const model::Model& model, const model::RobotState& nominal,
+  static DesiredMotion Sway(const model::Model& model, const RobotState& nominal,
                             const SwayParameters& sway);
   /// Walk: a gait planner started at `nominal` (its base pose and posture),
   /// on flat ground at world z `ground_height`, standing until time `start`
   /// [s], then running `command` (unless SetCommand() came first).
-  static DesiredMotion Walk(const model::Model& model, const model::RobotState& nominal,
+  static DesiredMotion Walk(const model::Model& model, const RobotState& nominal,
                             double ground_height, const GaitParameters& gait,
                             const MotionCommand& command, double start);
 
@@ -101,7 +101,7 @@ class DesiredMotion {
   /// The sample for this tick: Evaluate(state.time) for posture and sway; the
   /// planner's step, fed the state and the estimator's feet of the last
   /// Estimate() (nf), for a walk.
-  void Next(const model::RobotState& state, const std::vector<FootState>& feet, MotionSample& out);
+  void Next(const RobotState& state, const std::vector<FootState>& feet, MotionSample& out);
   /// A walk takes the command from the next Next() on; false (ignored) for
   /// posture and sway.
   bool SetCommand(const MotionCommand& command);
@@ -144,7 +144,7 @@ class DesiredMotion {
 /// at `p_WC_target` (nf sphere centres) with the base held at (p_WB, q_WB) of
 /// `guess`, starting from guess.q. Least-squares Newton (min-norm steps).
 /// Throws model::ModelError when the residual stays above `tolerance` [m].
-VectorX SolveFootIk(const model::Model& model, const model::RobotState& guess,
+VectorX SolveFootIk(const model::Model& model, const RobotState& guess,
                     const std::vector<Vector3>& p_WC_target, double tolerance = 1e-9,
                     int max_iterations = 50);
 

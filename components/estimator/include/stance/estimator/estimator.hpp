@@ -163,7 +163,7 @@ class Workspace {
 
  private:
   friend EstimateStatus Estimate(const model::Model&, const EstimatorParameters&,
-                                 const model::RobotState&, const MotionSample&, Workspace&,
+                                 const RobotState&, const MotionSample&, Workspace&,
                                  contact::ContactProblem&);
   struct Simbody;
   std::unique_ptr<Simbody> simbody_;
@@ -176,7 +176,7 @@ class Workspace {
 /// Fills `problem` for one tick (see the file comment). Never throws; on
 /// kBadState `problem` is left unchanged.
 EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& params,
-                        const model::RobotState& state, const MotionSample& desired,
+                        const RobotState& state, const MotionSample& desired,
                         Workspace& workspace, contact::ContactProblem& problem);
 
 /// Contact forces F_i on the robot [N], in W, of the impulses z (5n, ordering

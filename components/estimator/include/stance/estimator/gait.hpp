@@ -40,31 +40,15 @@
 #include <string>
 #include <vector>
 
+#include "stance/core/motion_command.hpp"  // Gait, MotionCommand
 #include "stance/core/types.hpp"
 #include "stance/estimator/desired_motion.hpp"
 
 namespace stance::estimator {
 
-/// Values travel on the bus (MotionCommand.gait): never renumber.
-enum class Gait : std::uint32_t { kStand = 0, kCrawl = 1, kTrot = 2 };
-const char* ToString(Gait gait);
-const std::map<std::string, Gait>& GaitNames();
-
 /// Heading ψ of an orientation: the angle of its x axis about world z,
 /// projected on the horizontal plane [rad], in (−π, π].
 double Yaw(const Eigen::Quaterniond& q_WB);
-
-/// What the robot is asked to do (stance/motion_command, stance-drive).
-struct MotionCommand {
-  Gait gait = Gait::kStand;
-  double forward_speed = 0.0;  ///< along x_H [m/s]
-  double lateral_speed = 0.0;  ///< along y_H (left) [m/s]
-  double yaw_rate = 0.0;       ///< about world z [rad/s]
-  /// Height of the base origin above the ground [m]; ≤ 0: the nominal height.
-  double base_height = 0.0;
-  double roll = 0.0;   ///< base roll in H [rad]
-  double pitch = 0.0;  ///< base pitch in H [rad]
-};
 
 struct GaitTiming {
   double period = 0.4;  ///< T [s]

@@ -15,7 +15,7 @@
 
 #include "stance/core/types.hpp"
 #include "stance/model/robot_description.hpp"
-#include "stance/model/robot_state.hpp"
+#include "stance/core/robot_state.hpp"
 
 namespace SimTK {
 class MultibodySystem;

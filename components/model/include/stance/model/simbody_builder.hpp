@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "stance/model/robot_description.hpp"
-#include "stance/model/robot_state.hpp"
+#include "stance/core/robot_state.hpp"
 #include "stance/model/simbody.hpp"
 
 namespace stance::model {

@@ -27,8 +27,8 @@
 #include "stance/contact/phase2.hpp"
 #include "stance/core/order_stats.hpp"
 #include "stance/model/model.hpp"
-#include "stance/stand/stand_config.hpp"
-#include "stance/stand/stand_monitor.hpp"  // Verdict, the measurements
+#include "stance/config/stand_config.hpp"
+#include "stance/sim/stand_monitor.hpp"  // Verdict, the measurements
 
 namespace stance::stand {
 
@@ -78,7 +78,7 @@ struct PhaseSolvers {
 using TickCallback = std::function<void(const TickRecord&)>;
 
 struct StandReport {
-  Verdict verdict = Verdict::kFell;
+  sim::Verdict verdict = sim::Verdict::kFell;
   std::string reason;  ///< Which criterion failed, when one did.
   std::string robot;
   /// What the import changed in the URDF's mass properties (docs/model.md).
@@ -155,16 +155,16 @@ class StandLoop {
  public:
   /// Loads the model and builds every stage. Throws model::ModelError or
   /// ConfigError (bad input: unknown joint names, unreachable posture, ...).
-  explicit StandLoop(const StandConfig& config);
+  explicit StandLoop(const config::StandConfig& config);
   StandLoop(StandLoop&&) noexcept;
   StandLoop& operator=(StandLoop&&) noexcept;
   ~StandLoop();
 
   const model::Model& model() const;
   /// The standing posture at the nominal height (before any drop).
-  const model::RobotState& nominal_state() const;
+  const RobotState& nominal_state() const;
   double nominal_height() const;
-  /// About the posture (RobotSetup::warnings); the model's are in model().description().
+  /// About the posture (config::RobotSetup::warnings); the model's are in model().description().
   const std::vector<std::string>& warnings() const;
 
   /// Runs config.duration seconds (or until the robot falls).

@@ -1,15 +1,17 @@
 // StandMonitor: landing, the window after settle, the criteria and the fall.
-#include "stance/stand/stand_monitor.hpp"
+#include "stance/sim/stand_monitor.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-namespace stance::stand {
+namespace stance::sim {
 namespace {
 
+using config::Criteria;
+
 struct World {
-  model::RobotState state;
+  RobotState state;
   std::vector<sim::FootContact> feet = std::vector<sim::FootContact>(4);
   World() {
     state.p_WB = Vector3(0, 0, 0.3);
@@ -83,4 +85,4 @@ TEST(StandMonitor, NeverLandedIsAFall) {
 }
 
 }  // namespace
-}  // namespace stance::stand
+}  // namespace stance::sim

@@ -15,9 +15,9 @@
 #include "stance/estimator/estimator.hpp"
 #include "stance/estimator/gait.hpp"
 #include "stance/model/robot_description.hpp"
-#include "stance/sim/simulator.hpp"
+#include "stance/config/simulator_parameters.hpp"
 
-namespace stance::stand {
+namespace stance::config {
 
 /// Bad configuration: what() names the file and the key ("a.json: standing.base_height: ...").
 class ConfigError : public std::runtime_error {
@@ -71,7 +71,7 @@ struct StandConfig {
   /// Crawl and trot: the planner's settings, the command it runs from
   /// `walk_start` [s] on (standing before), and the base task's gains.
   estimator::GaitParameters gait;
-  estimator::MotionCommand walk;
+  MotionCommand walk;
   double walk_start = 1.0;
   estimator::PdGains walk_base_gains{100.0, 20.0};
   // Controller.
@@ -111,7 +111,8 @@ StandConfig LoadStandConfigFile(const std::string& path);
 /// working directory.
 StandConfig DefaultStandConfig(const std::string& urdf_path);
 
-/// The robot every program uses by default: deploy/robots/quadruped.json.
+/// The robot every program uses by default: robots/quadruped.json of the data
+/// folder (core/data_files.hpp; deploy/robots/quadruped.json in the source tree).
 std::string DefaultConfigPath();
 
-}  // namespace stance::stand
+}  // namespace stance::config

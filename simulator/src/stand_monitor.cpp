@@ -1,10 +1,10 @@
 // StandMonitor: landing, evaluation window, height error, tilt, slip, verdict.
-#include "stance/stand/stand_monitor.hpp"
+#include "stance/sim/stand_monitor.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace stance::stand {
+namespace stance::sim {
 namespace {
 constexpr double kRadToDeg = 57.29577951308232;
 }  // namespace
@@ -28,14 +28,14 @@ double TiltDeg(const Eigen::Quaterniond& q) {
   return std::acos(c) * kRadToDeg;
 }
 
-StandMonitor::StandMonitor(const Criteria& criteria, double nominal_height, Index num_feet)
+StandMonitor::StandMonitor(const config::Criteria& criteria, double nominal_height, Index num_feet)
     : criteria_(criteria),
       nominal_height_(nominal_height),
       p0_(static_cast<std::size_t>(num_feet), Vector3::Zero()),
       slide0_(static_cast<std::size_t>(num_feet), 0.0),
       was_touching_(static_cast<std::size_t>(num_feet), false) {}
 
-bool StandMonitor::Update(const model::RobotState& now,
+bool StandMonitor::Update(const RobotState& now,
                           const std::vector<sim::FootContact>& truth) {
   const std::size_t feet = std::min(p0_.size(), truth.size());
   touching_ = 0;
@@ -101,4 +101,4 @@ Verdict StandMonitor::Finish(const std::string& extra_violations, std::string* r
   return Verdict::kOutOfBounds;
 }
 
-}  // namespace stance::stand
+}  // namespace stance::sim

@@ -1,4 +1,4 @@
-#include "stance/stand/robot_setup.hpp"
+#include "stance/config/robot_setup.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 
 #include "stance/model/srdf.hpp"
 
-namespace stance::stand {
+namespace stance::config {
 namespace {
 
 /// The URDF as the config says. An error of a URDF that a config file
@@ -62,9 +62,9 @@ std::map<std::string, std::pair<double, std::string>> StandingAngles(
 }
 
 /// Standing posture from the config, at the nominal base height.
-model::RobotState NominalState(const StandConfig& c, const model::Model& model, double* height,
+RobotState NominalState(const StandConfig& c, const model::Model& model, double* height,
                                std::vector<std::string>* warnings) {
-  model::RobotState s = model.MakeRobotState();
+  RobotState s = model.MakeRobotState();
   std::optional<double> srdf_height;
   const auto angles = StandingAngles(c, model, &srdf_height, warnings);
   // Joints without an angle stand at 0, or, when 0 is outside their limits,
@@ -116,7 +116,7 @@ model::RobotState NominalState(const StandConfig& c, const model::Model& model, 
 }
 
 estimator::DesiredMotion MakeMotion(const StandConfig& c, const model::Model& model,
-                                    const model::RobotState& nominal) {
+                                    const RobotState& nominal) {
   if (c.motion == MotionType::kSway) return estimator::DesiredMotion::Sway(model, nominal, c.sway);
   if (c.motion == MotionType::kCrawl || c.motion == MotionType::kTrot) {
     return estimator::DesiredMotion::Walk(model, nominal, c.simulator.ground_height, c.gait,
@@ -153,4 +153,4 @@ estimator::EstimatorParameters RobotSetup::estimator_parameters() const {
   return ep;
 }
 
-}  // namespace stance::stand
+}  // namespace stance::config

@@ -1,4 +1,6 @@
-// The state of a floating-base robot, in the layout every stance library uses.
+// The state of a floating-base robot, in the layout every stance library uses
+// (a vocabulary type: the model, the estimator, the simulator and the bus's
+// conversions share it, so it lives in core).
 //
 // Generalized velocities (nv = 6 + nq), base first, angular then linear, both
 // in the world frame W (this is Simbody's Free mobilizer layout with the
@@ -17,7 +19,7 @@
 
 #include "stance/core/types.hpp"
 
-namespace stance::model {
+namespace stance {
 
 struct RobotState {
   double time = 0.0;                                         ///< [s]
@@ -27,4 +29,4 @@ struct RobotState {
   VectorX v;  ///< (nv) generalized velocities, layout above.
 };
 
-}  // namespace stance::model
+}  // namespace stance

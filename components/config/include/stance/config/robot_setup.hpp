@@ -11,9 +11,9 @@
 #include "stance/estimator/desired_motion.hpp"
 #include "stance/estimator/estimator.hpp"
 #include "stance/model/model.hpp"
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"
 
-namespace stance::stand {
+namespace stance::config {
 
 struct RobotSetup {
   /// Loads the URDF and solves the posture. Throws model::ModelError or
@@ -25,11 +25,11 @@ struct RobotSetup {
   model::Model model;
   double height = 0.0;         ///< Nominal base height [m].
   std::vector<std::string> warnings;  ///< About the posture (e.g. an SRDF base height not used).
-  model::RobotState nominal;   ///< Standing posture at `height`, at rest.
+  RobotState nominal;   ///< Standing posture at `height`, at rest.
   estimator::DesiredMotion motion;  ///< config.motion about `nominal`.
 
   /// The estimator's settings of this config (h, ground, detection, gains).
   estimator::EstimatorParameters estimator_parameters() const;
 };
 
-}  // namespace stance::stand
+}  // namespace stance::config

@@ -1,5 +1,5 @@
 // JSON → StandConfig (docs/stand-config.md).
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -7,9 +7,10 @@
 #include <set>
 #include <sstream>
 
+#include "stance/core/data_files.hpp"
 #include "stance/core/json_text.hpp"
 
-namespace stance::stand {
+namespace stance::config {
 namespace {
 
 using Json = nlohmann::json;
@@ -153,7 +154,7 @@ void ReadMotion(Reader r, StandConfig& c) {
   } else if (type == "crawl" || type == "trot") {
     const bool crawl = type == "crawl";
     SetMotionType(crawl ? MotionType::kCrawl : MotionType::kTrot, c);
-    estimator::MotionCommand& w = c.walk;
+    MotionCommand& w = c.walk;
     estimator::GaitParameters& g = c.gait;
     w.forward_speed = r.Number("speed", w.forward_speed, -g.max_speed, g.max_speed);
     w.lateral_speed = r.Number("lateral_speed", 0.0, -g.max_speed, g.max_speed);
@@ -242,7 +243,7 @@ void SetMotionType(MotionType type, StandConfig& c) {
   c.motion = type;
   if (!Walks(type)) return;
   const bool crawl = type == MotionType::kCrawl;
-  c.walk.gait = crawl ? estimator::Gait::kCrawl : estimator::Gait::kTrot;
+  c.walk.gait = crawl ? Gait::kCrawl : Gait::kTrot;
   if (changed) c.walk.forward_speed = crawl ? 0.1 : 0.3;
   if (!was_walking) {
     // A walking robot's stance criteria (a later "criteria" object overrides).
@@ -322,6 +323,6 @@ StandConfig DefaultStandConfig(const std::string& urdf_path) {
   return c;
 }
 
-std::string DefaultConfigPath() { return STANCE_DEFAULT_CONFIG; }
+std::string DefaultConfigPath() { return DataFile("robots/quadruped.json"); }
 
-}  // namespace stance::stand
+}  // namespace stance::config

@@ -1,12 +1,14 @@
 // StandConfig: the JSON format of docs/stand-config.md; errors name the key.
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"
 
 #include "stance/model/robot_description.hpp"
-#include "stance/stand/robot_setup.hpp"
+#include "stance/config/robot_setup.hpp"
 
 #include <gtest/gtest.h>
 
-namespace stance::stand {
+#include <cstdlib>
+
+namespace stance::config {
 namespace {
 
 void ExpectError(const std::string& json, const std::string& needle) {
@@ -40,8 +42,18 @@ TEST(RobotSetup, AModelErrorOfTheConfigsUrdfNamesTheConfigAndItsKey) {
 }
 
 TEST(StandConfig, DefaultConfigIsOurQuadruped) {
-  const StandConfig c = LoadStandConfigFile(DefaultConfigPath());
-  EXPECT_NE(c.model_path.find("deploy/robots/quadruped.urdf"), std::string::npos);
+  // Found in the data folder (core/data_files.hpp): from the build tree,
+  // build/share/stance/robots, a link to the repository's deploy/robots.
+  const std::string path = DefaultConfigPath();
+  EXPECT_NE(path.find("share/stance/robots/quadruped.json"), std::string::npos) << path;
+  const StandConfig c = LoadStandConfigFile(path);
+  const auto real = [](const std::string& p) {
+    char* r = ::realpath(p.c_str(), nullptr);
+    const std::string s = r ? r : "(" + p + ": not found)";
+    std::free(r);
+    return s;
+  };
+  EXPECT_EQ(real(c.model_path), real(std::string(STANCE_SOURCE_DIR) + "/deploy/robots/quadruped.urdf"));
   EXPECT_EQ(c.joint_angles.size(), 12u);
   EXPECT_DOUBLE_EQ(c.joint_angles.at("LF_KFE"), -1.5);
   ASSERT_TRUE(c.base_height.has_value());
@@ -121,7 +133,7 @@ TEST(StandConfig, WalkKeysAreReadAndWalkingCriteriaDefaulted) {
           "control": {"phase1_objective": "paper"}})",
       "t.json", "/cfg");
   EXPECT_EQ(c.motion, MotionType::kTrot);
-  EXPECT_EQ(c.walk.gait, estimator::Gait::kTrot);
+  EXPECT_EQ(c.walk.gait, Gait::kTrot);
   EXPECT_DOUBLE_EQ(c.walk.forward_speed, 0.25);
   EXPECT_DOUBLE_EQ(c.walk.lateral_speed, 0.05);
   EXPECT_DOUBLE_EQ(c.walk.yaw_rate, 0.1);
@@ -185,4 +197,4 @@ TEST(StandConfig, MissingFileIsAConfigError) {
 }
 
 }  // namespace
-}  // namespace stance::stand
+}  // namespace stance::config

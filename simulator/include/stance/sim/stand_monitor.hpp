@@ -21,11 +21,11 @@
 #include <vector>
 
 #include "stance/core/types.hpp"
-#include "stance/model/robot_state.hpp"
+#include "stance/core/robot_state.hpp"
 #include "stance/sim/simulator.hpp"
-#include "stance/stand/stand_config.hpp"
+#include "stance/config/stand_config.hpp"  // config::Criteria
 
-namespace stance::stand {
+namespace stance::sim {
 
 enum class Verdict : std::uint32_t {
   kStood = 0,        ///< Every criterion held over the evaluation window.
@@ -40,11 +40,11 @@ double TiltDeg(const Eigen::Quaterniond& q_WB);
 
 class StandMonitor {
  public:
-  StandMonitor(const Criteria& criteria, double nominal_height, Index num_feet);
+  StandMonitor(const config::Criteria& criteria, double nominal_height, Index num_feet);
 
   /// After tick k's step: `now` is the state at its end, `truth` the contacts
   /// over it. Returns false when the robot fell (fell() and reason() say so).
-  bool Update(const model::RobotState& now, const std::vector<sim::FootContact>& truth);
+  bool Update(const RobotState& now, const std::vector<sim::FootContact>& truth);
 
   // This tick:
   double height_error() const { return height_error_; }  ///< |z − nominal| [m]
@@ -75,7 +75,7 @@ class StandMonitor {
   Verdict Finish(const std::string& extra_violations, std::string* reason) const;
 
  private:
-  Criteria criteria_;
+  config::Criteria criteria_;
   double nominal_height_;
   std::vector<Vector3> p0_;
   std::vector<double> slide0_;
@@ -92,4 +92,4 @@ class StandMonitor {
          max_foot_slide_ = 0.0;
 };
 
-}  // namespace stance::stand
+}  // namespace stance::sim
