@@ -69,7 +69,7 @@ std::uint64_t Alter(msg::ContactProblem& m, Kind kind, std::uint64_t tick) {
   if (kind == Kind::kIndefinite) {
     for (std::size_t i = 0; i < nv; ++i) m.M()[i * nv + i] = -m.M()[i * nv + i];
   }
-  if (kind == Kind::kMu && m.n() > 0) m.mu()[0] = -0.5;
+  if (kind == Kind::kMu && m.n_contacts() > 0) m.mu()[0] = -0.5;
   if (kind == Kind::kHuge) m.f()[2] = 1e300;
   return tick;
 }

@@ -21,7 +21,7 @@ TEST(ConvertContactProblem, RoundTripIsExact) {
   auto m = std::make_unique<msg::ContactProblem>();
   ASSERT_TRUE(Ok(ToMessage(p, {0, 1, 2, 3}, *m)));
   EXPECT_EQ(m->nv(), 18u);
-  EXPECT_EQ(m->n(), 4u);
+  EXPECT_EQ(m->n_contacts(), 4u);
   EXPECT_EQ(m->foot()[2], 2u);
   contact::ContactProblem q;
   ASSERT_TRUE(Ok(FromMessage(*m, q)));
@@ -55,11 +55,11 @@ TEST(ConvertContactProblem, RejectsNonFiniteAndOversizedFieldsByName) {
   ASSERT_FALSE(Ok(e));
   EXPECT_NE(std::string(e).find("M"), std::string::npos) << e;
   m->M()[5] = 1.0;
-  m->n(msg::MAX_CONTACTS + 1);
+  m->n_contacts(msg::MAX_CONTACTS + 1);
   e = FromMessage(*m, q);
   ASSERT_FALSE(Ok(e));
-  EXPECT_EQ(std::string(e).rfind("n:", 0), 0u) << e;
-  m->n(4);
+  EXPECT_EQ(std::string(e).rfind("n_contacts:", 0), 0u) << e;
+  m->n_contacts(4);
   m->h(0.0);
   EXPECT_FALSE(Ok(FromMessage(*m, q)));
   EXPECT_FALSE(Ok(ToMessage(stance::testing::RandomContactProblem(rng, 17, 12), {}, *m)));

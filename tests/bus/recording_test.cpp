@@ -26,7 +26,7 @@ TEST(Recording, SamplesComeBackInOrderWithTopicTypeAndTime) {
   msg::ContactProblem problem;
   BeginTick(problem.header(), 8, 0.008);
   problem.nv(18);
-  problem.n(4);
+  problem.n_contacts(4);
   problem.M()[17] = 2.5;
   {
     RecordWriter w(path);

@@ -20,15 +20,16 @@ message(STATUS "tests/interop: Cyclone DDS ${CycloneDDS_VERSION}, idlc ${STANCE_
 # The project is C++ only; the Cyclone reader and idlc's output are C.
 enable_language(C)
 
-# Cyclone C types from the same IDL as the Fast DDS ones. -f case-sensitive:
-# ContactProblem has fields `n` and `N`, which idlc refuses by default (IDL
-# identifiers collide case-insensitively). Type information stays in (idlc's
-# default): Cyclone matches a remote writer that sends none by type name.
+# Cyclone C types from the same IDL as the Fast DDS ones, with idlc's default
+# options: no two identifiers of one scope in the IDL differ only by case, so
+# idlc needs no `-f case-sensitive` (this build checks it). Type information
+# stays in (idlc's default): Cyclone matches a remote writer that sends none by
+# type name.
 set(CYCLONE_MSG_DIR ${CMAKE_CURRENT_BINARY_DIR}/cyclone_msg)
 add_custom_command(
   OUTPUT ${CYCLONE_MSG_DIR}/stance.c ${CYCLONE_MSG_DIR}/stance.h
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CYCLONE_MSG_DIR}
-  COMMAND ${STANCE_CYCLONE_IDLC} -f case-sensitive -o ${CYCLONE_MSG_DIR} ${PROJECT_SOURCE_DIR}/idl/stance.idl
+  COMMAND ${STANCE_CYCLONE_IDLC} -o ${CYCLONE_MSG_DIR} ${PROJECT_SOURCE_DIR}/idl/stance.idl
   DEPENDS ${PROJECT_SOURCE_DIR}/idl/stance.idl
   COMMENT "idlc (Cyclone DDS) idl/stance.idl"
   VERBATIM)

@@ -106,7 +106,7 @@ static void print_contact_problem(const char *type, const void *sample) {
   put_header(type, &m->header);
   put_u32("status", m->status);
   put_u32("nv", m->nv);
-  put_u32("n", m->n);
+  put_u32("n_contacts", m->n_contacts);
   put_u32("contact_set_changed", m->contact_set_changed);
   put_dbl("h", m->h);
   const size_t nv = clip(m->nv, 30);
@@ -120,9 +120,9 @@ static void print_contact_problem(const char *type, const void *sample) {
   put_doubles("f", m->f, nv);
   put_doubles("v", m->v, nv);
   put_doubles("qdd_des", m->qdd_des, nv >= 6 ? nv - 6 : 0);
-  put_doubles("mu", m->mu, clip(m->n, 16));
+  put_doubles("mu", m->mu, clip(m->n_contacts, 16));
   put_u32("has_effort_limit", m->has_effort_limit);
-  put_u32s("foot", m->foot, clip(m->n, 16));
+  put_u32s("foot", m->foot, clip(m->n_contacts, 16));
   puts("}");
 }
 

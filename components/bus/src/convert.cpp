@@ -64,7 +64,7 @@ ConvertError ToMessage(const contact::ContactProblem& p, const std::vector<Index
   if (nv > static_cast<Index>(msg::MAX_DOF)) return "nv: more than MAX_DOF";
   if (n > static_cast<Index>(msg::MAX_CONTACTS)) return "n: more contacts than MAX_CONTACTS";
   out.nv(static_cast<std::uint32_t>(nv));
-  out.n(static_cast<std::uint32_t>(n));
+  out.n_contacts(static_cast<std::uint32_t>(n));
   out.h(p.h);
   for (Index r = 0; r < nv; ++r) {
     for (Index c = 0; c < nv; ++c) out.M()[static_cast<std::size_t>(r * nv + c)] = p.M(r, c);
@@ -95,9 +95,9 @@ ConvertError ToMessage(const contact::ContactProblem& p, const std::vector<Index
 }
 
 ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem& p) {
-  const Index nv = in.nv(), n = in.n();
+  const Index nv = in.nv(), n = in.n_contacts();
   if (nv < 6 || nv > static_cast<Index>(msg::MAX_DOF)) return "nv: outside 6..MAX_DOF";
-  if (n > static_cast<Index>(msg::MAX_CONTACTS)) return "n: more contacts than MAX_CONTACTS";
+  if (n > static_cast<Index>(msg::MAX_CONTACTS)) return "n_contacts: more than MAX_CONTACTS";
   const Index nq = nv - 6;
   const std::size_t unv = static_cast<std::size_t>(nv), un = static_cast<std::size_t>(n);
   if (!std::isfinite(in.h()) || in.h() <= 0.0) return "h: not a positive number";

@@ -37,11 +37,11 @@ nlohmann::json ToJson(const msg::RobotState& s) {
 }
 
 nlohmann::json ToJson(const msg::ContactProblem& p) {
-  const std::size_t nv = p.nv(), n = p.n(), nq = nv >= 6 ? nv - 6 : 0;
+  const std::size_t nv = p.nv(), n = p.n_contacts(), nq = nv >= 6 ? nv - 6 : 0;
   return {{"header", ToJson(p.header())},
           {"status", p.status()},
           {"nv", nv},
-          {"n", n},
+          {"n_contacts", n},
           {"contact_set_changed", p.contact_set_changed()},
           {"h", p.h()},
           {"M", Head(p.M(), nv * nv)},
