@@ -134,7 +134,7 @@ TEST(ConvertSolution, PhaseOneRoundTripForPhaseTwo) {
   msg::ContactSolution m;
   ToMessage(r, m);
   EXPECT_EQ(m.phase(), 1u);
-  EXPECT_EQ(m.n(), 4u);
+  EXPECT_EQ(m.n_contacts(), 4u);
   EXPECT_EQ(m.nq(), 12u);
   EXPECT_NEAR(m.torque_norm(), r.x.norm(), 1e-12);
   contact::Phase1Result back;
@@ -156,7 +156,7 @@ TEST(ConvertSolution, ResultLargerThanTheMessageIsReportedAsBadInput) {
   msg::ContactSolution m;
   ToMessage(r, m);
   EXPECT_EQ(m.status(), static_cast<std::uint32_t>(contact::PhaseStatus::kBadInput));
-  EXPECT_EQ(m.n(), 0u);
+  EXPECT_EQ(m.n_contacts(), 0u);
 }
 
 estimator::MotionCommand SomeCommand() {

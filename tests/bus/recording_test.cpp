@@ -51,6 +51,8 @@ TEST(Recording, SamplesComeBackInOrderWithTopicTypeAndTime) {
   ASSERT_TRUE(Decode(s, problem_back));
   EXPECT_EQ(problem_back.M()[17], 2.5);
   EXPECT_EQ(ToJson(problem_back)["M"].size(), 18u * 18u);  // cut to nv × nv
+  EXPECT_EQ(ToJson(problem_back)["n_contacts"], 4u);
+  EXPECT_EQ(ToJson(problem_back)["mu"].size(), 4u);  // cut to n_contacts
   EXPECT_FALSE(r.Next(s));
 }
 

@@ -79,7 +79,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   msg::ContactSolution solution;
   solution.phase(1);
   solution.nq(12);
-  solution.n(1);
+  solution.n_contacts(1);
   WriteSeed<msg::ContactSolution, msg::ContactSolutionPubSubType>(dir, 2, solution, "contact_solution");
   msg::JointCommand command;
   command.nq(12);

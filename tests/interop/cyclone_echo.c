@@ -135,8 +135,8 @@ static void print_contact_solution(const char *type, const void *sample) {
   put_u32("lcp_status", m->lcp_status);
   put_i32("pivots", m->pivots);
   put_u32("nq", m->nq);
-  put_u32("n", m->n);
-  put_doubles("z", m->z, clip(5u * m->n, 80));
+  put_u32("n_contacts", m->n_contacts);
+  put_doubles("z", m->z, clip(5u * m->n_contacts, 80));
   put_doubles("x", m->x, clip(m->nq, 24));
   put_dbl("objective", m->objective);
   put_dbl("kappa", m->kappa);

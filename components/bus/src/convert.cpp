@@ -173,7 +173,7 @@ ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem&
 namespace {
 template <class Result>
 void SolutionCommon(const Result& r, msg::ContactSolution& out) {
-  out.n(static_cast<std::uint32_t>(r.z.size() / 5));
+  out.n_contacts(static_cast<std::uint32_t>(r.z.size() / 5));
   out.nq(static_cast<std::uint32_t>(r.x.size()));
   out.lcp_status(static_cast<std::uint32_t>(r.lcp.status));
   out.pivots(r.lcp.pivots);
@@ -181,7 +181,7 @@ void SolutionCommon(const Result& r, msg::ContactSolution& out) {
   if (r.z.size() > static_cast<Index>(msg::MAX_IMPULSES) ||
       r.x.size() > static_cast<Index>(msg::MAX_JOINTS)) {
     out.status(static_cast<std::uint32_t>(contact::PhaseStatus::kBadInput));
-    out.n(0);
+    out.n_contacts(0);
     out.nq(0);
     out.z().fill(0.0);
     out.x().fill(0.0);
@@ -215,8 +215,8 @@ void ToMessage(const contact::Phase2Result& r, msg::ContactSolution& out) {
 
 ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& r) {
   if (in.phase() != 1) return "phase: not a Phase I solution";
-  if (in.n() > msg::MAX_CONTACTS || in.nq() > msg::MAX_JOINTS) return "n/nq: above capacity";
-  const Index m = 5 * static_cast<Index>(in.n()), nq = in.nq();
+  if (in.n_contacts() > msg::MAX_CONTACTS || in.nq() > msg::MAX_JOINTS) return "n_contacts/nq: above capacity";
+  const Index m = 5 * static_cast<Index>(in.n_contacts()), nq = in.nq();
   if (!AllFinite(in.z(), static_cast<std::size_t>(m)) ||
       !AllFinite(in.x(), static_cast<std::size_t>(nq))) {
     return "z/x: non-finite entry";
