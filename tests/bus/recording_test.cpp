@@ -26,7 +26,7 @@ TEST(Recording, SamplesComeBackInOrderWithTopicTypeAndTime) {
   msg::ContactProblem problem;
   BeginTick(problem.header(), 8, 0.008);
   problem.nv(18);
-  problem.n(4);
+  problem.n_contacts(4);
   problem.M()[17] = 2.5;
   {
     RecordWriter w(path);
@@ -51,6 +51,8 @@ TEST(Recording, SamplesComeBackInOrderWithTopicTypeAndTime) {
   ASSERT_TRUE(Decode(s, problem_back));
   EXPECT_EQ(problem_back.M()[17], 2.5);
   EXPECT_EQ(ToJson(problem_back)["M"].size(), 18u * 18u);  // cut to nv × nv
+  EXPECT_EQ(ToJson(problem_back)["n_contacts"], 4u);
+  EXPECT_EQ(ToJson(problem_back)["mu"].size(), 4u);  // cut to n_contacts
   EXPECT_FALSE(r.Next(s));
 }
 

@@ -64,7 +64,7 @@ ConvertError ToMessage(const contact::ContactProblem& p, const std::vector<Index
   if (nv > static_cast<Index>(msg::MAX_DOF)) return "nv: more than MAX_DOF";
   if (n > static_cast<Index>(msg::MAX_CONTACTS)) return "n: more contacts than MAX_CONTACTS";
   out.nv(static_cast<std::uint32_t>(nv));
-  out.n(static_cast<std::uint32_t>(n));
+  out.n_contacts(static_cast<std::uint32_t>(n));
   out.h(p.h);
   for (Index r = 0; r < nv; ++r) {
     for (Index c = 0; c < nv; ++c) out.M()[static_cast<std::size_t>(r * nv + c)] = p.M(r, c);
@@ -95,9 +95,9 @@ ConvertError ToMessage(const contact::ContactProblem& p, const std::vector<Index
 }
 
 ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem& p) {
-  const Index nv = in.nv(), n = in.n();
+  const Index nv = in.nv(), n = in.n_contacts();
   if (nv < 6 || nv > static_cast<Index>(msg::MAX_DOF)) return "nv: outside 6..MAX_DOF";
-  if (n > static_cast<Index>(msg::MAX_CONTACTS)) return "n: more contacts than MAX_CONTACTS";
+  if (n > static_cast<Index>(msg::MAX_CONTACTS)) return "n_contacts: more than MAX_CONTACTS";
   const Index nq = nv - 6;
   const std::size_t unv = static_cast<std::size_t>(nv), un = static_cast<std::size_t>(n);
   if (!std::isfinite(in.h()) || in.h() <= 0.0) return "h: not a positive number";
@@ -173,7 +173,7 @@ ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem&
 namespace {
 template <class Result>
 void SolutionCommon(const Result& r, msg::ContactSolution& out) {
-  out.n(static_cast<std::uint32_t>(r.z.size() / 5));
+  out.n_contacts(static_cast<std::uint32_t>(r.z.size() / 5));
   out.nq(static_cast<std::uint32_t>(r.x.size()));
   out.lcp_status(static_cast<std::uint32_t>(r.lcp.status));
   out.pivots(r.lcp.pivots);
@@ -181,7 +181,7 @@ void SolutionCommon(const Result& r, msg::ContactSolution& out) {
   if (r.z.size() > static_cast<Index>(msg::MAX_IMPULSES) ||
       r.x.size() > static_cast<Index>(msg::MAX_JOINTS)) {
     out.status(static_cast<std::uint32_t>(contact::PhaseStatus::kBadInput));
-    out.n(0);
+    out.n_contacts(0);
     out.nq(0);
     out.z().fill(0.0);
     out.x().fill(0.0);
@@ -215,8 +215,8 @@ void ToMessage(const contact::Phase2Result& r, msg::ContactSolution& out) {
 
 ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& r) {
   if (in.phase() != 1) return "phase: not a Phase I solution";
-  if (in.n() > msg::MAX_CONTACTS || in.nq() > msg::MAX_JOINTS) return "n/nq: above capacity";
-  const Index m = 5 * static_cast<Index>(in.n()), nq = in.nq();
+  if (in.n_contacts() > msg::MAX_CONTACTS || in.nq() > msg::MAX_JOINTS) return "n_contacts/nq: above capacity";
+  const Index m = 5 * static_cast<Index>(in.n_contacts()), nq = in.nq();
   if (!AllFinite(in.z(), static_cast<std::size_t>(m)) ||
       !AllFinite(in.x(), static_cast<std::size_t>(nq))) {
     return "z/x: non-finite entry";

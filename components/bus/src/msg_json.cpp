@@ -37,11 +37,11 @@ nlohmann::json ToJson(const msg::RobotState& s) {
 }
 
 nlohmann::json ToJson(const msg::ContactProblem& p) {
-  const std::size_t nv = p.nv(), n = p.n(), nq = nv >= 6 ? nv - 6 : 0;
+  const std::size_t nv = p.nv(), n = p.n_contacts(), nq = nv >= 6 ? nv - 6 : 0;
   return {{"header", ToJson(p.header())},
           {"status", p.status()},
           {"nv", nv},
-          {"n", n},
+          {"n_contacts", n},
           {"contact_set_changed", p.contact_set_changed()},
           {"h", p.h()},
           {"M", Head(p.M(), nv * nv)},
@@ -67,8 +67,8 @@ nlohmann::json ToJson(const msg::ContactSolution& s) {
           {"lcp_status", s.lcp_status()},
           {"pivots", s.pivots()},
           {"nq", s.nq()},
-          {"n", s.n()},
-          {"z", Head(s.z(), 5 * static_cast<std::size_t>(s.n()))},
+          {"n_contacts", s.n_contacts()},
+          {"z", Head(s.z(), 5 * static_cast<std::size_t>(s.n_contacts()))},
           {"x", Head(s.x(), s.nq())},
           {"objective", s.objective()},
           {"kappa", s.kappa()},
