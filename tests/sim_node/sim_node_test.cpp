@@ -449,12 +449,21 @@ TEST(SimNodeRealtime, SlowAnswersAreLateAndTheNewestCommandIsHeld) {
   });
   const SimSummary s = run.Go();
   EXPECT_EQ(s.ticks, 1000);
-  EXPECT_GE(s.late_commands, 9);
-  EXPECT_GE(s.late_arrivals, 9);
-  EXPECT_EQ(s.missed_ticks, s.late_commands - s.late_arrivals);
+  // Each delayed answer is late, and arrives later. Only a simulator that is
+  // itself behind (an overrun: on a loaded host, 100-400 of 1000 steps) can
+  // find one in time: such ticks are counted, and only with overruns.
+  long delayed_in_time = 0;
   for (long k = 100; k < 1000; k += 100) {
+    if (run.row(k).use == CommandUse::kOnTime && s.overruns > 0) {
+      ++delayed_in_time;
+      continue;
+    }
     EXPECT_EQ(run.row(k).use, CommandUse::kLateArrived) << k;
   }
+  EXPECT_LE(delayed_in_time, s.overruns);
+  EXPECT_GE(s.late_commands, 9 - delayed_in_time);
+  EXPECT_GE(s.late_arrivals, 9 - delayed_in_time);
+  EXPECT_EQ(s.missed_ticks, s.late_commands - s.late_arrivals);
   // A late tick steps with the newest command there is: it holds the torques
   // applied in the tick before, unless a command came late since (then those,
   // counted in late_applied). So the torques change at exactly late_applied
@@ -476,8 +485,8 @@ TEST(SimNodeRealtime, SlowAnswersAreLateAndTheNewestCommandIsHeld) {
   // The late answers' latencies are in the statistics (beyond one period).
   EXPECT_GT(s.latency[kStateToCommand].max, 2500.0);
   std::printf("realtime, 3 ms delay every 100th tick: late %ld, late arrivals %ld, missed %ld, "
-              "overruns %ld\n",
-              s.late_commands, s.late_arrivals, s.missed_ticks, s.overruns);
+              "overruns %ld, delayed answers in time (simulator behind) %ld\n",
+              s.late_commands, s.late_arrivals, s.missed_ticks, s.overruns, delayed_in_time);
 }
 
 }  // namespace
