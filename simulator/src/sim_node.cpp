@@ -283,6 +283,34 @@ Simulator MakeSimulator(const stand::RobotSetup& s) {
   }
 }
 
+/// What SimNode::Impl::Run's tick loop carries from one tick to the next,
+/// and how it ended.
+struct TickLoop {
+  TickLoop(const SimNodeOptions& o, double h_s, std::int64_t t_started)
+      : realtime(o.timing == Timing::kRealtime),
+        h(h_s),
+        timeout_ns(static_cast<std::int64_t>(o.command_timeout_ms * 1e6)),
+        state_resend_ns(static_cast<std::int64_t>(o.state_resend_ms * 1e6)),
+        progress_every(std::max<long>(1, std::lround(1.0 / h_s))),
+        tick_start(t_started),
+        period_start(t_started) {}
+
+  const bool realtime;
+  const double h;                       ///< The control period [s].
+  const std::int64_t timeout_ns;        ///< Lockstep: how long a command is waited for.
+  const std::int64_t state_resend_ns;   ///< Lockstep: state re-sent this often (0: never).
+  const long progress_every;            ///< Ticks between progress lines (one simulated second).
+  std::int64_t tick_start;              ///< Lockstep: when state k was published.
+  std::int64_t period_start;            ///< Realtime: start of the period that steps tick k.
+  bool have_held = false;
+  bool late_fresh = false;              ///< Realtime: a late command newer than the held one.
+  long consecutive = 0;                 ///< Ticks in a row without a command in time.
+  std::array<std::uint32_t, msg::STAGE_COUNT> last_instance{};
+  std::int64_t last_arrival_ns = 0;     ///< Of the previous command applied in time.
+  bool stopped = false, lost = false, diverged = false, fell = false;
+  std::string diverged_reason;
+};
+
 }  // namespace
 
 struct SimNode::Impl {
@@ -360,6 +388,40 @@ struct SimNode::Impl {
   }
 
   SimSummary Run(const std::function<bool()>& stop);
+  // Run's steps, in order.
+  /// The run's identity in `sum`: robot, config, timing, motion, h.
+  void Describe(SimSummary& sum) const;
+  /// Startup: publishes state 0 until command 0 comes (true), the start
+  /// timeout passes or `stop` says so (*stopped).
+  bool AwaitController(std::int64_t run_start, const std::function<bool()>& stop, bool* stopped);
+  /// The summary of a run whose controller never answered tick 0.
+  void EndWithoutController(bool stopped, SimSummary& sum);
+  /// Lockstep under an RT policy: the share of each tick to idle (logged).
+  void ChooseLockstepPause(SimSummary& sum) const;
+  /// The ticks, until the last or the run ends early (`loop` says why);
+  /// returns the count of ticks begun.
+  long RunTicks(const std::function<bool()>& stop, stand::StandMonitor& monitor, TickLoop& loop,
+                SimSummary& sum);
+  /// Tick k's command into `command`: waits for it (lockstep, re-sending
+  /// state k when asked) or for the period's start (realtime).
+  CommandUse TakeCommand(long k, const std::function<bool()>& stop, TickLoop& loop, SimSummary& sum);
+  /// τ from the command that came in time, and its counts.
+  void ApplyOnTime(long k, TelemetryRow& row, TickLoop& loop, SimSummary& sum);
+  /// τ without one: the held command (realtime) or none (lockstep watchdog).
+  void ApplyWithoutCommand(TickLoop& loop, SimSummary& sum);
+  /// The stepped state into tick k's row, and the largest |dτ/dt| [N·m/s].
+  void RecordStep(long k, const model::RobotState& now, double rate, Index rate_joint,
+                  const stand::StandMonitor& monitor, TelemetryRow& row, SimSummary& sum) const;
+  /// Lockstep pause, state k + 1, the step's time and the realtime period.
+  void EndTick(long k, StepStatus status, std::int64_t step_start, TickLoop& loop, SimSummary& sum);
+  void LogProgress(const model::RobotState& now, const TelemetryRow& row, const SimSummary& sum);
+  /// Stops the inbox and copies its counts.
+  void CollectCommandCounts(bool realtime, SimSummary& sum);
+  /// Times, the monitor's maxima, the base's travel, latencies and step times.
+  void SummarizeRun(std::int64_t t_started, std::int64_t t_end, const Vector3& p_start,
+                    const stand::StandMonitor& monitor, SimSummary& sum);
+  /// The verdict and its reason; `k`: ticks begun.
+  void Conclude(long k, const TickLoop& loop, const stand::StandMonitor& monitor, SimSummary& sum);
   void Publish(std::uint64_t tick, StepStatus status);
   /// Lockstep/startup wait for `awaited` until `deadline_ns`; true when it came.
   bool Wait(std::unique_lock<std::mutex>& lock, std::int64_t deadline_ns,
@@ -424,66 +486,86 @@ bool SimNode::Impl::Wait(std::unique_lock<std::mutex>& lock, std::int64_t deadli
 SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   if (ran) throw std::logic_error("SimNode::Run: runs once");
   ran = true;
-  const stand::StandConfig& cfg = setup.config;
-  const bool realtime = options.timing == Timing::kRealtime;
-  const double h = cfg.h;
   SimSummary sum;
-  sum.robot = setup.model.name();
-  sum.config = cfg.source;
-  sum.timing = options.timing;
-  sum.motion = stand::ToString(cfg.motion);
-  sum.h = h;
-  sum.nominal_height_m = setup.height;
-  stand::StandMonitor monitor(cfg.criteria, setup.height, nf);
-  bus::StageCounters& counters = reporter.counters();
+  Describe(sum);
+  stand::StandMonitor monitor(setup.config.criteria, setup.height, nf);
   const std::int64_t run_start = bus::NowNs();
-  const long progress_every = std::max<long>(1, std::lround(1.0 / h));
 
-  // ---- startup: state 0 until command 0 ----
   bool stopped = false;
-  bool started = false;
-  {
-    const std::int64_t resend_ns = static_cast<std::int64_t>(options.start_resend_ms * 1e6);
-    const std::int64_t give_up = run_start + static_cast<std::int64_t>(options.start_timeout * 1e9);
-    std::unique_lock<std::mutex> lock(inbox->mutex);
-    inbox->awaited = 0;
-    while (!started && !stopped) {
-      // Never write while holding the slot: in one process Fast DDS may
-      // deliver synchronously, and the answer comes back on this thread.
-      lock.unlock();
-      Publish(0, StepStatus::kOk);
-      lock.lock();
-      const std::int64_t until = std::min(give_up, bus::NowNs() + resend_ns);
-      started = Wait(lock, until, stop, &stopped);
-      if (!started && bus::NowNs() >= give_up) break;
-    }
-  }
+  const bool started = AwaitController(run_start, stop, &stopped);
   const std::int64_t t_started = bus::NowNs();
   sum.startup_s = 1e-9 * static_cast<double>(t_started - run_start);
   if (!started) {
-    {
-      std::lock_guard<std::mutex> lock(inbox->mutex);
-      inbox->accepting = false;
-    }
-    if (stopped) {
-      sum.verdict = RunVerdict::kInterrupted;
-      sum.reason = "stopped before the controller answered tick 0";
-    } else {
-      char text[160];
-      std::snprintf(text, sizeof text, "controller not found: no command for tick 0 within %g s",
-                    options.start_timeout);
-      sum.verdict = RunVerdict::kNoController;
-      sum.reason = text;
-    }
-    sum.commands_received = inbox->received;
-    sum.rejected_commands = inbox->rejected;
-    sum.stale_commands = inbox->stale;
+    EndWithoutController(stopped, sum);
     return sum;
   }
   bus::Log(bus::LogLevel::kInfo, "controller found after %.3f s; running %ld ticks (%s)",
            sum.startup_s, ticks, ToString(options.timing));
 
-  // ---- the ticks ----
+  ChooseLockstepPause(sum);
+  TickLoop loop(options, setup.config.h, t_started);
+  const Vector3 p_start = simulator.state().p_WB;
+  const long k = RunTicks(stop, monitor, loop, sum);
+  rows_used = std::min<long>(k, ticks);
+  const std::int64_t t_end = bus::NowNs();
+  CollectCommandCounts(loop.realtime, sum);
+  SummarizeRun(t_started, t_end, p_start, monitor, sum);
+  Conclude(k, loop, monitor, sum);
+  return sum;
+}
+
+void SimNode::Impl::Describe(SimSummary& sum) const {
+  const stand::StandConfig& cfg = setup.config;
+  sum.robot = setup.model.name();
+  sum.config = cfg.source;
+  sum.timing = options.timing;
+  sum.motion = stand::ToString(cfg.motion);
+  sum.h = cfg.h;
+  sum.nominal_height_m = setup.height;
+}
+
+bool SimNode::Impl::AwaitController(std::int64_t run_start, const std::function<bool()>& stop,
+                                    bool* stopped) {
+  bool started = false;
+  const std::int64_t resend_ns = static_cast<std::int64_t>(options.start_resend_ms * 1e6);
+  const std::int64_t give_up = run_start + static_cast<std::int64_t>(options.start_timeout * 1e9);
+  std::unique_lock<std::mutex> lock(inbox->mutex);
+  inbox->awaited = 0;
+  while (!started && !*stopped) {
+    // Never write while holding the slot: in one process Fast DDS may
+    // deliver synchronously, and the answer comes back on this thread.
+    lock.unlock();
+    Publish(0, StepStatus::kOk);
+    lock.lock();
+    const std::int64_t until = std::min(give_up, bus::NowNs() + resend_ns);
+    started = Wait(lock, until, stop, stopped);
+    if (!started && bus::NowNs() >= give_up) break;
+  }
+  return started;
+}
+
+void SimNode::Impl::EndWithoutController(bool stopped, SimSummary& sum) {
+  {
+    std::lock_guard<std::mutex> lock(inbox->mutex);
+    inbox->accepting = false;
+  }
+  if (stopped) {
+    sum.verdict = RunVerdict::kInterrupted;
+    sum.reason = "stopped before the controller answered tick 0";
+  } else {
+    char text[160];
+    std::snprintf(text, sizeof text, "controller not found: no command for tick 0 within %g s",
+                  options.start_timeout);
+    sum.verdict = RunVerdict::kNoController;
+    sum.reason = text;
+  }
+  sum.commands_received = inbox->received;
+  sum.rejected_commands = inbox->rejected;
+  sum.stale_commands = inbox->stale;
+}
+
+void SimNode::Impl::ChooseLockstepPause(SimSummary& sum) const {
+  const bool realtime = options.timing == Timing::kRealtime;
   sum.lockstep_rt_pause =
       realtime ? 0.0 : (options.lockstep_rt_pause >= 0.0 ? options.lockstep_rt_pause : LockstepRtPause());
   if (sum.lockstep_rt_pause > 0.0) {
@@ -492,134 +574,36 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
              "policy: keeps the set under the kernel's RT throttling limit, sched_rt_runtime_us)",
              100.0 * sum.lockstep_rt_pause);
   }
-  std::int64_t tick_start = t_started;  // lockstep: when state k was published
+}
+
+long SimNode::Impl::RunTicks(const std::function<bool()>& stop, stand::StandMonitor& monitor,
+                             TickLoop& loop, SimSummary& sum) {
+  bus::StageCounters& counters = reporter.counters();
   std::vector<TelemetryRow>& rows = inbox->rows;
-  const std::int64_t timeout_ns = static_cast<std::int64_t>(options.command_timeout_ms * 1e6);
-  const std::int64_t state_resend_ns = static_cast<std::int64_t>(options.state_resend_ms * 1e6);
-  std::int64_t period_start = t_started;  // realtime: start of the period that steps tick k
-  bool have_held = false;
-  bool late_fresh = false;  // realtime: a late command newer than the held one
-  long consecutive = 0;
-  std::array<std::uint32_t, msg::STAGE_COUNT> last_instance{};
-  std::int64_t last_arrival_ns = 0;  // of the previous command applied in time
-  bool lost = false, diverged = false, fell = false;
-  std::string diverged_reason;
-  const Vector3 p_start = simulator.state().p_WB;
   long k = 0;
   for (; k < ticks; ++k) {
     if (stop && stop()) {
-      stopped = true;
+      loop.stopped = true;
       break;
     }
-    CommandUse use = CommandUse::kMissed;
-    {
-      std::unique_lock<std::mutex> lock(inbox->mutex);
-      if (realtime) {
-        if (k > 0) {
-          lock.unlock();
-          SleepUntil(period_start);
-          lock.lock();
-        }
-      } else if (k > 0) {
-        const std::int64_t deadline = bus::NowNs() + timeout_ns;
-        if (state_resend_ns > 0) {
-          // Re-publish state k every state_resend_ms until command k comes
-          // (a lossy link: the state or the command was lost), or the timeout.
-          bool resent = false;
-          while (!Wait(lock, std::min(deadline, bus::NowNs() + state_resend_ns), stop, &stopped) &&
-                 !stopped && bus::NowNs() < deadline) {
-            lock.unlock();  // never write while holding the slot (above)
-            bus::StampPublished(state_msg.header(), bus::Stage::kSimulator);
-            writer.Write(state_msg);
-            lock.lock();
-            ++sum.state_resends;
-            resent = true;
-          }
-          if (resent) ++sum.resent_ticks;
-        } else {
-          Wait(lock, deadline, stop, &stopped);
-        }
-        if (stopped) break;
-      }
-      late_fresh = false;
-      if (inbox->have) {
-        command = inbox->slot;
-        inbox->have = false;
-        inbox->have_late = false;
-        use = CommandUse::kOnTime;
-      } else {
-        use = realtime ? CommandUse::kLate : CommandUse::kMissed;
-        if (realtime && inbox->have_late) {
-          command = inbox->late;  // command k-1 (or older): newer than what is held
-          inbox->have_late = false;
-          late_fresh = true;
-        }
-      }
-      rows[static_cast<std::size_t>(k)].use = use;
-      inbox->awaited = static_cast<std::uint64_t>(k + 1);
-    }
+    const CommandUse use = TakeCommand(k, stop, loop, sum);
+    if (loop.stopped) break;
     const std::int64_t step_start = bus::NowNs();
     TelemetryRow& row = rows[static_cast<std::size_t>(k)];
     row.tick = static_cast<std::uint64_t>(k);
     row.t = simulator.time();
     const int switches_before = sum.switch_count;
     if (use == CommandUse::kOnTime) {
-      consecutive = 0;
-      const std::int64_t arrival = command.header().received_ns()[kSim];
-      const double gap_ms =
-          last_arrival_ns > 0 ? 1e-6 * static_cast<double>(arrival - last_arrival_ns) : 0.0;
-      if (k > 0) sum.max_gap_ms = std::max(sum.max_gap_ms, gap_ms);
-      TrackInstances(command.header(), k, gap_ms, arrival, last_instance, sum);
-      last_arrival_ns = arrival;
-      for (Index j = 0; j < nq; ++j) tau[j] = command.tau()[static_cast<std::size_t>(j)];
-      held = tau;
-      have_held = true;
-      row.mode = static_cast<int>(command.mode());
-      row.reason = static_cast<int>(command.reason());
-      switch (command.mode()) {
-        case 0:
-          ++sum.normal;
-          break;
-        case 1:
-          ++sum.fallback;
-          counters.fallbacks.fetch_add(1, std::memory_order_relaxed);
-          break;
-        default:
-          ++sum.safe;
-          counters.safe.fetch_add(1, std::memory_order_relaxed);
-          break;
-      }
-      const std::uint32_t p1 = command.phase1_status();
-      if ((p1 != kPhaseSolved && p1 != kPhaseNone) || command.reason() == kReasonPhase1Failed) {
-        ++sum.solver_failures;
-      }
+      ApplyOnTime(k, row, loop, sum);
     } else {
-      ++consecutive;
-      sum.max_consecutive_missed = std::max(sum.max_consecutive_missed, consecutive);
-      counters.failures.fetch_add(1, std::memory_order_relaxed);
-      if (realtime) {
-        ++sum.late_commands;
-        if (late_fresh) {
-          for (Index j = 0; j < nq; ++j) held[j] = command.tau()[static_cast<std::size_t>(j)];
-          have_held = true;
-          ++sum.late_applied;
-        }
-        if (have_held) {
-          tau = held;
-        } else {
-          tau.setZero();
-        }
-      } else {
-        ++sum.missed_ticks;
-        tau.setZero();  // the watchdog cuts torque
-      }
+      ApplyWithoutCommand(loop, sum);
     }
     for (Index j = 0; j < nq; ++j) row.tau[static_cast<std::size_t>(j)] = tau[j];
     // |τ_k − τ_{k−1}|∞ / h and its joint, once per tick: for the switches and
     // both maxima below.
     double rate = 0.0;
     Index rate_joint = -1;
-    if (k > 0 && nq > 0) rate = (tau - prev_tau).cwiseAbs().maxCoeff(&rate_joint) / h;
+    if (k > 0 && nq > 0) rate = (tau - prev_tau).cwiseAbs().maxCoeff(&rate_joint) / loop.h;
     if (k > 0) {
       // Compared over the stand criteria's window (after landing), as max_dtau_dt.
       if (sum.switch_count == switches_before && monitor.in_window()) {
@@ -632,70 +616,192 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
     ++sum.ticks;
     counters.last_tick.store(static_cast<std::uint64_t>(k), std::memory_order_relaxed);
     if (status != StepStatus::kOk) {
-      diverged = true;
-      diverged_reason = std::string("simulator: ") + ToString(status) + " at tick " +
-                        std::to_string(k);
+      loop.diverged = true;
+      loop.diverged_reason = std::string("simulator: ") + ToString(status) + " at tick " +
+                             std::to_string(k);
       ++k;
       break;
     }
     const model::RobotState& now = simulator.state();
     const bool standing = monitor.Update(now, simulator.contacts());
-    row.base_x = now.p_WB.x();
-    row.base_y = now.p_WB.y();
-    row.base_z = now.p_WB.z();
-    row.height_error = now.p_WB.z() - setup.height;
-    row.tilt_deg = monitor.tilt_deg();
-    if (monitor.in_window() && k > 0 && rate > sum.max_dtau_dt) {
-      sum.max_dtau_dt = rate;
-      sum.max_dtau_joint = static_cast<int>(rate_joint);
-      sum.max_dtau_time = row.t;
-    }
+    RecordStep(k, now, rate, rate_joint, monitor, row, sum);
     prev_tau = tau;
     if (!standing) {
-      fell = true;
+      loop.fell = true;
       ++k;
       break;
     }
-    if (consecutive >= options.max_missed) {
-      lost = true;
+    if (loop.consecutive >= options.max_missed) {
+      loop.lost = true;
       ++k;
       break;
     }
-    std::int64_t paused_ns = 0;  // not part of the step's time
-    if (sum.lockstep_rt_pause > 0.0) {
-      const std::int64_t now_ns = bus::NowNs();
-      SleepUntil(now_ns + static_cast<std::int64_t>(sum.lockstep_rt_pause *
-                                                    static_cast<double>(now_ns - tick_start)));
-      tick_start = bus::NowNs();
-      paused_ns = tick_start - now_ns;
+    EndTick(k, status, step_start, loop, sum);
+    if (options.progress && (k + 1) % loop.progress_every == 0) LogProgress(now, row, sum);
+  }
+  return k;
+}
+
+CommandUse SimNode::Impl::TakeCommand(long k, const std::function<bool()>& stop, TickLoop& loop,
+                                      SimSummary& sum) {
+  std::unique_lock<std::mutex> lock(inbox->mutex);
+  if (loop.realtime) {
+    if (k > 0) {
+      lock.unlock();
+      SleepUntil(loop.period_start);
+      lock.lock();
     }
-    if (k + 1 < ticks) Publish(static_cast<std::uint64_t>(k + 1), status);
-    const std::int64_t step_end = bus::NowNs();
-    const double us = 1e-3 * static_cast<double>(step_end - step_start - paused_ns);
-    step_us[static_cast<std::size_t>(k)] = us;
-    reporter.AddCompute(us);
-    if (realtime) {
-      period_start += h_ns;  // the period that steps tick k + 1
-      if (step_end > period_start) {
-        ++sum.overruns;
-        period_start = step_end + h_ns;  // restart the clock: no catch-up bursts
+  } else if (k > 0) {
+    const std::int64_t deadline = bus::NowNs() + loop.timeout_ns;
+    if (loop.state_resend_ns > 0) {
+      // Re-publish state k every state_resend_ms until command k comes
+      // (a lossy link: the state or the command was lost), or the timeout.
+      bool resent = false;
+      while (!Wait(lock, std::min(deadline, bus::NowNs() + loop.state_resend_ns), stop,
+                   &loop.stopped) &&
+             !loop.stopped && bus::NowNs() < deadline) {
+        lock.unlock();  // never write while holding the slot (AwaitController)
+        bus::StampPublished(state_msg.header(), bus::Stage::kSimulator);
+        writer.Write(state_msg);
+        lock.lock();
+        ++sum.state_resends;
+        resent = true;
       }
+      if (resent) ++sum.resent_ticks;
+    } else {
+      Wait(lock, deadline, stop, &loop.stopped);
     }
-    if (options.progress && (k + 1) % progress_every == 0) {
-      long late_arrivals = 0;
-      {
-        std::lock_guard<std::mutex> lock(inbox->mutex);
-        late_arrivals = inbox->late_arrivals;
-      }
-      bus::Log(bus::LogLevel::kInfo,
-               "t %6.2f s  height error %+8.5f m  tilt %6.3f deg  modes %ld/%ld/%ld  "
-               "missed %ld  late %ld (arrived %ld)  overruns %ld",
-               now.time, row.height_error, row.tilt_deg, sum.normal, sum.fallback, sum.safe,
-               sum.missed_ticks, sum.late_commands, late_arrivals, sum.overruns);
+    if (loop.stopped) return CommandUse::kMissed;
+  }
+  CommandUse use = CommandUse::kMissed;
+  loop.late_fresh = false;
+  if (inbox->have) {
+    command = inbox->slot;
+    inbox->have = false;
+    inbox->have_late = false;
+    use = CommandUse::kOnTime;
+  } else {
+    use = loop.realtime ? CommandUse::kLate : CommandUse::kMissed;
+    if (loop.realtime && inbox->have_late) {
+      command = inbox->late;  // command k-1 (or older): newer than what is held
+      inbox->have_late = false;
+      loop.late_fresh = true;
     }
   }
-  rows_used = std::min<long>(k, ticks);
-  const std::int64_t t_end = bus::NowNs();
+  inbox->rows[static_cast<std::size_t>(k)].use = use;
+  inbox->awaited = static_cast<std::uint64_t>(k + 1);
+  return use;
+}
+
+void SimNode::Impl::ApplyOnTime(long k, TelemetryRow& row, TickLoop& loop, SimSummary& sum) {
+  bus::StageCounters& counters = reporter.counters();
+  loop.consecutive = 0;
+  const std::int64_t arrival = command.header().received_ns()[kSim];
+  const double gap_ms =
+      loop.last_arrival_ns > 0 ? 1e-6 * static_cast<double>(arrival - loop.last_arrival_ns) : 0.0;
+  if (k > 0) sum.max_gap_ms = std::max(sum.max_gap_ms, gap_ms);
+  TrackInstances(command.header(), k, gap_ms, arrival, loop.last_instance, sum);
+  loop.last_arrival_ns = arrival;
+  for (Index j = 0; j < nq; ++j) tau[j] = command.tau()[static_cast<std::size_t>(j)];
+  held = tau;
+  loop.have_held = true;
+  row.mode = static_cast<int>(command.mode());
+  row.reason = static_cast<int>(command.reason());
+  switch (command.mode()) {
+    case 0:
+      ++sum.normal;
+      break;
+    case 1:
+      ++sum.fallback;
+      counters.fallbacks.fetch_add(1, std::memory_order_relaxed);
+      break;
+    default:
+      ++sum.safe;
+      counters.safe.fetch_add(1, std::memory_order_relaxed);
+      break;
+  }
+  const std::uint32_t p1 = command.phase1_status();
+  if ((p1 != kPhaseSolved && p1 != kPhaseNone) || command.reason() == kReasonPhase1Failed) {
+    ++sum.solver_failures;
+  }
+}
+
+void SimNode::Impl::ApplyWithoutCommand(TickLoop& loop, SimSummary& sum) {
+  ++loop.consecutive;
+  sum.max_consecutive_missed = std::max(sum.max_consecutive_missed, loop.consecutive);
+  reporter.counters().failures.fetch_add(1, std::memory_order_relaxed);
+  if (loop.realtime) {
+    ++sum.late_commands;
+    if (loop.late_fresh) {
+      for (Index j = 0; j < nq; ++j) held[j] = command.tau()[static_cast<std::size_t>(j)];
+      loop.have_held = true;
+      ++sum.late_applied;
+    }
+    if (loop.have_held) {
+      tau = held;
+    } else {
+      tau.setZero();
+    }
+  } else {
+    ++sum.missed_ticks;
+    tau.setZero();  // the watchdog cuts torque
+  }
+}
+
+void SimNode::Impl::RecordStep(long k, const model::RobotState& now, double rate, Index rate_joint,
+                               const stand::StandMonitor& monitor, TelemetryRow& row,
+                               SimSummary& sum) const {
+  row.base_x = now.p_WB.x();
+  row.base_y = now.p_WB.y();
+  row.base_z = now.p_WB.z();
+  row.height_error = now.p_WB.z() - setup.height;
+  row.tilt_deg = monitor.tilt_deg();
+  if (monitor.in_window() && k > 0 && rate > sum.max_dtau_dt) {
+    sum.max_dtau_dt = rate;
+    sum.max_dtau_joint = static_cast<int>(rate_joint);
+    sum.max_dtau_time = row.t;
+  }
+}
+
+void SimNode::Impl::EndTick(long k, StepStatus status, std::int64_t step_start, TickLoop& loop,
+                            SimSummary& sum) {
+  std::int64_t paused_ns = 0;  // not part of the step's time
+  if (sum.lockstep_rt_pause > 0.0) {
+    const std::int64_t now_ns = bus::NowNs();
+    SleepUntil(now_ns + static_cast<std::int64_t>(sum.lockstep_rt_pause *
+                                                  static_cast<double>(now_ns - loop.tick_start)));
+    loop.tick_start = bus::NowNs();
+    paused_ns = loop.tick_start - now_ns;
+  }
+  if (k + 1 < ticks) Publish(static_cast<std::uint64_t>(k + 1), status);
+  const std::int64_t step_end = bus::NowNs();
+  const double us = 1e-3 * static_cast<double>(step_end - step_start - paused_ns);
+  step_us[static_cast<std::size_t>(k)] = us;
+  reporter.AddCompute(us);
+  if (loop.realtime) {
+    loop.period_start += h_ns;  // the period that steps tick k + 1
+    if (step_end > loop.period_start) {
+      ++sum.overruns;
+      loop.period_start = step_end + h_ns;  // restart the clock: no catch-up bursts
+    }
+  }
+}
+
+void SimNode::Impl::LogProgress(const model::RobotState& now, const TelemetryRow& row,
+                                const SimSummary& sum) {
+  long late_arrivals = 0;
+  {
+    std::lock_guard<std::mutex> lock(inbox->mutex);
+    late_arrivals = inbox->late_arrivals;
+  }
+  bus::Log(bus::LogLevel::kInfo,
+           "t %6.2f s  height error %+8.5f m  tilt %6.3f deg  modes %ld/%ld/%ld  "
+           "missed %ld  late %ld (arrived %ld)  overruns %ld",
+           now.time, row.height_error, row.tilt_deg, sum.normal, sum.fallback, sum.safe,
+           sum.missed_ticks, sum.late_commands, late_arrivals, sum.overruns);
+}
+
+void SimNode::Impl::CollectCommandCounts(bool realtime, SimSummary& sum) {
   {
     std::lock_guard<std::mutex> lock(inbox->mutex);
     inbox->accepting = false;
@@ -708,6 +814,11 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   if (realtime) sum.missed_ticks = std::max<long>(0, sum.late_commands - sum.late_arrivals);
   sum.safe_ticks = sum.safe;
   sum.fallback_ticks = sum.fallback;
+}
+
+void SimNode::Impl::SummarizeRun(std::int64_t t_started, std::int64_t t_end, const Vector3& p_start,
+                                 const stand::StandMonitor& monitor, SimSummary& sum) {
+  const std::vector<TelemetryRow>& rows = inbox->rows;
   sum.simulated_s = simulator.time();
   sum.wall_s = 1e-9 * static_cast<double>(t_end - t_started);
   sum.real_time_factor = sum.wall_s > 0.0 ? sum.simulated_s / sum.wall_s : 0.0;
@@ -716,7 +827,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   sum.tilt_deg = monitor.max_tilt_deg();
   sum.foot_slip_m = monitor.max_foot_slip();
   sum.foot_slide_m = monitor.max_foot_slide();
-  BaseTravel(p_start, rows, rows_used, h, sum);
+  BaseTravel(p_start, rows, rows_used, setup.config.h, sum);
   if (sum.max_dtau_joint >= 0) {
     sum.max_dtau_joint_name = setup.model.joint_names()[static_cast<std::size_t>(sum.max_dtau_joint)];
   }
@@ -737,19 +848,22 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   const bus::LatencySummary st = bus::Summarize(scratch);
   sum.step_median_us = st.median;
   sum.step_max_us = st.max;
+}
 
-  if (stopped) {
+void SimNode::Impl::Conclude(long k, const TickLoop& loop, const stand::StandMonitor& monitor,
+                             SimSummary& sum) {
+  if (loop.stopped) {
     sum.verdict = RunVerdict::kInterrupted;
     sum.reason = "stopped at tick " + std::to_string(k) + " of " + std::to_string(ticks);
-  } else if (diverged) {
+  } else if (loop.diverged) {
     sum.verdict = RunVerdict::kDiverged;
-    sum.reason = diverged_reason;
-  } else if (fell) {
+    sum.reason = loop.diverged_reason;
+  } else if (loop.fell) {
     sum.verdict = RunVerdict::kFell;
     sum.reason = monitor.reason();
-  } else if (lost) {
+  } else if (loop.lost) {
     sum.verdict = RunVerdict::kControllerLost;
-    sum.reason = "controller lost: " + std::to_string(consecutive) +
+    sum.reason = "controller lost: " + std::to_string(loop.consecutive) +
                  " consecutive ticks without a command, at t = " +
                  std::to_string(simulator.time()) + " s";
   } else {
@@ -760,7 +874,6 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
                                                       : RunVerdict::kFell;
     sum.reason = reason;
   }
-  return sum;
 }
 
 void SimNode::Impl::WriteCsv(const std::string& path) const {
