@@ -180,6 +180,322 @@ void Phase2Solver::Solve(const ContactProblem& problem, const Phase1Result& phas
   result.seconds = clock.Seconds();
 }
 
+namespace {
+
+/// Adds Phase I's point as the edges see it, b += R_b z* (6) [N·s, N·m·s]
+/// and a += R_q z* / h (nq) [N·m, N] (a comes in holding x*), and returns
+/// the rank of R_b (of its Gram matrix R_b R_bᵀ).
+Index AddPhase1Point(const ContactProblem& problem, const VectorX& z_star, Vector6& b, VectorMap& a) {
+  const Index nq = problem.nq(), n = problem.contacts();
+  const double h = problem.h;
+  Matrix6 gram = Matrix6::Zero();  // R_b R_bᵀ, for the rank of R_b
+  for (Index i = 0; i < n; ++i) {
+    const double c_n = z_star[i], c_s = z_star[n + i] - z_star[2 * n + i];
+    const double c_t = z_star[3 * n + i] - z_star[4 * n + i];
+    const auto N = problem.N.col(i), S = problem.S.col(i), T = problem.T.col(i);
+    b.noalias() += c_n * N.head<6>() + c_s * S.head<6>() + c_t * T.head<6>();
+    a.noalias() += (c_n * N.tail(nq) + c_s * S.tail(nq) + c_t * T.tail(nq)) / h;
+    gram.noalias() += N.head<6>() * N.head<6>().transpose();
+    gram.noalias() += 2.0 * (S.head<6>() * S.head<6>().transpose() + T.head<6>() * T.head<6>().transpose());
+  }
+  return RankOfGram(gram);
+}
+
+/// Rank of the base wrenches (columns of Γ, 6 × g) of the edges in `on`
+/// (per edge, nonzero: in), or of all edges when `on` is nullptr.
+Index RankOfEdges(const MatrixMap& Gamma, const std::uint8_t* on) {
+  const Index g = Gamma.cols();
+  Matrix6 gram_on = Matrix6::Zero();
+  for (Index j = 0; j < g; ++j) {
+    if (on == nullptr || on[j]) gram_on.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
+  }
+  return RankOfGram(gram_on);
+}
+
+/// The piece of the dual that Newton's first step maximizes: into `mask`,
+/// per edge (g = 4n, edge e of contact i at e n + i), 1 when active. Warm:
+/// the last optimum's active edges (`score`, its k per edge, ≥ 0), grown to
+/// span what `rank_b` (R_b's rank) says the edges can make; cold: all edges.
+/// Γ: the edges' base wrenches (6 × g). Returns true when the start is cold.
+bool ChooseFirstPiece(const MatrixMap& Gamma, Index rank_b, bool warm, const double* score,
+                      std::uint8_t* mask) {
+  const Index g = Gamma.cols(), n = g / 4;
+  // The first step's piece must span the base wrenches the edges can make, or
+  // its maximum is unbounded (the ridge then sends ν far off and Newton needs a
+  // dozen iterations to come back). The optimum often has fewer active edges
+  // than that (a sole's contact points share the load degenerately: 5 edges on
+  // 64 contacts), so a warm piece that does not span gets, one at a time, the
+  // edges that were nearest to turning on, until it spans. Failing that, it
+  // gets all four edges of each contact it touches; failing that too, the
+  // start is cold.
+  bool cold = !warm;
+  if (warm) {
+    Matrix6 gram_on = Matrix6::Zero();
+    for (Index j = 0; j < g; ++j) {
+      mask[j] = score[j] >= 0.0 ? 1 : 0;
+      if (mask[j]) gram_on.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
+    }
+    Index rank = RankOfGram(gram_on);
+    for (int added = 0; rank < rank_b && added < kMaxSpanningEdges; ++added) {
+      Index nearest = -1;
+      for (Index j = 0; j < g; ++j) {
+        if (!mask[j] && (nearest < 0 || score[j] > score[nearest])) nearest = j;
+      }
+      if (nearest < 0) break;
+      mask[nearest] = 1;
+      gram_on.noalias() += Gamma.col(nearest) * Gamma.col(nearest).transpose();
+      rank = RankOfGram(gram_on);
+    }
+    const Index full = rank < rank_b ? RankOfEdges(Gamma, nullptr) : rank;
+    if (rank < full) {
+      for (Index i = 0; i < n; ++i) {
+        const std::uint8_t any = mask[i] | mask[n + i] | mask[2 * n + i] | mask[3 * n + i];
+        for (Index e = 0; e < 4; ++e) mask[e * n + i] = any;
+      }
+      if (RankOfEdges(Gamma, mask) < full) cold = true;
+    }
+  }
+  if (cold) {
+    for (Index j = 0; j < g; ++j) mask[j] = 1;
+  }
+  return cold;
+}
+
+/// Newton's method on Phase II's scaled dual (SolveByNewton): θ = (y, ν)
+/// (d = nq + 6 entries), over g = 4n edges with k = Ktᵀθ and β = max(k, 0)/ρ
+/// per edge. Holds the scaled data by reference and its iterates and scratch
+/// over the workspace's arena, taken in this order on construction.
+struct NewtonDual {
+  NewtonDual(Arena& arena, MatrixMap& scaled_Kt, VectorMap& scaled_a, const Vector6& scaled_b,
+             double regularization, Index joints)
+      : Kt(scaled_Kt),
+        as(scaled_a),
+        bs(scaled_b),
+        rho(regularization),
+        nq(joints),
+        d(scaled_Kt.rows()),
+        g(scaled_Kt.cols()),
+        theta(arena.Vector(d)),
+        grad(arena.Vector(d)),
+        step(arena.Vector(d)),
+        kb(arena.Vector(d)),
+        inv_diag(arena.Vector(d)),
+        k(arena.Vector(g)),
+        dk(arena.Vector(g)),
+        beta(arena.Vector(g)),
+        active(arena.Matrix(d, g)),
+        H(arena.Matrix(d, d)),
+        kink_at(arena.Vector(g)) {}
+
+  /// Maximizes the dual from θ = 0, its first piece the active edges of
+  /// `mask` (g; then kept as the current piece). `order`: g ints of scratch.
+  /// Returns kSolved, kPivotCap after `max_iterations`, or kNumericalFailure;
+  /// `iterations` and `residual` (the gradient's largest entry) as it ends.
+  lcp::LcpStatus Maximize(double tolerance, int max_iterations, std::uint8_t* mask, int* order,
+                          int& iterations, double& residual);
+
+  /// β from k, and the dual's gradient at θ into grad.
+  void Gradient();
+  /// The generalized Hessian over the active edges of `mask` into H's lower
+  /// triangle (their columns of Kt gathered in `active`); returns their count.
+  Index AssembleHessian(const std::uint8_t* mask);
+  /// The Newton step H⁻¹ grad into step, over the first `active_count`
+  /// columns of `active`; false when H is not positive definite.
+  bool SolveNewtonStep(Index active_count);
+  /// The exact line search's step length along `step` (dk = Ktᵀ step):
+  /// 1, or where the directional derivative turns negative before.
+  double LineSearch(int* order);
+
+  MatrixMap& Kt;     ///< d × g: column j = edge j's (−Y_j/√s, Γ_j/‖Γ‖).
+  VectorMap& as;     ///< a/√s (nq).
+  const Vector6& bs; ///< b/‖Γ‖.
+  const double rho;  ///< The regularization ε/s.
+  const Index nq, d, g;
+  VectorMap theta, grad, step, kb, inv_diag;  // d
+  VectorMap k, dk, beta;                      // g
+  MatrixMap active, H;                        // d × g, d × d
+  VectorMap kink_at;                          // g: line search: where edge j turns on/off
+};
+
+lcp::LcpStatus NewtonDual::Maximize(double tolerance, int max_iterations, std::uint8_t* mask,
+                                    int* order, int& iterations, double& residual) {
+  theta.setZero();
+  bool full_step = false;
+  constexpr double kRoundingAllowance = 1e2;
+  // k = Ktᵀθ is carried from step to step (k += t dk, with dk the product
+  // the line search needs anyway) and recomputed once before convergence is
+  // accepted, so the test reads k to rounding.
+  k.setZero();  // θ = 0
+  bool k_exact = true;
+  for (;; ++iterations) {
+    Gradient();
+    if (!grad.allFinite()) return lcp::LcpStatus::kNumericalFailure;
+    residual = grad.cwiseAbs().maxCoeff();
+    // The active edges (the pieces of the dual) and whether they changed.
+    bool same_pieces = iterations > 0;
+    for (Index j = 0; same_pieces && j < g; ++j) same_pieces = (k[j] >= 0.0) == (mask[j] != 0);
+    // Converged: the residual is at the tolerance, or a full Newton step kept
+    // the same pieces — the dual is one quadratic there and the step landed on
+    // its maximum, so what remains of the residual is rounding (amplified by
+    // 1/ρ), accepted up to a looser bound.
+    const bool converged =
+        residual <= tolerance || (same_pieces && full_step && residual <= kRoundingAllowance * tolerance);
+    if (converged && !k_exact) {  // evaluate again at the same θ with k exact
+      k.noalias() = Kt.transpose() * theta;
+      k_exact = true;
+      --iterations;
+      continue;
+    }
+    for (Index j = 0; iterations > 0 && j < g; ++j) mask[j] = k[j] >= 0.0 ? 1 : 0;
+    if (converged) return lcp::LcpStatus::kSolved;
+    if (iterations >= max_iterations) return lcp::LcpStatus::kPivotCap;
+
+    if (!SolveNewtonStep(AssembleHessian(mask))) return lcp::LcpStatus::kNumericalFailure;
+    dk.noalias() = Kt.transpose() * step;
+    double t = 1.0;
+    if (iterations > 0) {
+      t = LineSearch(order);
+      if (!(t > 0.0)) {  // no ascent along the step: rounding has won
+        return lcp::LcpStatus::kNumericalFailure;
+      }
+    }
+    full_step = t == 1.0;
+    theta.noalias() += t * step;
+    k.noalias() += t * dk;
+    k_exact = false;
+  }
+}
+
+void NewtonDual::Gradient() {
+  beta = k.cwiseMax(0.0) / rho;
+  kb.setZero();  // Ktβ = (−Yβ/√s, Γβ/‖Γ‖) over the edges with β > 0
+  for (Index j = 0; j < g; ++j) {
+    if (beta[j] > 0.0) kb.noalias() += beta[j] * Kt.col(j);
+  }
+  grad.head(nq) = -theta.head(nq) - as - kb.head(nq);
+  grad.tail(6) = bs - kb.tail(6);
+}
+
+Index NewtonDual::AssembleHessian(const std::uint8_t* mask) {
+  // Generalized Hessian of −g: diag(I, 0) + K_Aᵀ K_A / ρ over the active
+  // edges (their columns of Kt gathered), plus a tiny ridge for a base
+  // wrench the active edges do not span.
+  Index na = 0;
+  for (Index j = 0; j < g; ++j) {
+    if (mask[j]) active.col(na++) = Kt.col(j);
+  }
+  const auto KA = active.leftCols(na);
+  H.setZero();
+  H.diagonal().head(nq).setOnes();
+  // Only the lower triangle, which is all LLT reads. Many edges (a cold
+  // start's first steps): the blocked rank-k update. Few (the usual warm
+  // tick): one rank-1 update per edge, skipping the zeros of its column (an
+  // edge moves only its own leg's joints: 3 of the quadruped's 12 rows),
+  // which skips GEMM's packing and most of the arithmetic.
+  if (na > 2 * d) {
+    H.selfadjointView<Eigen::Lower>().rankUpdate(KA, 1.0 / rho);
+  } else {
+    for (Index e = 0; e < na; ++e) {
+      const auto c = KA.col(e);
+      for (Index j = 0; j < d; ++j) {
+        if (c[j] == 0.0) continue;
+        H.col(j).tail(d - j).noalias() += (c[j] / rho) * c.tail(d - j);
+      }
+    }
+  }
+  H.diagonal().array() += 1e-13 * (1.0 + H.diagonal().maxCoeff());
+  return na;
+}
+
+bool NewtonDual::SolveNewtonStep(Index active_count) {
+  const Index na = active_count;
+  const auto KA = active.leftCols(na);
+  Eigen::LLT<Eigen::Ref<MatrixX>> llt(H);
+  if (llt.info() != Eigen::Success) return false;
+  inv_diag = llt.matrixLLT().diagonal().cwiseInverse();
+  step = grad;
+  CholeskySolveInPlace(llt, inv_diag, step);
+  // One step of iterative refinement against the Hessian without the ridge
+  // (from the active edges; H now holds its factor), so the ridge does not
+  // cost a Newton iteration where the active edges do span the wrench.
+  if (na > 0) {
+    auto dka = dk.head(na);
+    dka.noalias() = KA.transpose() * step;
+    kb.noalias() = KA * dka;
+    kb /= rho;
+  } else {
+    kb.setZero();
+  }
+  kb.head(nq) += step.head(nq);
+  kb = grad - kb;
+  CholeskySolveInPlace(llt, inv_diag, kb);
+  step += kb;
+  return true;
+}
+
+double NewtonDual::LineSearch(int* order) {
+  // Exact line search: the directional derivative φ'(t) of the dual along
+  // the step is continuous, piecewise linear and nonincreasing,
+  //     φ'(t) = c0 − t‖Δy‖² − Σ_j max(0, k_j + t dk_j) dk_j / ρ,
+  // with a kink where an edge turns on or off (t_j = −k_j/dk_j). t = 1
+  // unless φ' turns negative before; then its root, found exactly by
+  // sweeping the kinks in (0, 1) in order.
+  const double c0 = (-theta.head(nq) - as).dot(step.head(nq)) + bs.dot(step.tail(6));
+  const double dy2 = step.head(nq).squaredNorm();
+  double t = 1.0;
+  double alpha = c0, slope_rate = dy2;  // φ'(t) = alpha − slope_rate t on the current piece
+  Index kinks = 0;
+  for (Index j = 0; j < g; ++j) {
+    if (k[j] > 0.0 || (k[j] == 0.0 && dk[j] > 0.0)) {  // on just after t = 0
+      alpha -= k[j] * dk[j] / rho, slope_rate += dk[j] * dk[j] / rho;
+    }
+    if (dk[j] != 0.0) {
+      const double tj = -k[j] / dk[j];
+      if (tj > 0.0 && tj < 1.0) kink_at[j] = tj, order[kinks++] = static_cast<int>(j);
+    }
+  }
+  if (alpha - slope_rate < 0.0 || kinks > 0) {
+    std::sort(order, order + kinks, [&](int x, int y) { return kink_at[x] < kink_at[y]; });
+    double from = 0.0;
+    bool found = false;
+    for (Index e = 0; e <= kinks && !found; ++e) {
+      const double to = e < kinks ? kink_at[order[e]] : 1.0;
+      if (alpha - slope_rate * to <= 0.0) {  // the root is on [from, to]
+        t = slope_rate > 0.0 ? std::clamp(alpha / slope_rate, from, to) : from;
+        found = true;
+      } else if (e < kinks) {  // edge order[e] turns on (dk > 0) or off (dk < 0) at `to`
+        const Index j = order[e];
+        const double sign = dk[j] > 0.0 ? 1.0 : -1.0;
+        alpha -= sign * k[j] * dk[j] / rho;
+        slope_rate += sign * dk[j] * dk[j] / rho;
+        from = to;
+      }
+    }
+  }
+  return t;
+}
+
+/// Polish: the dual loses about log10(1/ρ) digits to cancellation in
+/// Γᵀν − Yᵀy, so restore Γβ = b on the support to full precision by the
+/// least-norm correction Γ_Aᵀ (Γ_A Γ_Aᵀ)⁻¹ (b − Γβ) (the objective moves at
+/// second order in it). Γ: 6 × g; b: 6; β: g, in place.
+void PolishOnSupport(const MatrixMap& Gamma, const Vector6& b, VectorMap& beta) {
+  const Index g = Gamma.cols();
+  Vector6 drift = b;
+  drift.noalias() -= Gamma * beta;
+  Matrix6 gram_a = Matrix6::Zero();
+  for (Index j = 0; j < g; ++j) {
+    if (beta[j] > 0.0) gram_a.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
+  }
+  gram_a.diagonal().array() += 1e-14 * (1e-300 + gram_a.diagonal().maxCoeff());
+  const Vector6 lambda = gram_a.ldlt().solve(drift);
+  for (Index j = 0; j < g; ++j) {
+    if (beta[j] > 0.0) beta[j] = std::max(0.0, beta[j] + Gamma.col(j).dot(lambda));
+  }
+}
+
+}  // namespace
+
 PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Phase1Result& phase1,
                                         const Phase2Parameters& params, Phase2Workspace& ws,
                                         Phase2Result& result, double* objective_star) {
@@ -199,17 +515,7 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   Vector6 b = Vector6::Zero();
   VectorMap a = arena.Vector(nq);
   a = phase1.x;
-  Matrix6 gram = Matrix6::Zero();  // R_b R_bᵀ, for the rank of R_b
-  for (Index i = 0; i < n; ++i) {
-    const double c_n = z_star[i], c_s = z_star[n + i] - z_star[2 * n + i];
-    const double c_t = z_star[3 * n + i] - z_star[4 * n + i];
-    const auto N = problem.N.col(i), S = problem.S.col(i), T = problem.T.col(i);
-    b.noalias() += c_n * N.head<6>() + c_s * S.head<6>() + c_t * T.head<6>();
-    a.noalias() += (c_n * N.tail(nq) + c_s * S.tail(nq) + c_t * T.tail(nq)) / h;
-    gram.noalias() += N.head<6>() * N.head<6>().transpose();
-    gram.noalias() += 2.0 * (S.head<6>() * S.head<6>().transpose() + T.head<6>() * T.head<6>().transpose());
-  }
-  result.nullspace_dim = m - RankOfGram(gram);
+  result.nullspace_dim = m - AddPhase1Point(problem, z_star, b, a);
 
   // Scaled so both dual blocks are of order one: the objective by s = ‖Y‖_F²
   // (so ε / s = regularization), the equality rows by ‖Γ‖_F.
@@ -226,248 +532,43 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   VectorMap as = arena.Vector(nq);
   as = ry * a;
   const Vector6 bs = rg * b;
+  NewtonDual dual(arena, Kt, as, bs, rho, nq);
 
-  VectorMap theta = arena.Vector(d), grad = arena.Vector(d), step = arena.Vector(d);
-  VectorMap kb = arena.Vector(d), inv_diag = arena.Vector(d);
-  VectorMap k = arena.Vector(g), dk = arena.Vector(g), beta = arena.Vector(g);
-  MatrixMap active = arena.Matrix(d, g), H = arena.Matrix(d, d);
-  VectorMap kink_at = arena.Vector(g);  // line search: where edge j turns on/off
-  int* order = ws.columns_.data();      // line search: kinks in order (4n ≤ 5n entries)
   // Start: θ = 0, where the dual's gradient is (−a, b) whatever the pieces,
   // and a first full step to the maximum of one piece — the previous tick's
   // active edges (warm), or all edges (cold: the problem without β ≥ 0).
   // β(θ) is too sensitive to θ (β = (Γᵀν − Yᵀy)/ε, a small difference of large
   // terms) for last tick's θ itself to be a useful start; its pieces are.
+  int* order = ws.columns_.data();        // line search: kinks in order (4n ≤ 5n entries)
   std::uint8_t* mask = ws.taken_.data();  // per edge: active (4n ≤ 5n entries)
   // Last optimum's k_j = (Γᵀν − Yᵀy)_j per edge: ≥ 0 on its active edges; the
   // larger a negative one, the nearer that edge was to turning on.
   const double* score = ws.edge_score_.data();
   const bool warm = params.warm_start && ws.dual_size_ == d && ws.dual_edges_ == g;
-  // The first step's piece must span the base wrenches the edges can make, or
-  // its maximum is unbounded (the ridge then sends ν far off and Newton needs a
-  // dozen iterations to come back). The optimum often has fewer active edges
-  // than that (a sole's contact points share the load degenerately: 5 edges on
-  // 64 contacts), so a warm piece that does not span gets, one at a time, the
-  // edges that were nearest to turning on, until it spans. Failing that, it
-  // gets all four edges of each contact it touches; failing that too, the
-  // start is cold.
-  auto rank_of = [&](const std::uint8_t* on) {  // of the edges in `on` (all: nullptr)
-    Matrix6 gram_on = Matrix6::Zero();
-    for (Index j = 0; j < g; ++j) {
-      if (on == nullptr || on[j]) gram_on.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
-    }
-    return RankOfGram(gram_on);
-  };
   const Index rank_b = m - result.nullspace_dim;  // rank R_b ≥ rank Γ (equal when μ > 0)
-  bool cold = !warm;
-  if (warm) {
-    Matrix6 gram_on = Matrix6::Zero();
-    for (Index j = 0; j < g; ++j) {
-      mask[j] = score[j] >= 0.0 ? 1 : 0;
-      if (mask[j]) gram_on.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
-    }
-    Index rank = RankOfGram(gram_on);
-    for (int added = 0; rank < rank_b && added < kMaxSpanningEdges; ++added) {
-      Index nearest = -1;
-      for (Index j = 0; j < g; ++j) {
-        if (!mask[j] && (nearest < 0 || score[j] > score[nearest])) nearest = j;
-      }
-      if (nearest < 0) break;
-      mask[nearest] = 1;
-      gram_on.noalias() += Gamma.col(nearest) * Gamma.col(nearest).transpose();
-      rank = RankOfGram(gram_on);
-    }
-    const Index full = rank < rank_b ? rank_of(nullptr) : rank;
-    if (rank < full) {
-      for (Index i = 0; i < n; ++i) {
-        const std::uint8_t any = mask[i] | mask[n + i] | mask[2 * n + i] | mask[3 * n + i];
-        for (Index e = 0; e < 4; ++e) mask[e * n + i] = any;
-      }
-      if (rank_of(mask) < full) cold = true;
-    }
-  }
-  if (cold) {
-    for (Index j = 0; j < g; ++j) mask[j] = 1;
-  }
-  theta.setZero();
+  const bool cold = ChooseFirstPiece(Gamma, rank_b, warm, score, mask);
   result.lcp.warm_start =
       warm ? (cold ? lcp::WarmStart::kRejected : lcp::WarmStart::kAccepted) : lcp::WarmStart::kNone;
   ws.dual_size_ = -1;
 
   const double tolerance =
       params.newton_tolerance * (1.0 + as.cwiseAbs().maxCoeff() + bs.cwiseAbs().maxCoeff());
-  lcp::LcpStatus status = lcp::LcpStatus::kPivotCap;
   double residual = std::numeric_limits<double>::infinity();
   int iterations = 0;
-  bool full_step = false;
-  constexpr double kRoundingAllowance = 1e2;
-  // k = Ktᵀθ is carried from step to step (k += t dk, with dk the product
-  // the line search needs anyway) and recomputed once before convergence is
-  // accepted, so the test reads k to rounding.
-  k.setZero();  // θ = 0
-  bool k_exact = true;
-  for (;; ++iterations) {
-    beta = k.cwiseMax(0.0) / rho;
-    kb.setZero();  // Ktβ = (−Yβ/√s, Γβ/‖Γ‖) over the edges with β > 0
-    for (Index j = 0; j < g; ++j) {
-      if (beta[j] > 0.0) kb.noalias() += beta[j] * Kt.col(j);
-    }
-    grad.head(nq) = -theta.head(nq) - as - kb.head(nq);
-    grad.tail(6) = bs - kb.tail(6);
-    if (!grad.allFinite()) {
-      status = lcp::LcpStatus::kNumericalFailure;
-      break;
-    }
-    residual = grad.cwiseAbs().maxCoeff();
-    // The active edges (the pieces of the dual) and whether they changed.
-    bool same_pieces = iterations > 0;
-    for (Index j = 0; same_pieces && j < g; ++j) same_pieces = (k[j] >= 0.0) == (mask[j] != 0);
-    // Converged: the residual is at the tolerance, or a full Newton step kept
-    // the same pieces — the dual is one quadratic there and the step landed on
-    // its maximum, so what remains of the residual is rounding (amplified by
-    // 1/ρ), accepted up to a looser bound.
-    const bool converged =
-        residual <= tolerance || (same_pieces && full_step && residual <= kRoundingAllowance * tolerance);
-    if (converged && !k_exact) {  // evaluate again at the same θ with k exact
-      k.noalias() = Kt.transpose() * theta;
-      k_exact = true;
-      --iterations;
-      continue;
-    }
-    for (Index j = 0; iterations > 0 && j < g; ++j) mask[j] = k[j] >= 0.0 ? 1 : 0;
-    if (converged) {
-      status = lcp::LcpStatus::kSolved;
-      break;
-    }
-    if (iterations >= params.max_newton_iterations) break;
-
-    // Generalized Hessian of −g: diag(I, 0) + K_Aᵀ K_A / ρ over the active
-    // edges (their columns of Kt gathered), plus a tiny ridge for a base
-    // wrench the active edges do not span.
-    Index na = 0;
-    for (Index j = 0; j < g; ++j) {
-      if (mask[j]) active.col(na++) = Kt.col(j);
-    }
-    const auto KA = active.leftCols(na);
-    H.setZero();
-    H.diagonal().head(nq).setOnes();
-    // Only the lower triangle, which is all LLT reads. Many edges (a cold
-    // start's first steps): the blocked rank-k update. Few (the usual warm
-    // tick): one rank-1 update per edge, skipping the zeros of its column (an
-    // edge moves only its own leg's joints: 3 of the quadruped's 12 rows),
-    // which skips GEMM's packing and most of the arithmetic.
-    if (na > 2 * d) {
-      H.selfadjointView<Eigen::Lower>().rankUpdate(KA, 1.0 / rho);
-    } else {
-      for (Index e = 0; e < na; ++e) {
-        const auto c = KA.col(e);
-        for (Index j = 0; j < d; ++j) {
-          if (c[j] == 0.0) continue;
-          H.col(j).tail(d - j).noalias() += (c[j] / rho) * c.tail(d - j);
-        }
-      }
-    }
-    H.diagonal().array() += 1e-13 * (1.0 + H.diagonal().maxCoeff());
-    Eigen::LLT<Eigen::Ref<MatrixX>> llt(H);
-    if (llt.info() != Eigen::Success) {
-      status = lcp::LcpStatus::kNumericalFailure;
-      break;
-    }
-    inv_diag = llt.matrixLLT().diagonal().cwiseInverse();
-    step = grad;
-    CholeskySolveInPlace(llt, inv_diag, step);
-    // One step of iterative refinement against the Hessian without the ridge
-    // (from the active edges; H now holds its factor), so the ridge does not
-    // cost a Newton iteration where the active edges do span the wrench.
-    if (na > 0) {
-      auto dka = dk.head(na);
-      dka.noalias() = KA.transpose() * step;
-      kb.noalias() = KA * dka;
-      kb /= rho;
-    } else {
-      kb.setZero();
-    }
-    kb.head(nq) += step.head(nq);
-    kb = grad - kb;
-    CholeskySolveInPlace(llt, inv_diag, kb);
-    step += kb;
-
-    // Exact line search: the directional derivative φ'(t) of the dual along
-    // the step is continuous, piecewise linear and nonincreasing,
-    //     φ'(t) = c0 − t‖Δy‖² − Σ_j max(0, k_j + t dk_j) dk_j / ρ,
-    // with a kink where an edge turns on or off (t_j = −k_j/dk_j). t = 1
-    // unless φ' turns negative before; then its root, found exactly by
-    // sweeping the kinks in (0, 1) in order.
-    dk.noalias() = Kt.transpose() * step;
-    const double c0 = (-theta.head(nq) - as).dot(step.head(nq)) + bs.dot(step.tail(6));
-    const double dy2 = step.head(nq).squaredNorm();
-    double t = 1.0;
-    if (iterations > 0) {
-      double alpha = c0, slope_rate = dy2;  // φ'(t) = alpha − slope_rate t on the current piece
-      Index kinks = 0;
-      for (Index j = 0; j < g; ++j) {
-        if (k[j] > 0.0 || (k[j] == 0.0 && dk[j] > 0.0)) {  // on just after t = 0
-          alpha -= k[j] * dk[j] / rho, slope_rate += dk[j] * dk[j] / rho;
-        }
-        if (dk[j] != 0.0) {
-          const double tj = -k[j] / dk[j];
-          if (tj > 0.0 && tj < 1.0) kink_at[j] = tj, order[kinks++] = static_cast<int>(j);
-        }
-      }
-      if (alpha - slope_rate < 0.0 || kinks > 0) {
-        std::sort(order, order + kinks, [&](int x, int y) { return kink_at[x] < kink_at[y]; });
-        double from = 0.0;
-        bool found = false;
-        for (Index e = 0; e <= kinks && !found; ++e) {
-          const double to = e < kinks ? kink_at[order[e]] : 1.0;
-          if (alpha - slope_rate * to <= 0.0) {  // the root is on [from, to]
-            t = slope_rate > 0.0 ? std::clamp(alpha / slope_rate, from, to) : from;
-            found = true;
-          } else if (e < kinks) {  // edge order[e] turns on (dk > 0) or off (dk < 0) at `to`
-            const Index j = order[e];
-            const double sign = dk[j] > 0.0 ? 1.0 : -1.0;
-            alpha -= sign * k[j] * dk[j] / rho;
-            slope_rate += sign * dk[j] * dk[j] / rho;
-            from = to;
-          }
-        }
-      }
-      if (!(t > 0.0)) {  // no ascent along the step: rounding has won
-        status = lcp::LcpStatus::kNumericalFailure;
-        break;
-      }
-    }
-    full_step = t == 1.0;
-    theta.noalias() += t * step;
-    k.noalias() += t * dk;
-    k_exact = false;
-  }
+  const lcp::LcpStatus status =
+      dual.Maximize(tolerance, params.max_newton_iterations, mask, order, iterations, residual);
   result.lcp.status = status;
   result.lcp.pivots = iterations;
   result.lcp.residual = residual;
   result.lcp.seconds = clock.Seconds();
   if (status != lcp::LcpStatus::kSolved) return PhaseStatus::kSolverFailure;
+  VectorMap& k = dual.k;
+  VectorMap& beta = dual.beta;
   std::copy(k.data(), k.data() + g, ws.edge_score_.begin());  // k is exact at convergence
   ws.dual_size_ = d;
   ws.dual_edges_ = g;
 
-  // Polish: the dual loses about log10(1/ρ) digits to cancellation in
-  // Γᵀν − Yᵀy, so restore Γβ = b on the support to full precision by the
-  // least-norm correction Γ_Aᵀ (Γ_A Γ_Aᵀ)⁻¹ (b − Γβ) (the objective moves at
-  // second order in it).
-  {
-    Vector6 drift = b;
-    drift.noalias() -= Gamma * beta;
-    Matrix6 gram_a = Matrix6::Zero();
-    for (Index j = 0; j < g; ++j) {
-      if (beta[j] > 0.0) gram_a.noalias() += Gamma.col(j) * Gamma.col(j).transpose();
-    }
-    gram_a.diagonal().array() += 1e-14 * (1e-300 + gram_a.diagonal().maxCoeff());
-    const Vector6 lambda = gram_a.ldlt().solve(drift);
-    for (Index j = 0; j < g; ++j) {
-      if (beta[j] > 0.0) beta[j] = std::max(0.0, beta[j] + Gamma.col(j).dot(lambda));
-    }
-  }
+  PolishOnSupport(Gamma, b, beta);
   result.beta = beta;
   result.z.resize(m);
   internal::ImpulsesFromEdgeWeights(problem, beta, result.z);
