@@ -185,6 +185,128 @@ bool Phase1Solver::SolveDense(const ContactProblem& problem, const Phase1Paramet
   return true;
 }
 
+namespace {
+
+/// Phase I's answer from its base wrench ξ = R_b z (6) [N·s, N·m·s] and z:
+/// v_b⁺ = p + A⁻¹ξ, the joint torques x = (Bᵀ(v_b⁺ − v_b) + h C q̈_des −
+/// R_q z)/h − f_q (nq) [N·m, N], and the objective. `p`: the base velocity
+/// without contact (6); `u`: c = R_bᵀu (6); `llt`: A's Cholesky factor.
+void RecoverJointTorques(const ContactProblem& problem, const Eigen::LLT<Matrix6>& llt,
+                         const Vector6& p, const Vector6& u, const Vector6& xi,
+                         Phase1Result& result) {
+  const Index nq = problem.nq();
+  const double h = problem.h;
+  const auto B = problem.M.topRightCorner(6, nq);
+  const auto C = problem.M.bottomRightCorner(nq, nq);
+  const auto v_b = problem.v.head<6>();
+  const auto f_q = problem.f.tail(nq);
+  const Vector6 dv_contact = llt.solve(xi);
+  result.v_b_plus = p + dv_contact;
+  const Vector6 dv_b = result.v_b_plus - v_b;
+  result.x.resize(nq);
+  result.x.noalias() = B.transpose() * dv_b;
+  result.x.noalias() += h * (C * problem.qdd_des);
+  internal::SubtractGeneralizedImpulse(problem, result.z, 6, nq, result.x);  // − R_q z
+  result.x /= h;
+  result.x -= f_q;
+
+  // ½ zᵀGz + cᵀz = ½ ξᵀA⁻¹ξ + uᵀξ.
+  result.objective = 0.5 * xi.dot(dv_contact) + u.dot(xi);
+}
+
+/// Checks the contact solution itself, not only the LCP residual: friction
+/// cones and no penetration at v⁺ = (v_b⁺, v_q⁺) within the verify tolerance,
+/// and finite torques; sets result.max_violation. `N`: the contact normals
+/// (nv × n); `p`: the base velocity without contact (6); `vq_plus`: v_q⁺ (nq).
+bool ContactSolutionHolds(const ContactProblem& problem, const Phase1Parameters& params,
+                          const Eigen::Map<const MatrixX>& N, const Vector6& p,
+                          const VectorMap& vq_plus, Arena& arena, Phase1Result& result) {
+  const Index nq = problem.nq(), n = problem.contacts(), m = 5 * n;
+  const auto N_b = N.topRows(6);
+  const auto N_q = N.bottomRows(nq);
+  VectorMap normal_velocity = arena.Vector(n);
+  normal_velocity.noalias() = N_b.transpose() * result.v_b_plus;
+  normal_velocity.noalias() += N_q.transpose() * vq_plus;
+  const double friction_violation = internal::FrictionViolation(problem, result.z);
+  const double penetration = n > 0 ? std::max(0.0, -normal_velocity.minCoeff()) : 0.0;
+  result.max_violation = std::max(friction_violation, penetration);
+  const double impulse_scale = 1.0 + (m > 0 ? result.z.cwiseAbs().maxCoeff() : 0.0);
+  const double velocity_scale = 1.0 + problem.v.cwiseAbs().maxCoeff() + p.cwiseAbs().maxCoeff();
+  return !(friction_violation > params.verify_tolerance * impulse_scale ||
+           penetration > params.verify_tolerance * velocity_scale || !result.x.allFinite());
+}
+
+}  // namespace
+
+PhaseStatus Phase1Solver::SolveFactored(const ContactProblem& problem,
+                                        const Phase1Parameters& params,
+                                        const Eigen::LLT<Matrix6>& llt, const Vector6& u,
+                                        const Eigen::Map<const MatrixX>& N,
+                                        const VectorMap& nonpen_offset, Index size,
+                                        Phase1Workspace& ws, Phase1Result& result, Vector6& xi) {
+  const Index n = problem.contacts(), m = 5 * n;
+  const auto N_b = N.topRows(6);
+  Arena& arena = ws.arena_;
+  // β ordering: edge k (n̂+μŝ, n̂−μŝ, n̂+μt̂, n̂−μt̂) of contact i at k n + i.
+  const Index g = 4 * n;
+  MatrixMap Gamma = arena.Matrix(6, g);
+  internal::EdgeImpulses(problem, 0, 6, 1.0, Gamma);
+  // A⁻¹ by triangular solves with the Cholesky factor. An explicit 6 × 6
+  // inverse was 13 % faster on a warm 40-contact tick but changed the
+  // rounding enough that one 64-contact Phase I of stance-bench came out
+  // 1.3e-5 of its scale above ODE's objective: that LCP is ill-conditioned.
+  MatrixMap YGamma = arena.Matrix(6, g);
+  YGamma = Gamma;
+  llt.solveInPlace(YGamma);
+  MatrixMap YN = arena.Matrix(6, n);
+  YN = N_b;
+  llt.solveInPlace(YN);
+
+  const bool with_kappa = size > 7 * n;
+  if (with_kappa) {
+    // κ from the frictionless problem over [c_N; λ]: Γ = N_b.
+    MatrixMap U0 = arena.Matrix(2 * n, kFactoredRank - 2), V0 = arena.Matrix(2 * n, kFactoredRank - 2);
+    FactorKkt(N_b, YN, N_b, YN, false, U0, V0);
+    VectorMap q0 = arena.Vector(2 * n);
+    q0.head(n).noalias() = N_b.transpose() * u;
+    q0.tail(n) = nonpen_offset;
+    VectorMap normal_solution = arena.Vector(2 * n);
+    if (!params.warm_start) ws.factored_frictionless_basis_.Clear();
+    result.frictionless = lcp::LowRankLemkeSolver::Solve(U0, V0, q0, params.lemke, ws.factored_lcp_,
+                                                         normal_solution,
+                                                         &ws.factored_frictionless_basis_);
+    if (!lcp::IsSolved(result.frictionless.status)) return PhaseStatus::kSolverFailure;
+    result.kappa = normal_solution.head(n).sum();
+  }
+  const Index fsize = g + n + (with_kappa ? 1 : 0);
+  const Index rank = with_kappa ? kFactoredRank : kFactoredRank - 2;
+  MatrixMap U = arena.Matrix(fsize, rank), V = arena.Matrix(fsize, rank);
+  FactorKkt(Gamma, YGamma, N_b, YN, with_kappa, U, V);
+  VectorMap qf = arena.Vector(fsize);
+  qf.head(g).noalias() = Gamma.transpose() * u;
+  qf.segment(g, n) = nonpen_offset;
+  if (with_kappa) qf[fsize - 1] = result.kappa;
+  VectorMap solution = arena.Vector(fsize);
+  if (!params.warm_start) ws.factored_basis_.Clear();
+  result.lcp = lcp::LowRankLemkeSolver::Solve(U, V, qf, params.lemke, ws.factored_lcp_, solution,
+                                              &ws.factored_basis_);
+  if (lcp::IsSolved(result.lcp.status)) {
+    // z from β, opposite tangential components netted: R z = Γ β exactly.
+    const auto beta = solution.head(g);
+    result.z.resize(m);
+    internal::ImpulsesFromEdgeWeights(problem, beta, result.z);
+    xi.noalias() = Gamma * beta;
+    return PhaseStatus::kSolved;
+  }
+  if (!params.dense_fallback) return PhaseStatus::kSolverFailure;
+  // The same QP in the dense form (tests/contact: a trot's turning ticks
+  // where the factored pivots lost accuracy and the dense form solved).
+  result.factored_failure = result.lcp.status;
+  result.lcp_form = Phase1LcpForm::kDense;
+  ws.factored_basis_.Clear();
+  return PhaseStatus::kFallback;
+}
+
 void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& params,
                          Phase1Workspace& ws, Phase1Result& result) {
   const Stopwatch clock;
@@ -220,11 +342,9 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   const Eigen::LLT<Matrix6> llt(A);
   if (llt.info() != Eigen::Success) return fail(PhaseStatus::kSingularInertia);
   const auto B = problem.M.topRightCorner(6, nq);
-  const auto C = problem.M.bottomRightCorner(nq, nq);
   const auto v_b = problem.v.head<6>();
   const auto v_q = problem.v.tail(nq);
   const auto f_b = problem.f.head<6>();
-  const auto f_q = problem.f.tail(nq);
 
   Arena& arena = ws.arena_;
   arena.Reset();
@@ -259,93 +379,16 @@ void Phase1Solver::Solve(const ContactProblem& problem, const Phase1Parameters& 
   bool solved = false;
   result.lcp_form = params.lcp_form;
   if (params.lcp_form == Phase1LcpForm::kFactored) {
-    // β ordering: edge k (n̂+μŝ, n̂−μŝ, n̂+μt̂, n̂−μt̂) of contact i at k n + i.
-    const Index g = 4 * n;
-    MatrixMap Gamma = arena.Matrix(6, g);
-    internal::EdgeImpulses(problem, 0, 6, 1.0, Gamma);
-    // A⁻¹ by triangular solves with the Cholesky factor. An explicit 6 × 6
-    // inverse was 13 % faster on a warm 40-contact tick but changed the
-    // rounding enough that one 64-contact Phase I of stance-bench came out
-    // 1.3e-5 of its scale above ODE's objective: that LCP is ill-conditioned.
-    MatrixMap YGamma = arena.Matrix(6, g);
-    YGamma = Gamma;
-    llt.solveInPlace(YGamma);
-    MatrixMap YN = arena.Matrix(6, n);
-    YN = N_b;
-    llt.solveInPlace(YN);
-
-    const bool with_kappa = size > 7 * n;
-    if (with_kappa) {
-      // κ from the frictionless problem over [c_N; λ]: Γ = N_b.
-      MatrixMap U0 = arena.Matrix(2 * n, kFactoredRank - 2), V0 = arena.Matrix(2 * n, kFactoredRank - 2);
-      FactorKkt(N_b, YN, N_b, YN, false, U0, V0);
-      VectorMap q0 = arena.Vector(2 * n);
-      q0.head(n).noalias() = N_b.transpose() * u;
-      q0.tail(n) = nonpen_offset;
-      VectorMap normal_solution = arena.Vector(2 * n);
-      if (!params.warm_start) ws.factored_frictionless_basis_.Clear();
-      result.frictionless = lcp::LowRankLemkeSolver::Solve(U0, V0, q0, params.lemke, ws.factored_lcp_,
-                                                           normal_solution,
-                                                           &ws.factored_frictionless_basis_);
-      if (!lcp::IsSolved(result.frictionless.status)) return fail(PhaseStatus::kSolverFailure);
-      result.kappa = normal_solution.head(n).sum();
-    }
-    const Index fsize = g + n + (with_kappa ? 1 : 0);
-    const Index rank = with_kappa ? kFactoredRank : kFactoredRank - 2;
-    MatrixMap U = arena.Matrix(fsize, rank), V = arena.Matrix(fsize, rank);
-    FactorKkt(Gamma, YGamma, N_b, YN, with_kappa, U, V);
-    VectorMap qf = arena.Vector(fsize);
-    qf.head(g).noalias() = Gamma.transpose() * u;
-    qf.segment(g, n) = nonpen_offset;
-    if (with_kappa) qf[fsize - 1] = result.kappa;
-    VectorMap solution = arena.Vector(fsize);
-    if (!params.warm_start) ws.factored_basis_.Clear();
-    result.lcp = lcp::LowRankLemkeSolver::Solve(U, V, qf, params.lemke, ws.factored_lcp_, solution,
-                                                &ws.factored_basis_);
-    if (lcp::IsSolved(result.lcp.status)) {
-      // z from β, opposite tangential components netted: R z = Γ β exactly.
-      const auto beta = solution.head(g);
-      result.z.resize(m);
-      internal::ImpulsesFromEdgeWeights(problem, beta, result.z);
-      xi.noalias() = Gamma * beta;
-      solved = true;
-    } else if (!params.dense_fallback) {
-      return fail(PhaseStatus::kSolverFailure);
-    } else {
-      // The same QP in the dense form (tests/contact: a trot's turning ticks
-      // where the factored pivots lost accuracy and the dense form solved).
-      result.factored_failure = result.lcp.status;
-      result.lcp_form = Phase1LcpForm::kDense;
-      ws.factored_basis_.Clear();
-    }
+    const PhaseStatus factored =
+        SolveFactored(problem, params, llt, u, N, nonpen_offset, size, ws, result, xi);
+    if (factored == PhaseStatus::kSolverFailure) return fail(PhaseStatus::kSolverFailure);
+    solved = factored == PhaseStatus::kSolved;
   }
   if (!solved && !SolveDense(problem, params, llt, u, nonpen_offset, size, ws, result, xi)) {
     return fail(PhaseStatus::kSolverFailure);
   }
-  const Vector6 dv_contact = llt.solve(xi);
-  result.v_b_plus = p + dv_contact;
-  const Vector6 dv_b = result.v_b_plus - v_b;
-  result.x.resize(nq);
-  result.x.noalias() = B.transpose() * dv_b;
-  result.x.noalias() += h * (C * problem.qdd_des);
-  internal::SubtractGeneralizedImpulse(problem, result.z, 6, nq, result.x);  // − R_q z
-  result.x /= h;
-  result.x -= f_q;
-
-  // ½ zᵀGz + cᵀz = ½ ξᵀA⁻¹ξ + uᵀξ.
-  result.objective = 0.5 * xi.dot(dv_contact) + u.dot(xi);
-
-  // Check the contact solution itself, not only the LCP residual.
-  VectorMap normal_velocity = arena.Vector(n);
-  normal_velocity.noalias() = N_b.transpose() * result.v_b_plus;
-  normal_velocity.noalias() += N_q.transpose() * vq_plus;
-  const double friction_violation = internal::FrictionViolation(problem, result.z);
-  const double penetration = n > 0 ? std::max(0.0, -normal_velocity.minCoeff()) : 0.0;
-  result.max_violation = std::max(friction_violation, penetration);
-  const double impulse_scale = 1.0 + (m > 0 ? result.z.cwiseAbs().maxCoeff() : 0.0);
-  const double velocity_scale = 1.0 + problem.v.cwiseAbs().maxCoeff() + p.cwiseAbs().maxCoeff();
-  if (friction_violation > params.verify_tolerance * impulse_scale ||
-      penetration > params.verify_tolerance * velocity_scale || !result.x.allFinite()) {
+  RecoverJointTorques(problem, llt, p, u, xi, result);
+  if (!ContactSolutionHolds(problem, params, N, p, vq_plus, arena, result)) {
     return fail(PhaseStatus::kVerifyFailure);
   }
   result.status = PhaseStatus::kSolved;

@@ -184,6 +184,18 @@ class Phase1Solver {
                          const Eigen::LLT<Matrix6>& llt, const Vector6& u,
                          const VectorMap& nonpen_offset, Index size, Phase1Workspace& ws,
                          Phase1Result& result, Vector6& xi);
+  /// The factored LCP of the same QP (Phase1LcpForm::kFactored), over the
+  /// edge weights β (4n) and the no-penetration multipliers (n), with the κ
+  /// row when `size` is 7n + 1: z into result.z, R_b z into xi. `N`: the
+  /// contact normals (nv × n); `llt`, `u`, `nonpen_offset`, `size` as for
+  /// SolveDense. Returns kSolved; kSolverFailure when an LCP failed with no
+  /// dense fallback; or kFallback when the dense form is to solve it
+  /// instead (result.lcp_form and result.factored_failure say so).
+  static PhaseStatus SolveFactored(const ContactProblem& problem, const Phase1Parameters& params,
+                                   const Eigen::LLT<Matrix6>& llt, const Vector6& u,
+                                   const Eigen::Map<const MatrixX>& N,
+                                   const VectorMap& nonpen_offset, Index size, Phase1Workspace& ws,
+                                   Phase1Result& result, Vector6& xi);
 };
 
 }  // namespace stance::contact
