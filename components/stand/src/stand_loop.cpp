@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <utility>
 #include <vector>
 
 #include "stance/contact/phase1.hpp"
@@ -42,57 +43,129 @@ StandReport StandLoop::Run(const ProgressCallback& progress, const TickCallback&
   return impl_->Run(progress, tick, solvers);
 }
 
-StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCallback& tick,
-                                 const PhaseSolvers& solvers) {
-  const Stopwatch wall;
-  const StandConfig& c = config;
-  const Index nq = model.nq(), nv = model.nv(), nf = model.num_feet();
-  const std::size_t feet = static_cast<std::size_t>(nf);
+namespace {
+
+/// One closed-loop run of StandLoop::Impl::Run: the world, the controller's
+/// workspaces and the report's accumulators, all made before the first tick
+/// (a tick allocates nothing), and the run's steps.
+class StandRun {
+ public:
+  StandRun(RobotSetup& robot, const PhaseSolvers& phase_solvers);
+
+  long ticks() const { return ticks_; }
+  /// Tick k: controller, world, measurements, callbacks. False when the run
+  /// ends here (the simulator diverged or the robot fell).
+  bool Tick(long k, const ProgressCallback& progress, const TickCallback& tick);
+  /// The report of the ticks run, its wall time from `wall`. Last: the
+  /// report is moved out.
+  StandReport Finish(const Stopwatch& wall);
+
+ private:
+  /// What one tick's controller did.
+  struct Control {
+    bool solved = false, phase2_solved = false;
+    double phase1_seconds = 0.0, phase2_seconds = 0.0;  ///< [s]
+    double fraction = 0.0;  ///< Largest |τ_j| / limit_j requested.
+  };
+
+  /// Estimator, Phase I and Phase II: the torques requested into request_
+  /// and the impulses used into z_used_ (zero torques or the held ones and
+  /// no impulses when no solution).
+  void Solve(Control& control);
+  /// Actuation: request_ clamped to the effort limits into tau_, and the
+  /// foot forces that the impulses used predict.
+  void Actuate(Control& control);
+  /// The heading-frame speeds and heading drift, over the walk window.
+  void AccumulateWalk(const model::RobotState& now);
+  /// The stand criteria window's torque rates, offsets, force errors and
+  /// slip samples.
+  void AccumulateWindow(const model::RobotState& now, const std::vector<sim::FootContact>& truth,
+                        const Control& control);
+  void CallTick(const model::RobotState& now, const Control& control, const TickCallback& tick);
+  void CallProgress(const model::RobotState& now, double tilt, int active,
+                    const ProgressCallback& progress);
+  /// The violations that the monitor does not check, for its verdict.
+  std::string ExtraViolations() const;
+
+  RobotSetup& setup;
+  const StandConfig& c;
+  const PhaseSolvers& solvers;
+  const Index nq, nv, nf;
+  const std::size_t feet;
   StandReport rep;
-  rep.robot = model.name();
-  rep.model_repairs = model.description().repairs;
-  rep.nominal_height = height;
-  rep.weight = model.total_mass() * model.description().gravity.norm();
-
-  sim::Simulator simulator(model, c.simulator);
-  model::RobotState initial = nominal;
-  initial.p_WB.z() += c.drop_height;
-  simulator.Reset(initial);
-
-  const estimator::EstimatorParameters ep = estimator_parameters();
-  estimator::Workspace ews(model);
+  sim::Simulator simulator;
+  const estimator::EstimatorParameters ep;
+  estimator::Workspace ews;
   contact::ContactProblem problem;
-  estimator::MotionSample sample = motion.MakeSample();
-  contact::Phase1Workspace p1ws(nv, nf);
-  contact::Phase2Workspace p2ws(nv, nf);
+  estimator::MotionSample sample;
+  contact::Phase1Workspace p1ws;
+  contact::Phase2Workspace p2ws;
   contact::Phase1Result r1;
   contact::Phase2Result r2;
   contact::Phase1Parameters p1;
-  p1.objective = c.phase1_objective;
   const contact::Phase2Parameters p2;
 
-  const VectorX& limit = model.effort_limits();
-  VectorX tau = VectorX::Zero(nq), request = VectorX::Zero(nq), held = VectorX::Zero(nq);
+  const VectorX& limit;
+  VectorX tau, request, held;
   bool have_held = false;
-  std::vector<Vector3> predicted(feet, Vector3::Zero());
+  std::vector<Vector3> predicted;
   VectorX z_used;
 
-  const long ticks = static_cast<long>(std::llround(c.duration / c.h));
-  StandMonitor monitor(c.criteria, height, nf);
+  const long ticks_;
+  StandMonitor monitor;
   std::vector<double> controller_us;  // per tick [µs], preallocated
-  controller_us.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
   // Phase I + II per tick [µs], all and by contact count, preallocated.
   std::vector<double> phases_us;
-  phases_us.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
-  std::vector<std::vector<double>> phases_us_by_n(feet + 1);
-  for (auto& v : phases_us_by_n) v.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
+  std::vector<std::vector<double>> phases_us_by_n;
   std::vector<double> torque_rates;  // per window tick [N·m/s], preallocated
-  torque_rates.reserve(static_cast<std::size_t>(std::max<long>(ticks, 0)));
-  VectorX tau_previous = VectorX::Zero(nq);
+  VectorX tau_previous;
   bool have_previous = false;
   double sq_err = 0.0, sq_total = 0.0;
   long n_err = 0, n_total = 0;
-  const estimator::GaitPlanner* planner = motion.planner();
+  const estimator::GaitPlanner* planner;
+  double forward_sum = 0.0, lateral_sum = 0.0;
+  long walk_samples = 0;
+};
+
+StandRun::StandRun(RobotSetup& robot, const PhaseSolvers& phase_solvers)
+    : setup(robot),
+      c(setup.config),
+      solvers(phase_solvers),
+      nq(setup.model.nq()),
+      nv(setup.model.nv()),
+      nf(setup.model.num_feet()),
+      feet(static_cast<std::size_t>(nf)),
+      simulator(setup.model, c.simulator),
+      ep(setup.estimator_parameters()),
+      ews(setup.model),
+      sample(setup.motion.MakeSample()),
+      p1ws(nv, nf),
+      p2ws(nv, nf),
+      limit(setup.model.effort_limits()),
+      tau(VectorX::Zero(nq)),
+      request(VectorX::Zero(nq)),
+      held(VectorX::Zero(nq)),
+      predicted(feet, Vector3::Zero()),
+      ticks_(static_cast<long>(std::llround(c.duration / c.h))),
+      monitor(c.criteria, setup.height, nf),
+      phases_us_by_n(feet + 1),
+      tau_previous(VectorX::Zero(nq)),
+      planner(setup.motion.planner()) {
+  const model::Model& model = setup.model;
+  rep.robot = model.name();
+  rep.model_repairs = model.description().repairs;
+  rep.nominal_height = setup.height;
+  rep.weight = model.total_mass() * model.description().gravity.norm();
+  model::RobotState initial = setup.nominal;
+  initial.p_WB.z() += c.drop_height;
+  simulator.Reset(initial);
+  p1.objective = c.phase1_objective;
+
+  const std::size_t capacity = static_cast<std::size_t>(std::max<long>(ticks_, 0));
+  controller_us.reserve(capacity);
+  phases_us.reserve(capacity);
+  for (auto& v : phases_us_by_n) v.reserve(capacity);
+  torque_rates.reserve(capacity);
   rep.walking = planner != nullptr;
   if (rep.walking) {
     const estimator::GaitTiming& timing = c.gait.timing(c.walk.gait);
@@ -101,194 +174,216 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
     rep.commanded_lateral_speed = c.walk.lateral_speed;
     rep.walk_window_start = c.walk_start + speed / c.gait.max_acceleration + timing.period;
   }
-  double forward_sum = 0.0, lateral_sum = 0.0;
-  long walk_samples = 0;
+}
 
-  for (long k = 0; k < ticks; ++k) {
-    const model::RobotState& state = simulator.state();
+bool StandRun::Tick(long k, const ProgressCallback& progress, const TickCallback& tick) {
+  const model::RobotState& state = simulator.state();
 
-    // --- controller ---
-    const Stopwatch ctrl;
-    motion.Next(state, ews.feet(), sample);
-    const estimator::EstimateStatus es =
-        estimator::Estimate(model, ep, state, sample, ews, problem);
-    bool solved = false, phase2_solved = false;
-    double phase1_seconds = 0.0, phase2_seconds = 0.0;
-    if (es == estimator::EstimateStatus::kOk) {
-      if (ews.contact_set_changed()) {
-        p1ws.ResetWarmStart();
-        p2ws.ResetWarmStart();
-      }
-      if (solvers.phase1) {
-        solvers.phase1(problem, p1, p1ws, r1);
-      } else {
-        contact::Phase1Solver::Solve(problem, p1, p1ws, r1);
-      }
-      phase1_seconds = r1.seconds;
-      rep.phase1_max_seconds = std::max(rep.phase1_max_seconds, r1.seconds);
-      double phases_seconds = r1.seconds;
-      if (r1.lcp_form != p1.lcp_form) ++rep.phase1_dense_fallbacks;
-      if (r1.status == contact::PhaseStatus::kSolved) {
-        solved = true;
-        if (c.phase2 && problem.contacts() > 0) {
-          if (solvers.phase2) {
-            solvers.phase2(problem, r1, p2, p2ws, r2);
-          } else {
-            contact::Phase2Solver::Solve(problem, r1, p2, p2ws, r2);
-          }
-          phase2_seconds = r2.seconds;
-          phase2_solved = r2.status == contact::PhaseStatus::kSolved;
-          rep.phase2_max_seconds = std::max(rep.phase2_max_seconds, r2.seconds);
-          phases_seconds += r2.seconds;
-          if (r2.status != contact::PhaseStatus::kSolved) ++rep.phase2_fallbacks;
-          const bool usable = r2.status == contact::PhaseStatus::kSolved ||
-                              r2.status == contact::PhaseStatus::kFallback;
-          request = usable ? r2.x : r1.x;
-          z_used = usable ? r2.z : r1.z;
+  // --- controller ---
+  const Stopwatch ctrl;
+  setup.motion.Next(state, ews.feet(), sample);
+  Control control;
+  Solve(control);
+  Actuate(control);
+  const double ctrl_seconds = ctrl.Seconds();
+  rep.controller_seconds += ctrl_seconds;
+  controller_us.push_back(1e6 * ctrl_seconds);
+
+  // --- world ---
+  const Stopwatch step;
+  const sim::StepStatus ss = simulator.Step(tau);
+  rep.sim_seconds += step.Seconds();
+  ++rep.ticks;
+  if (ss != sim::StepStatus::kOk) {
+    rep.verdict = Verdict::kDiverged;
+    rep.reason = std::string("simulator: ") + sim::ToString(ss);
+    return false;
+  }
+  const model::RobotState& now = simulator.state();
+  const std::vector<sim::FootContact>& truth = simulator.contacts();
+
+  // --- measurements ---
+  int active = 0;
+  bool mismatch = false;
+  for (std::size_t f = 0; f < feet; ++f) {
+    active += ews.feet()[f].active ? 1 : 0;
+    if (truth[f].touching != ews.feet()[f].active) mismatch = true;
+  }
+  if (mismatch) ++rep.contact_set_mismatch;
+  if (!monitor.Update(now, truth)) return false;  // fell
+  const double tilt = monitor.tilt_deg();
+  if (rep.walking && now.time >= rep.walk_window_start) AccumulateWalk(now);
+  if (monitor.in_window()) AccumulateWindow(now, truth, control);
+  tau_previous = tau;
+  have_previous = true;
+  if (tick) CallTick(now, control, tick);
+  if (progress && (k + 1) % std::max<long>(1, std::lround(1.0 / c.h)) == 0) {
+    CallProgress(now, tilt, active, progress);
+  }
+  return true;
+}
+
+void StandRun::Solve(Control& control) {
+  const estimator::EstimateStatus es =
+      estimator::Estimate(setup.model, ep, simulator.state(), sample, ews, problem);
+  if (es == estimator::EstimateStatus::kOk) {
+    if (ews.contact_set_changed()) {
+      p1ws.ResetWarmStart();
+      p2ws.ResetWarmStart();
+    }
+    if (solvers.phase1) {
+      solvers.phase1(problem, p1, p1ws, r1);
+    } else {
+      contact::Phase1Solver::Solve(problem, p1, p1ws, r1);
+    }
+    control.phase1_seconds = r1.seconds;
+    rep.phase1_max_seconds = std::max(rep.phase1_max_seconds, r1.seconds);
+    double phases_seconds = r1.seconds;
+    if (r1.lcp_form != p1.lcp_form) ++rep.phase1_dense_fallbacks;
+    if (r1.status == contact::PhaseStatus::kSolved) {
+      control.solved = true;
+      if (c.phase2 && problem.contacts() > 0) {
+        if (solvers.phase2) {
+          solvers.phase2(problem, r1, p2, p2ws, r2);
         } else {
-          request = r1.x;
-          z_used = r1.z;
+          contact::Phase2Solver::Solve(problem, r1, p2, p2ws, r2);
         }
-        phases_us.push_back(1e6 * phases_seconds);
-        const std::size_t n_contacts = static_cast<std::size_t>(problem.contacts());
-        if (n_contacts < phases_us_by_n.size()) phases_us_by_n[n_contacts].push_back(1e6 * phases_seconds);
+        control.phase2_seconds = r2.seconds;
+        control.phase2_solved = r2.status == contact::PhaseStatus::kSolved;
+        rep.phase2_max_seconds = std::max(rep.phase2_max_seconds, r2.seconds);
+        phases_seconds += r2.seconds;
+        if (r2.status != contact::PhaseStatus::kSolved) ++rep.phase2_fallbacks;
+        const bool usable = r2.status == contact::PhaseStatus::kSolved ||
+                            r2.status == contact::PhaseStatus::kFallback;
+        request = usable ? r2.x : r1.x;
+        z_used = usable ? r2.z : r1.z;
       } else {
-        ++rep.phase1_failures;
+        request = r1.x;
+        z_used = r1.z;
       }
+      phases_us.push_back(1e6 * phases_seconds);
+      const std::size_t n_contacts = static_cast<std::size_t>(problem.contacts());
+      if (n_contacts < phases_us_by_n.size()) phases_us_by_n[n_contacts].push_back(1e6 * phases_seconds);
     } else {
       ++rep.phase1_failures;
     }
-    if (!solved || !request.allFinite()) {
-      ++rep.safe_ticks;
-      request = have_held ? held : VectorX::Zero(nq);
-      z_used.setZero(5 * problem.contacts());
-    }
-    // Actuation: clamp to the effort limits.
-    bool saturated = false;
-    double fraction = 0.0;
-    for (Index j = 0; j < nq; ++j) {
-      const double lim = limit[j];
-      if (std::isfinite(lim)) {
-        fraction = std::max(fraction, std::abs(request[j]) / lim);
-        if (std::abs(request[j]) > lim) saturated = true;
-        tau[j] = std::clamp(request[j], -lim, lim);
-      } else {
-        tau[j] = request[j];
-      }
-    }
-    if (saturated) ++rep.saturated_ticks;
-    rep.peak_torque_fraction = std::max(rep.peak_torque_fraction, fraction);
-    held = tau;
-    have_held = true;
-    estimator::ContactForces(ews, z_used, c.h, predicted);
-    const double ctrl_seconds = ctrl.Seconds();
-    rep.controller_seconds += ctrl_seconds;
-    controller_us.push_back(1e6 * ctrl_seconds);
+  } else {
+    ++rep.phase1_failures;
+  }
+  if (!control.solved || !request.allFinite()) {
+    ++rep.safe_ticks;
+    request = have_held ? held : VectorX::Zero(nq);
+    z_used.setZero(5 * problem.contacts());
+  }
+}
 
-    // --- world ---
-    const Stopwatch step;
-    const sim::StepStatus ss = simulator.Step(tau);
-    rep.sim_seconds += step.Seconds();
-    ++rep.ticks;
-    if (ss != sim::StepStatus::kOk) {
-      rep.verdict = Verdict::kDiverged;
-      rep.reason = std::string("simulator: ") + sim::ToString(ss);
-      break;
-    }
-    const model::RobotState& now = simulator.state();
-    const std::vector<sim::FootContact>& truth = simulator.contacts();
-
-    // --- measurements ---
-    int active = 0;
-    bool mismatch = false;
-    for (std::size_t f = 0; f < feet; ++f) {
-      active += ews.feet()[f].active ? 1 : 0;
-      if (truth[f].touching != ews.feet()[f].active) mismatch = true;
-    }
-    if (mismatch) ++rep.contact_set_mismatch;
-    if (!monitor.Update(now, truth)) break;  // fell
-    const double tilt = monitor.tilt_deg();
-    if (rep.walking && now.time >= rep.walk_window_start) {
-      const double yaw = estimator::Yaw(now.q_WB);
-      const Vector2 v = now.v.segment<2>(3);
-      forward_sum += v.x() * std::cos(yaw) + v.y() * std::sin(yaw);
-      lateral_sum += -v.x() * std::sin(yaw) + v.y() * std::cos(yaw);
-      ++walk_samples;
-      const double drift = std::remainder(yaw - planner->desired_yaw(), 2.0 * kPi);
-      rep.max_heading_drift_deg = std::max(rep.max_heading_drift_deg, std::abs(drift) * 180.0 / kPi);
-    }
-    if (monitor.in_window()) {
-      if (have_previous) {
-        const double rate = (tau - tau_previous).cwiseAbs().maxCoeff() / c.h;
-        rep.max_torque_rate = std::max(rep.max_torque_rate, rate);
-        torque_rates.push_back(rate);
-      }
-      rep.max_torque_fraction = std::max(rep.max_torque_fraction, fraction);
-      rep.max_base_offset = std::max(rep.max_base_offset, (now.p_WB - sample.p_WB).norm());
-      rep.max_reference_offset =
-          std::max(rep.max_reference_offset, (sample.p_WB - nominal.p_WB).norm());
-      Vector3 sum_pred = Vector3::Zero(), sum_true = Vector3::Zero();
-      for (std::size_t f = 0; f < feet; ++f) {
-        if (truth[f].force.squaredNorm() > 0.0 || predicted[f].squaredNorm() > 0.0) {
-          const double e = (predicted[f] - truth[f].force).norm();
-          sq_err += e * e;
-          ++n_err;
-          rep.force_max_error = std::max(rep.force_max_error, e);
-        }
-        sum_pred += predicted[f];
-        sum_true += truth[f].force;
-      }
-      sq_total += (sum_pred - sum_true).squaredNorm();
-      ++n_total;
-      // Slipping feet against the predicted friction.
-      const Index n = static_cast<Index>(ews.active().size());
-      if (solved && z_used.size() == 5 * n) {
-        for (Index i = 0; i < n; ++i) {
-          const std::size_t f = static_cast<std::size_t>(ews.active()[static_cast<std::size_t>(i)]);
-          const double cn = z_used[i];
-          const double ct =
-              z_used[n + i] + z_used[2 * n + i] + z_used[3 * n + i] + z_used[4 * n + i];
-          const bool on_cone = cn > 1e-9 && ct >= (1.0 - 1e-3) * problem.mu[i] * cn;
-          if (on_cone) ++rep.cone_samples;
-          if (truth[f].slipping) {
-            ++rep.slip_samples;
-            if (on_cone) ++rep.slip_on_cone;
-          }
-        }
-      }
-    }
-    tau_previous = tau;
-    have_previous = true;
-    if (tick) {
-      TickRecord record;
-      record.time = now.time;
-      record.p_WB = now.p_WB;
-      record.p_WB_ref = sample.p_WB;
-      record.contacts = static_cast<int>(problem.contacts());
-      record.contact_set_changed = ews.contact_set_changed();
-      record.max_torque_fraction = fraction;
-      record.tau = &tau;
-      record.phase1_solved = solved;
-      record.phase2_solved = phase2_solved;
-      record.phase1_seconds = phase1_seconds;
-      record.phase2_seconds = phase2_seconds;
-      tick(record);
-    }
-    if (progress && (k + 1) % std::max<long>(1, std::lround(1.0 / c.h)) == 0) {
-      Progress p;
-      p.time = now.time;
-      p.base_height_error = now.p_WB.z() - height;
-      p.tilt_deg = tilt;
-      p.contacts_predicted = active;
-      p.contacts_true = monitor.touching();
-      p.max_torque_fraction = rep.peak_torque_fraction;
-      p.solver_failures = rep.phase1_failures;
-      p.base_x = now.p_WB.x();
-      const double yaw = estimator::Yaw(now.q_WB);
-      p.forward_speed = now.v[3] * std::cos(yaw) + now.v[4] * std::sin(yaw);
-      progress(p);
+void StandRun::Actuate(Control& control) {
+  bool saturated = false;
+  double fraction = 0.0;
+  for (Index j = 0; j < nq; ++j) {
+    const double lim = limit[j];
+    if (std::isfinite(lim)) {
+      fraction = std::max(fraction, std::abs(request[j]) / lim);
+      if (std::abs(request[j]) > lim) saturated = true;
+      tau[j] = std::clamp(request[j], -lim, lim);
+    } else {
+      tau[j] = request[j];
     }
   }
+  if (saturated) ++rep.saturated_ticks;
+  rep.peak_torque_fraction = std::max(rep.peak_torque_fraction, fraction);
+  control.fraction = fraction;
+  held = tau;
+  have_held = true;
+  estimator::ContactForces(ews, z_used, c.h, predicted);
+}
+
+void StandRun::AccumulateWalk(const model::RobotState& now) {
+  const double yaw = estimator::Yaw(now.q_WB);
+  const Vector2 v = now.v.segment<2>(3);
+  forward_sum += v.x() * std::cos(yaw) + v.y() * std::sin(yaw);
+  lateral_sum += -v.x() * std::sin(yaw) + v.y() * std::cos(yaw);
+  ++walk_samples;
+  const double drift = std::remainder(yaw - planner->desired_yaw(), 2.0 * kPi);
+  rep.max_heading_drift_deg = std::max(rep.max_heading_drift_deg, std::abs(drift) * 180.0 / kPi);
+}
+
+void StandRun::AccumulateWindow(const model::RobotState& now,
+                                const std::vector<sim::FootContact>& truth, const Control& control) {
+  if (have_previous) {
+    const double rate = (tau - tau_previous).cwiseAbs().maxCoeff() / c.h;
+    rep.max_torque_rate = std::max(rep.max_torque_rate, rate);
+    torque_rates.push_back(rate);
+  }
+  rep.max_torque_fraction = std::max(rep.max_torque_fraction, control.fraction);
+  rep.max_base_offset = std::max(rep.max_base_offset, (now.p_WB - sample.p_WB).norm());
+  rep.max_reference_offset =
+      std::max(rep.max_reference_offset, (sample.p_WB - setup.nominal.p_WB).norm());
+  Vector3 sum_pred = Vector3::Zero(), sum_true = Vector3::Zero();
+  for (std::size_t f = 0; f < feet; ++f) {
+    if (truth[f].force.squaredNorm() > 0.0 || predicted[f].squaredNorm() > 0.0) {
+      const double e = (predicted[f] - truth[f].force).norm();
+      sq_err += e * e;
+      ++n_err;
+      rep.force_max_error = std::max(rep.force_max_error, e);
+    }
+    sum_pred += predicted[f];
+    sum_true += truth[f].force;
+  }
+  sq_total += (sum_pred - sum_true).squaredNorm();
+  ++n_total;
+  // Slipping feet against the predicted friction.
+  const Index n = static_cast<Index>(ews.active().size());
+  if (control.solved && z_used.size() == 5 * n) {
+    for (Index i = 0; i < n; ++i) {
+      const std::size_t f = static_cast<std::size_t>(ews.active()[static_cast<std::size_t>(i)]);
+      const double cn = z_used[i];
+      const double ct =
+          z_used[n + i] + z_used[2 * n + i] + z_used[3 * n + i] + z_used[4 * n + i];
+      const bool on_cone = cn > 1e-9 && ct >= (1.0 - 1e-3) * problem.mu[i] * cn;
+      if (on_cone) ++rep.cone_samples;
+      if (truth[f].slipping) {
+        ++rep.slip_samples;
+        if (on_cone) ++rep.slip_on_cone;
+      }
+    }
+  }
+}
+
+void StandRun::CallTick(const model::RobotState& now, const Control& control,
+                        const TickCallback& tick) {
+  TickRecord record;
+  record.time = now.time;
+  record.p_WB = now.p_WB;
+  record.p_WB_ref = sample.p_WB;
+  record.contacts = static_cast<int>(problem.contacts());
+  record.contact_set_changed = ews.contact_set_changed();
+  record.max_torque_fraction = control.fraction;
+  record.tau = &tau;
+  record.phase1_solved = control.solved;
+  record.phase2_solved = control.phase2_solved;
+  record.phase1_seconds = control.phase1_seconds;
+  record.phase2_seconds = control.phase2_seconds;
+  tick(record);
+}
+
+void StandRun::CallProgress(const model::RobotState& now, double tilt, int active,
+                            const ProgressCallback& progress) {
+  Progress p;
+  p.time = now.time;
+  p.base_height_error = now.p_WB.z() - setup.height;
+  p.tilt_deg = tilt;
+  p.contacts_predicted = active;
+  p.contacts_true = monitor.touching();
+  p.max_torque_fraction = rep.peak_torque_fraction;
+  p.solver_failures = rep.phase1_failures;
+  p.base_x = now.p_WB.x();
+  const double yaw = estimator::Yaw(now.q_WB);
+  p.forward_speed = now.v[3] * std::cos(yaw) + now.v[4] * std::sin(yaw);
+  progress(p);
+}
+
+StandReport StandRun::Finish(const Stopwatch& wall) {
   rep.simulated = simulator.time();
   rep.force_rms_error = n_err > 0 ? std::sqrt(sq_err / n_err) : 0.0;
   rep.total_force_rms_error = n_total > 0 ? std::sqrt(sq_total / n_total) : 0.0;
@@ -311,7 +406,13 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
     rep.early_touchdowns = planner->early_touchdowns();
     rep.late_touchdowns = planner->late_touchdowns();
   }
-  if (rep.verdict == Verdict::kDiverged) return rep;
+  // The run is over: the report leaves it.
+  if (rep.verdict == Verdict::kDiverged) return std::move(rep);
+  rep.verdict = monitor.Finish(ExtraViolations(), &rep.reason);
+  return std::move(rep);
+}
+
+std::string StandRun::ExtraViolations() const {
   std::string extra;
   if (rep.max_torque_fraction > 1.0) extra += "torque above its limit; ";
   if (rep.safe_ticks > 0) extra += "ticks without a solution; ";
@@ -328,8 +429,19 @@ StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCal
       if (rep.max_heading_drift_deg > c.criteria.heading_drift_deg) extra += "heading drift; ";
     }
   }
-  rep.verdict = monitor.Finish(extra, &rep.reason);
-  return rep;
+  return extra;
+}
+
+}  // namespace
+
+StandReport StandLoop::Impl::Run(const ProgressCallback& progress, const TickCallback& tick,
+                                 const PhaseSolvers& solvers) {
+  const Stopwatch wall;
+  StandRun run(*this, solvers);
+  for (long k = 0; k < run.ticks(); ++k) {
+    if (!run.Tick(k, progress, tick)) break;
+  }
+  return run.Finish(wall);
 }
 
 std::string ToJson(const StandReport& r) {
