@@ -139,12 +139,20 @@ void Simulator::Reset(const model::RobotState& initial) {
 }
 
 void Simulator::Substep(double dt) {
+  simbody_->system.realize(simbody_->state, SimTK::Stage::Velocity);
+  FreeVelocity(dt);
+  const Index n = TouchingFeet(dt);
+  if (n > 0) SolveContactImpulses(n);
+  ++stats_.steps;
+  UpdateFeet(dt);
+  Integrate(dt);
+}
+
+void Simulator::FreeVelocity(double dt) {
   Simbody& sb = *simbody_;
-  SimTK::State& s = sb.state;
-  const ContactParameters& cp = params_.contact;
+  const SimTK::State& s = sb.state;
   const model::RobotDescription& d = model_->description();
   const Index nv = model_->nv(), nq = model_->nq();
-  sb.system.realize(s, SimTK::Stage::Velocity);
 
   // Generalized forces: torques, joint friction, limit stops, gravity, minus
   // Coriolis/centrifugal terms (f = −residual at u̇ = 0).
@@ -181,6 +189,14 @@ void Simulator::Substep(double dt) {
   sb.u_free = sb.f;
   sb.llt.solveInPlace(sb.u_free);
   sb.u_free = sb.u + dt * sb.u_free;  // velocity without contact
+}
+
+Index Simulator::TouchingFeet(double dt) {
+  Simbody& sb = *simbody_;
+  const SimTK::State& s = sb.state;
+  const ContactParameters& cp = params_.contact;
+  const model::RobotDescription& d = model_->description();
+  const Index nv = model_->nv();
 
   // Touching feet: Jacobian rows (x, y tangential; z normal) and the
   // linearized spring-damper laws v⁺ = b − R λ.
@@ -224,61 +240,71 @@ void Simulator::Substep(double dt) {
     ft.row = static_cast<int>(n);
     ++n;
   }
+  return n;
+}
 
+void Simulator::SolveContactImpulses(Index n) {
+  Simbody& sb = *simbody_;
+  const ContactParameters& cp = params_.contact;
   const Index m = 3 * n;
-  if (n > 0) {
-    auto J = sb.J.topRows(m);
-    auto MinvJt = sb.MinvJt.leftCols(m);
-    MinvJt = J.transpose();
-    sb.llt.solveInPlace(MinvJt);
-    auto W = sb.W.topLeftCorner(m, m);
-    W.noalias() = J * MinvJt;
-    auto c_free = sb.c_free.head(m);
-    c_free.noalias() = J * sb.u_free;
-    // Projected block Gauss–Seidel on  (W + R) λ = b − c_free,  λ_i in the cone.
-    auto lambda = sb.lambda.head(m);
-    int sweep = 0;
-    for (; sweep < params_.max_iterations; ++sweep) {
-      double change = 0.0, scale = 0.0;
-      for (Index i = 0; i < n; ++i) {
-        const Index o = 3 * i;
-        Vector3 g = c_free.segment<3>(o) - sb.b.segment<3>(o);
-        g.noalias() += W.middleRows<3>(o) * lambda;
-        Matrix3 A = W.block<3, 3>(o, o);
-        A.diagonal() += sb.r.segment<3>(o);
-        g.noalias() += sb.r.segment<3>(o).cwiseProduct(lambda.segment<3>(o));
-        const Vector3 old = lambda.segment<3>(o);
-        Vector3 x = old;
-        x[2] = std::max(0.0, x[2] - g[2] / A(2, 2));
-        const Eigen::Vector2d gt = g.head<2>() + A.block<2, 1>(0, 2) * (x[2] - old[2]);
-        x.head<2>() -= A.block<2, 2>(0, 0).inverse() * gt;
-        const double limit = cp.mu * x[2];
-        const double norm_t = x.head<2>().norm();
-        if (norm_t > limit) {
-          x.head<2>() *= norm_t > 0.0 ? limit / norm_t : 0.0;
-          lambda.segment<3>(o) = x;
-          // A foot that really slides (faster than slip_speed): friction opposes
-          // the slip velocity after the step (maximum dissipation) rather than
-          // the direction of the elastic trial, which W's anisotropy tilts.
-          const Eigen::Vector2d slip = c_free.segment<2>(o) + W.middleRows<2>(o) * lambda;
-          const double speed = slip.norm();
-          if (speed > params_.slip_speed) x.head<2>() = -limit * slip / speed;
-        }
+  auto J = sb.J.topRows(m);
+  auto MinvJt = sb.MinvJt.leftCols(m);
+  MinvJt = J.transpose();
+  sb.llt.solveInPlace(MinvJt);
+  auto W = sb.W.topLeftCorner(m, m);
+  W.noalias() = J * MinvJt;
+  auto c_free = sb.c_free.head(m);
+  c_free.noalias() = J * sb.u_free;
+  // Projected block Gauss–Seidel on  (W + R) λ = b − c_free,  λ_i in the cone.
+  auto lambda = sb.lambda.head(m);
+  int sweep = 0;
+  for (; sweep < params_.max_iterations; ++sweep) {
+    double change = 0.0, scale = 0.0;
+    for (Index i = 0; i < n; ++i) {
+      const Index o = 3 * i;
+      Vector3 g = c_free.segment<3>(o) - sb.b.segment<3>(o);
+      g.noalias() += W.middleRows<3>(o) * lambda;
+      Matrix3 A = W.block<3, 3>(o, o);
+      A.diagonal() += sb.r.segment<3>(o);
+      g.noalias() += sb.r.segment<3>(o).cwiseProduct(lambda.segment<3>(o));
+      const Vector3 old = lambda.segment<3>(o);
+      Vector3 x = old;
+      x[2] = std::max(0.0, x[2] - g[2] / A(2, 2));
+      const Eigen::Vector2d gt = g.head<2>() + A.block<2, 1>(0, 2) * (x[2] - old[2]);
+      x.head<2>() -= A.block<2, 2>(0, 0).inverse() * gt;
+      const double limit = cp.mu * x[2];
+      const double norm_t = x.head<2>().norm();
+      if (norm_t > limit) {
+        x.head<2>() *= norm_t > 0.0 ? limit / norm_t : 0.0;
         lambda.segment<3>(o) = x;
-        change = std::max(change, (x - old).cwiseAbs().maxCoeff());
-        scale = std::max(scale, x.cwiseAbs().maxCoeff());
+        // A foot that really slides (faster than slip_speed): friction opposes
+        // the slip velocity after the step (maximum dissipation) rather than
+        // the direction of the elastic trial, which W's anisotropy tilts.
+        const Eigen::Vector2d slip = c_free.segment<2>(o) + W.middleRows<2>(o) * lambda;
+        const double speed = slip.norm();
+        if (speed > params_.slip_speed) x.head<2>() = -limit * slip / speed;
       }
-      if (change <= params_.tolerance * (1.0 + scale)) {
-        ++sweep;
-        break;
-      }
+      lambda.segment<3>(o) = x;
+      change = std::max(change, (x - old).cwiseAbs().maxCoeff());
+      scale = std::max(scale, x.cwiseAbs().maxCoeff());
     }
-    stats_.sweeps += sweep;
-    stats_.max_sweeps = std::max(stats_.max_sweeps, sweep);
-    if (sweep >= params_.max_iterations) ++stats_.unconverged;
-    sb.u_free.noalias() += MinvJt * lambda;
+    if (change <= params_.tolerance * (1.0 + scale)) {
+      ++sweep;
+      break;
+    }
   }
-  ++stats_.steps;
+  stats_.sweeps += sweep;
+  stats_.max_sweeps = std::max(stats_.max_sweeps, sweep);
+  if (sweep >= params_.max_iterations) ++stats_.unconverged;
+  sb.u_free.noalias() += MinvJt * lambda;
+}
+
+void Simulator::UpdateFeet(double dt) {
+  Simbody& sb = *simbody_;
+  const SimTK::State& s = sb.state;
+  const ContactParameters& cp = params_.contact;
+  const model::RobotDescription& d = model_->description();
+  const double k_t = cp.tangential_stiffness;
 
   // Contact bookkeeping: impulses, anchors dragged by sliding feet.
   for (std::size_t k = 0; k < d.feet.size(); ++k) {
@@ -309,7 +335,12 @@ void Simulator::Substep(double dt) {
       ft.anchor.head<2>() = anchor;
     }
   }
+}
 
+void Simulator::Integrate(double dt) {
+  Simbody& sb = *simbody_;
+  SimTK::State& s = sb.state;
+  const Index nv = model_->nv();
   // Semi-implicit Euler: u⁺ then q⁺ = q + dt N(q) u⁺.
   SimTK::Vector& u_out = s.updU();
   for (Index i = 0; i < nv; ++i) u_out[static_cast<int>(i)] = sb.u_free[i];

@@ -125,6 +125,23 @@ class Simulator {
  private:
   struct Simbody;
   void Substep(double dt);
+  // Substep's steps, in order, on the state realized to Velocity.
+  /// Generalized forces (torques, joint friction, limit stops, gravity,
+  /// −Coriolis), M and its factor, and the velocity without contact
+  /// u_free = u + dt M⁻¹f (nv).
+  void FreeVelocity(double dt);
+  /// The touching feet's Jacobian rows (x, y tangential, z normal: 3n × nv)
+  /// and their linearized spring-damper laws v⁺ = b − R λ. Returns n, the
+  /// number of touching feet.
+  Index TouchingFeet(double dt);
+  /// The n touching feet's impulses λ (3n) [N·s] by projected block
+  /// Gauss–Seidel in their friction cones, its sweeps in stats_, and
+  /// u_free += M⁻¹Jᵀλ.
+  void SolveContactImpulses(Index n);
+  /// Per foot: its impulse, its sums over the step, a sliding foot's anchor.
+  void UpdateFeet(double dt);
+  /// Semi-implicit Euler: u⁺ = u_free, then q⁺ = q + dt N(q) u⁺.
+  void Integrate(double dt);
   const model::Model* model_;
   SimulatorParameters params_;
   std::unique_ptr<Simbody> simbody_;
