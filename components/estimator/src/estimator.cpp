@@ -181,44 +181,29 @@ void Workspace::ResetContacts() {
   changed_ = true;
 }
 
-EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& params,
-                        const model::RobotState& state, const MotionSample& desired,
-                        Workspace& workspace, contact::ContactProblem& problem) {
-  const Index nq = model.nq();
-  const Index nv = model.nv();
-  if (state.q.size() != nq || state.v.size() != nv || desired.q.size() != nq ||
-      desired.qd.size() != nq || desired.qdd.size() != nq || !AllFinite(state.q) ||
-      !AllFinite(state.v) || !state.p_WB.allFinite() || !state.q_WB.coeffs().allFinite() ||
-      state.q_WB.norm() < 1e-9 || !AllFinite(desired.q) || !AllFinite(desired.qd) ||
-      !AllFinite(desired.qdd)) {
-    return EstimateStatus::kBadState;
-  }
-  Workspace::Simbody& sb = *workspace.simbody_;
-  const SimTK::MultibodySystem& system = model.system();
+namespace {
+
+/// The contact set with hysteresis: each foot's contact point, gap and
+/// speeds into `feet` with its touching and active flags (a planned swing
+/// foot is never active), the active feet's indices into `active`. Returns
+/// whether the set changed. `n`: the ground normal; `R_WK`: the contact
+/// frame (ŝ, t̂, n̂); `planned`: desired.feet holds one reference per foot.
+/// (Scratch: Workspace::Simbody, deduced, being private to Workspace.)
+template <typename Scratch>
+bool UpdateContactSet(const model::Model& model, const EstimatorParameters& params,
+                      const SimTK::State& s, const Scratch& sb, const MotionSample& desired,
+                      bool planned, const Vector3& n, const Matrix3& R_WK,
+                      std::vector<FootState>& feet, std::vector<Index>& active) {
   const SimTK::SimbodyMatterSubsystem& matter = model.matter();
-  SimTK::State& s = sb.state;
-
-  model::ToSimbody(state, s);
-  system.realize(s, SimTK::Stage::Velocity);
-
-  // M, and f = gravity − Coriolis/centrifugal terms.
-  if (problem.M.rows() != nv || problem.M.cols() != nv) problem.M.resize(nv, nv);
-  if (problem.f.size() != nv) problem.f.resize(nv);
-  TreeDynamics(model, s, sb, model::ToSimTK(model.description().gravity), problem.M, problem.f);
-
-  // Contact set with hysteresis.
-  const Vector3 n = params.ground.normal.normalized();
-  const Matrix3 R_WK = ContactFrame(n);
   const model::RobotDescription& d = model.description();
-  const std::size_t previous_count = workspace.active_.size();
+  const std::size_t previous_count = active.size();
   bool changed = false;
-  workspace.active_.clear();
-  const bool planned = desired.feet.size() == workspace.feet_.size();
-  for (std::size_t k = 0; k < workspace.feet_.size(); ++k) {
+  active.clear();
+  for (std::size_t k = 0; k < feet.size(); ++k) {
     const model::FootDescription& foot = d.feet[k];
     const SimTK::MobilizedBody& mobod =
         matter.getMobilizedBody(sb.mobods[static_cast<std::size_t>(foot.body)]);
-    FootState& fs = workspace.feet_[k];
+    FootState& fs = feet[k];
     fs.p_WC = model::ToEigen(mobod.findStationLocationInGround(s, model::ToSimTK(foot.p_BC)));
     fs.p_WP = fs.p_WC - foot.radius * n;
     fs.gap = n.dot(fs.p_WC) - params.ground.height - foot.radius;
@@ -236,12 +221,23 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
     const bool was_active = fs.active;
     fs.active = fs.touching && !(planned && desired.feet[k].phase == FootPhase::kSwing);
     changed = changed || (fs.active != was_active);
-    if (fs.active) workspace.active_.push_back(static_cast<Index>(k));
+    if (fs.active) active.push_back(static_cast<Index>(k));
   }
-  workspace.changed_ = changed || previous_count != workspace.active_.size();
+  return changed || previous_count != active.size();
+}
 
-  // Jacobian directions of the active contacts.
-  const Index nc = static_cast<Index>(workspace.active_.size());
+/// The active contacts' Jacobian directions into problem.S, T and N (nv × nc:
+/// the ŝ, t̂ and n̂ rows of each contact point's station Jacobian, R_WK's
+/// columns) and their friction coefficients into problem.mu (nc).
+template <typename Scratch>
+void ContactDirections(const model::Model& model, const EstimatorParameters& params,
+                       const SimTK::State& s, const Scratch& sb, const std::vector<FootState>& feet,
+                       const std::vector<Index>& active, const Matrix3& R_WK,
+                       contact::ContactProblem& problem) {
+  const SimTK::SimbodyMatterSubsystem& matter = model.matter();
+  const model::RobotDescription& d = model.description();
+  const Index nv = model.nv();
+  const Index nc = static_cast<Index>(active.size());
   if (problem.N.rows() != nv || problem.N.cols() != nc) {
     problem.N.resize(nv, nc);
     problem.S.resize(nv, nc);
@@ -249,12 +245,12 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
   }
   if (problem.mu.size() != nc) problem.mu.resize(nc);
   for (Index i = 0; i < nc; ++i) {
-    const std::size_t k = static_cast<std::size_t>(workspace.active_[static_cast<std::size_t>(i)]);
+    const std::size_t k = static_cast<std::size_t>(active[static_cast<std::size_t>(i)]);
     const model::FootDescription& foot = d.feet[k];
     const SimTK::MobilizedBody& mobod =
         matter.getMobilizedBody(sb.mobods[static_cast<std::size_t>(foot.body)]);
     // Station Jacobian of the contact point P: v_P = v_Bo + ω × (P − Bo).
-    const Vector3 r = workspace.feet_[k].p_WP - ToEigen3(mobod.getBodyOriginLocation(s));
+    const Vector3 r = feet[k].p_WP - ToEigen3(mobod.getBodyOriginLocation(s));
     const auto Jb = sb.body_jacobians.middleRows(6 * foot.body, 6);
     for (int c = 0; c < nv; ++c) {
       const Vector3 Jc = StationColumn(Jb, c, r);
@@ -264,6 +260,128 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
     }
     problem.mu[i] = params.ground.mu;
   }
+}
+
+/// The base task's acceleration target a_b (world frame, angular first as
+/// in v) [rad/s², m/s²]: the desired motion plus PD on the base pose, its
+/// horizontal part, its whole and its angular part each capped. `n`: the
+/// ground normal.
+Vector6 BaseAccelerationTarget(const BaseTask& bt, const MotionSample& desired,
+                               const model::RobotState& state, const Vector3& n) {
+  Vector3 a = desired.a_WB + bt.gains.kp * (desired.p_WB - state.p_WB) +
+              bt.gains.kd * (desired.v_WB - state.v.segment<3>(3));
+  const double horizontal = (a - n.dot(a) * n).norm();
+  if (horizontal > bt.max_horizontal_acceleration) {
+    const Vector3 a_n = n.dot(a) * n;
+    a = a_n + (a - a_n) * (bt.max_horizontal_acceleration / horizontal);
+  }
+  if (a.norm() > bt.max_acceleration) a *= bt.max_acceleration / a.norm();
+  const Eigen::AngleAxisd error(desired.q_WB * state.q_WB.normalized().conjugate());
+  Vector3 alpha = desired.dw_WB + bt.gains.kp * error.angle() * error.axis() +
+                  bt.gains.kd * (desired.w_WB - state.v.head<3>());
+  if (alpha.norm() > bt.max_angular_acceleration)
+    alpha *= bt.max_angular_acceleration / alpha.norm();
+  Vector6 a_b;
+  a_b << alpha, a;
+  return a_b;
+}
+
+/// Makes problem.qdd_des (nq) consistent with the feet's tasks by the
+/// least-norm joint correction: with the base task, 3 rows per stance foot
+/// (its contact point at rest under the base acceleration a_b, 6); with a
+/// plan, 3 rows per swing foot that follow its reference. The rows go into
+/// sb.Jc (m × nv) and sb.rhs (m), m ≤ 3nf.
+template <typename Scratch>
+void ApplyFootTasks(const model::Model& model, const EstimatorParameters& params,
+                    const SimTK::State& s, Scratch& sb, const model::RobotState& state,
+                    const MotionSample& desired, bool base_task, bool planned,
+                    const std::vector<FootState>& feet, const Vector6& a_b,
+                    contact::ContactProblem& problem) {
+  const SimTK::SimbodyMatterSubsystem& matter = model.matter();
+  const model::RobotDescription& d = model.description();
+  const Index nq = model.nq(), nv = model.nv();
+  const Index nc = problem.N.cols();  // the active contacts
+  Index m = 0;  // task rows: 3 per stance foot (with the base task), 3 per swing foot
+  if (base_task) {
+    // rhs = −J_b a_b − J v / h for the stance feet.
+    m = 3 * nc;
+    auto Jc = sb.Jc.topRows(m);
+    Jc.topRows(nc) = problem.S.transpose();
+    Jc.middleRows(nc, nc) = problem.T.transpose();
+    Jc.bottomRows(nc) = problem.N.transpose();
+    sb.rhs.head(m).noalias() = -(1.0 / params.h) * (Jc * state.v);
+  }
+  if (planned) {
+    const PdGains& sg = params.swing_task.gains;
+    for (std::size_t k = 0; k < feet.size(); ++k) {
+      const FootReference& ref = desired.feet[k];
+      const FootState& fs = feet[k];
+      if (ref.phase != FootPhase::kSwing || fs.active) continue;
+      const model::FootDescription& foot = d.feet[k];
+      const SimTK::MobilizedBody& mobod =
+          matter.getMobilizedBody(sb.mobods[static_cast<std::size_t>(foot.body)]);
+      const Vector3 r = fs.p_WC - ToEigen3(mobod.getBodyOriginLocation(s));
+      const auto Jb = sb.body_jacobians.middleRows(6 * foot.body, 6);
+      for (int c = 0; c < nv; ++c) {
+        sb.Jc.template block<3, 1>(m, c) = StationColumn(Jb, c, r);
+      }
+      const Vector3 v_target = ref.v_WC + params.h * (ref.a_WC + sg.kp * (ref.p_WC - fs.p_WC) +
+                                                      sg.kd * (ref.v_WC - fs.v_WC));
+      sb.rhs.template segment<3>(m) = (v_target - fs.v_WC) / params.h;
+      m += 3;
+    }
+  }
+  if (m > 0) {
+    // rhs −= J_b a_b + J_q q̈_pd, then the least-norm joint correction.
+    auto Jc = sb.Jc.topRows(m);
+    auto rhs = sb.rhs.head(m);
+    rhs.noalias() -= Jc.template leftCols<6>() * a_b;
+    rhs.noalias() -= Jc.rightCols(nq) * problem.qdd_des;
+    auto JJt = sb.JJt.topLeftCorner(m, m);
+    JJt.noalias() = Jc.rightCols(nq) * Jc.rightCols(nq).transpose();
+    const double eps = 1e-10 * (1.0 + JJt.diagonal().maxCoeff());
+    JJt.diagonal().array() += eps;
+    sb.llt.compute(JJt);
+    auto y = sb.y.head(m);
+    y = rhs;
+    sb.llt.solveInPlace(y);
+    problem.qdd_des.noalias() += Jc.rightCols(nq).transpose() * y;
+  }
+}
+
+}  // namespace
+
+EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& params,
+                        const model::RobotState& state, const MotionSample& desired,
+                        Workspace& workspace, contact::ContactProblem& problem) {
+  const Index nq = model.nq();
+  const Index nv = model.nv();
+  if (state.q.size() != nq || state.v.size() != nv || desired.q.size() != nq ||
+      desired.qd.size() != nq || desired.qdd.size() != nq || !AllFinite(state.q) ||
+      !AllFinite(state.v) || !state.p_WB.allFinite() || !state.q_WB.coeffs().allFinite() ||
+      state.q_WB.norm() < 1e-9 || !AllFinite(desired.q) || !AllFinite(desired.qd) ||
+      !AllFinite(desired.qdd)) {
+    return EstimateStatus::kBadState;
+  }
+  Workspace::Simbody& sb = *workspace.simbody_;
+  const SimTK::MultibodySystem& system = model.system();
+  SimTK::State& s = sb.state;
+
+  model::ToSimbody(state, s);
+  system.realize(s, SimTK::Stage::Velocity);
+
+  // M, and f = gravity − Coriolis/centrifugal terms.
+  if (problem.M.rows() != nv || problem.M.cols() != nv) problem.M.resize(nv, nv);
+  if (problem.f.size() != nv) problem.f.resize(nv);
+  TreeDynamics(model, s, sb, model::ToSimTK(model.description().gravity), problem.M, problem.f);
+
+  const Vector3 n = params.ground.normal.normalized();
+  const Matrix3 R_WK = ContactFrame(n);
+  const bool planned = desired.feet.size() == workspace.feet_.size();
+  workspace.changed_ = UpdateContactSet(model, params, s, sb, desired, planned, n, R_WK,
+                                        workspace.feet_, workspace.active_);
+  ContactDirections(model, params, s, sb, workspace.feet_, workspace.active_, R_WK, problem);
+  const Index nc = static_cast<Index>(workspace.active_.size());
 
   // The rest of the problem.
   problem.h = params.h;
@@ -276,69 +394,10 @@ EstimateStatus Estimate(const model::Model& model, const EstimatorParameters& pa
   // their references.
   const BaseTask& bt = params.base_task;
   workspace.base_task_active_ = bt.enabled && desired.has_base && nc >= bt.min_contacts && nc > 0;
-  Vector6 a_b = Vector6::Zero();  // base acceleration target (world frame, angular first as in v)
-  if (workspace.base_task_active_) {
-    Vector3 a = desired.a_WB + bt.gains.kp * (desired.p_WB - state.p_WB) +
-                bt.gains.kd * (desired.v_WB - state.v.segment<3>(3));
-    const double horizontal = (a - n.dot(a) * n).norm();
-    if (horizontal > bt.max_horizontal_acceleration) {
-      const Vector3 a_n = n.dot(a) * n;
-      a = a_n + (a - a_n) * (bt.max_horizontal_acceleration / horizontal);
-    }
-    if (a.norm() > bt.max_acceleration) a *= bt.max_acceleration / a.norm();
-    const Eigen::AngleAxisd error(desired.q_WB * state.q_WB.normalized().conjugate());
-    Vector3 alpha = desired.dw_WB + bt.gains.kp * error.angle() * error.axis() +
-                    bt.gains.kd * (desired.w_WB - state.v.head<3>());
-    if (alpha.norm() > bt.max_angular_acceleration)
-      alpha *= bt.max_angular_acceleration / alpha.norm();
-    a_b << alpha, a;
-  }
-  Index m = 0;  // task rows: 3 per stance foot (with the base task), 3 per swing foot
-  if (workspace.base_task_active_) {
-    // rhs = −J_b a_b − J v / h for the stance feet.
-    m = 3 * nc;
-    auto Jc = sb.Jc.topRows(m);
-    Jc.topRows(nc) = problem.S.transpose();
-    Jc.middleRows(nc, nc) = problem.T.transpose();
-    Jc.bottomRows(nc) = problem.N.transpose();
-    sb.rhs.head(m).noalias() = -(1.0 / params.h) * (Jc * state.v);
-  }
-  if (planned) {
-    const PdGains& sg = params.swing_task.gains;
-    for (std::size_t k = 0; k < workspace.feet_.size(); ++k) {
-      const FootReference& ref = desired.feet[k];
-      const FootState& fs = workspace.feet_[k];
-      if (ref.phase != FootPhase::kSwing || fs.active) continue;
-      const model::FootDescription& foot = d.feet[k];
-      const SimTK::MobilizedBody& mobod =
-          matter.getMobilizedBody(sb.mobods[static_cast<std::size_t>(foot.body)]);
-      const Vector3 r = fs.p_WC - ToEigen3(mobod.getBodyOriginLocation(s));
-      const auto Jb = sb.body_jacobians.middleRows(6 * foot.body, 6);
-      for (int c = 0; c < nv; ++c) {
-        sb.Jc.block<3, 1>(m, c) = StationColumn(Jb, c, r);
-      }
-      const Vector3 v_target = ref.v_WC + params.h * (ref.a_WC + sg.kp * (ref.p_WC - fs.p_WC) +
-                                                      sg.kd * (ref.v_WC - fs.v_WC));
-      sb.rhs.segment<3>(m) = (v_target - fs.v_WC) / params.h;
-      m += 3;
-    }
-  }
-  if (m > 0) {
-    // rhs −= J_b a_b + J_q q̈_pd, then the least-norm joint correction.
-    auto Jc = sb.Jc.topRows(m);
-    auto rhs = sb.rhs.head(m);
-    rhs.noalias() -= Jc.leftCols<6>() * a_b;
-    rhs.noalias() -= Jc.rightCols(nq) * problem.qdd_des;
-    auto JJt = sb.JJt.topLeftCorner(m, m);
-    JJt.noalias() = Jc.rightCols(nq) * Jc.rightCols(nq).transpose();
-    const double eps = 1e-10 * (1.0 + JJt.diagonal().maxCoeff());
-    JJt.diagonal().array() += eps;
-    sb.llt.compute(JJt);
-    auto y = sb.y.head(m);
-    y = rhs;
-    sb.llt.solveInPlace(y);
-    problem.qdd_des.noalias() += Jc.rightCols(nq).transpose() * y;
-  }
+  const Vector6 a_b = workspace.base_task_active_ ? BaseAccelerationTarget(bt, desired, state, n)
+                                                  : Vector6::Zero();
+  ApplyFootTasks(model, params, s, sb, state, desired, workspace.base_task_active_, planned,
+                 workspace.feet_, a_b, problem);
   if (workspace.base_task_active_) {
     if (problem.base_velocity_des.size() != 6) problem.base_velocity_des.resize(6);
     problem.base_velocity_des = state.v.head<6>() + params.h * a_b;
