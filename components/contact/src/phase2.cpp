@@ -586,6 +586,77 @@ PhaseStatus Phase2Solver::SolveByNewton(const ContactProblem& problem, const Pha
   return PhaseStatus::kSolved;
 }
 
+namespace {
+
+/// Gauss–Jordan with complete pivoting on E (r × m, in place; E_B⁻¹E after):
+/// picks r well-conditioned dependent impulses into `dependent` (r) and
+/// marks them in `taken` (m, all 0 on entry). With `same_shape`, the
+/// previous tick's dependent impulses (`previous`, r) are kept while their
+/// pivots stay within a factor 4 of the best, so that the LCP's variables,
+/// hence the warm-start basis, keep their meaning from tick to tick.
+void PickDependentImpulses(MatrixMap& Er, bool same_shape, const int* previous, int* dependent,
+                           std::uint8_t* taken) {
+  const Index r = Er.rows(), m = Er.cols();
+  for (Index k = 0; k < r; ++k) {
+    Index best_i = k, best_j = -1;
+    double best = -1.0;
+    for (Index j = 0; j < m; ++j) {
+      if (taken[j]) continue;
+      for (Index i = k; i < r; ++i) {
+        if (std::abs(Er(i, j)) > best) best = std::abs(Er(i, j)), best_i = i, best_j = j;
+      }
+    }
+    if (same_shape) {
+      const Index j = previous[k];
+      for (Index i = k; !taken[j] && i < r; ++i) {
+        if (std::abs(Er(i, j)) >= 0.25 * best) {
+          best_i = i, best_j = j;
+          break;
+        }
+      }
+    }
+    Er.row(k).swap(Er.row(best_i));
+    Er.row(k) /= Er(k, best_j);
+    for (Index i = 0; i < r; ++i) {
+      if (i != k) Er.row(i) -= Er(i, best_j) * Er.row(k);
+    }
+    dependent[k] = static_cast<int>(best_j);
+    taken[best_j] = 1;
+  }
+}
+
+/// The LCP of Phase II's Lemke form over [y; z_B multipliers; friction
+/// multipliers] (free_count + r + n = 6n), into mlcp (size × size) and qlcp
+/// (size): the objective's Hessian H_y and gradient g_y in y (scaled by s),
+/// and the rows z_B = c − F y ≥ 0 and friction (K_N − K_B F) y + K_B c ≥ 0.
+/// F: r × free_count; W_y: nq × free_count; x1: nq; c: r; K_f: n × m
+/// (friction rows on z); K_B: n × r; `independent`: free_count columns of z.
+void AssembleLemkeLcp(const Phase2Parameters& params, double s, const MatrixMap& F,
+                      const MatrixMap& W_y, const VectorMap& x1, const VectorMap& c,
+                      const MatrixMap& K_f, const MatrixMap& K_B, const int* independent,
+                      MatrixMap& mlcp, VectorMap& qlcp) {
+  const Index r = F.rows(), free_count = F.cols(), n = K_f.rows();
+  auto H_y = mlcp.topLeftCorner(free_count, free_count);
+  H_y.noalias() = W_y.transpose() * W_y;
+  H_y /= s;
+  H_y.noalias() += params.regularization * (F.transpose() * F);
+  H_y.diagonal().array() += params.regularization;
+  auto g_y = qlcp.head(free_count);
+  g_y.noalias() = W_y.transpose() * x1;
+  g_y /= -s;
+  g_y.noalias() -= params.regularization * (F.transpose() * c);
+  auto K = mlcp.block(free_count, 0, r + n, free_count);  // rows: z_B ≥ 0, then friction
+  K.topRows(r) = -F;
+  for (Index a = 0; a < free_count; ++a) K.bottomRows(n).col(a) = K_f.col(independent[a]);
+  K.bottomRows(n).noalias() -= K_B * F;
+  mlcp.topRightCorner(free_count, r + n) = -K.transpose();
+  mlcp.bottomRightCorner(r + n, r + n).setZero();
+  qlcp.segment(free_count, r) = c;
+  qlcp.tail(n).noalias() = K_B * c;
+}
+
+}  // namespace
+
 PhaseStatus Phase2Solver::SolveByLemke(const ContactProblem& problem, const Phase1Result& phase1,
                                        const Phase2Parameters& params, Phase2Workspace& ws,
                                        Phase2Result& result, double* objective_star) {
@@ -619,36 +690,8 @@ PhaseStatus Phase2Solver::SolveByLemke(const ContactProblem& problem, const Phas
   int* independent = dependent + r;         // m − r columns, increasing
   std::uint8_t* taken = ws.taken_.data();
   for (Index j = 0; j < m; ++j) taken[j] = 0;
-  // The previous tick's dependent columns are kept while their pivots stay
-  // within a factor 4 of the best, so that the LCP's variables, hence the
-  // warm-start basis, keep their meaning from tick to tick.
   const bool same_shape = ws.previous_rank_ == r && ws.previous_impulses_ == m;
-  for (Index k = 0; k < r; ++k) {
-    Index best_i = k, best_j = -1;
-    double best = -1.0;
-    for (Index j = 0; j < m; ++j) {
-      if (taken[j]) continue;
-      for (Index i = k; i < r; ++i) {
-        if (std::abs(Er(i, j)) > best) best = std::abs(Er(i, j)), best_i = i, best_j = j;
-      }
-    }
-    if (same_shape) {
-      const Index j = ws.previous_dependent_[k];
-      for (Index i = k; !taken[j] && i < r; ++i) {
-        if (std::abs(Er(i, j)) >= 0.25 * best) {
-          best_i = i, best_j = j;
-          break;
-        }
-      }
-    }
-    Er.row(k).swap(Er.row(best_i));
-    Er.row(k) /= Er(k, best_j);
-    for (Index i = 0; i < r; ++i) {
-      if (i != k) Er.row(i) -= Er(i, best_j) * Er.row(k);
-    }
-    dependent[k] = static_cast<int>(best_j);
-    taken[best_j] = 1;
-  }
+  PickDependentImpulses(Er, same_shape, ws.previous_dependent_, dependent, taken);
   ws.previous_rank_ = r;
   ws.previous_impulses_ = m;
   for (Index k = 0; k < r; ++k) ws.previous_dependent_[k] = dependent[k];
@@ -689,24 +732,7 @@ PhaseStatus Phase2Solver::SolveByLemke(const ContactProblem& problem, const Phas
   const Index size = free_count + r + n;  // = 6n
   MatrixMap mlcp = arena.Matrix(size, size);
   VectorMap qlcp = arena.Vector(size);
-  auto H_y = mlcp.topLeftCorner(free_count, free_count);
-  H_y.noalias() = W_y.transpose() * W_y;
-  H_y /= s;
-  H_y.noalias() += params.regularization * (F.transpose() * F);
-  H_y.diagonal().array() += params.regularization;
-  auto g_y = qlcp.head(free_count);
-  g_y.noalias() = W_y.transpose() * x1;
-  g_y /= -s;
-  g_y.noalias() -= params.regularization * (F.transpose() * c);
-  auto K = mlcp.block(free_count, 0, r + n, free_count);  // rows: z_B ≥ 0, then friction
-  K.topRows(r) = -F;
-  for (Index a = 0; a < free_count; ++a) K.bottomRows(n).col(a) = K_f.col(independent[a]);
-  K.bottomRows(n).noalias() -= K_B * F;
-  mlcp.topRightCorner(free_count, r + n) = -K.transpose();
-  mlcp.bottomRightCorner(r + n, r + n).setZero();
-  qlcp.segment(free_count, r) = c;
-  qlcp.tail(n).noalias() = K_B * c;
-
+  AssembleLemkeLcp(params, s, F, W_y, x1, c, K_f, K_B, independent, mlcp, qlcp);
   VectorMap solution = arena.Vector(size);
   if (!params.warm_start) ws.basis_.Clear();
   result.lcp = lcp::LemkeSolver::Solve(mlcp, qlcp, params.lemke, ws.lcp_, solution, &ws.basis_);
