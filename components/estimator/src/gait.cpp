@@ -220,6 +220,34 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
   last_t_ = t;
   if (out.feet.size() != legs_.size()) out.feet.resize(legs_.size());
 
+  SwitchGait(t);
+  const bool walking = running_ != Gait::kStand;
+  double yaw_acceleration = 0.0, height_rate = 0.0;
+  const Vector2 v_W = RampBase(dt, walking, &yaw_acceleration, &height_rate);
+  Vector2 s = Vector2::Zero(), ds = Vector2::Zero(), dds = Vector2::Zero();
+  BaseShift(t, v_W, feet, &s, &ds, &dds);
+  shift_ = s;
+  // The reference (with the shift) stays within max_lead of the base.
+  const Vector2& s_W = s;
+  const Vector2 lead = p_des_.head<2>() + s_W - p_WB.head<2>();
+  if (lead.norm() > params_.max_lead) {
+    p_des_.head<2>() = p_WB.head<2>() + lead * (params_.max_lead / lead.norm()) - s_W;
+  }
+
+  out.has_base = true;
+  out.p_WB << p_des_.head<2>() + s_W, height_;
+  out.v_WB << v_W + ds, height_rate;
+  out.a_WB << Rotate(yaw_, a_H_) + dds, 0.0;
+  out.q_WB = Eigen::AngleAxisd(yaw_, Vector3::UnitZ()) *
+             Eigen::AngleAxisd(command_.pitch, Vector3::UnitY()) *
+             Eigen::AngleAxisd(command_.roll, Vector3::UnitX());
+  out.w_WB = Vector3(0.0, 0.0, yaw_rate_);
+  out.dw_WB = Vector3(0.0, 0.0, yaw_acceleration);
+
+  ScheduleFeet(t, walking, v_WB, feet, out);
+}
+
+void GaitPlanner::SwitchGait(double t) {
   // Gait changes: stop first (swings in flight land), then start the new one.
   bool all_stand = true;
   for (const Leg& leg : legs_) all_stand = all_stand && leg.phase == FootPhase::kStance;
@@ -239,9 +267,11 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
       stop_shift_.setZero();
     }
   }
+}
 
+Vector2 GaitPlanner::RampBase(double dt, bool walking, double* yaw_acceleration,
+                              double* height_rate) {
   // Base velocity, yaw and height references, ramped.
-  const bool walking = running_ != Gait::kStand;
   const Vector2 v_target =
       walking ? Vector2(command_.forward_speed, command_.lateral_speed) : Vector2::Zero();
   const double w_target = walking ? command_.yaw_rate : 0.0;
@@ -253,64 +283,50 @@ void GaitPlanner::Update(double t, const Vector3& p_WB, const Eigen::Quaterniond
     v_H_ += applied;
     a_H_ = applied / dt;
   }
-  double yaw_acceleration = 0.0;
   if (dt > 0.0) {
     const double dw = w_target - yaw_rate_;
     const double step = params_.max_yaw_acceleration * dt;
     const double applied = std::clamp(dw, -step, step);
     yaw_rate_ += applied;
-    yaw_acceleration = applied / dt;
+    *yaw_acceleration = applied / dt;
   }
   yaw_ += yaw_rate_ * dt;
   const Vector2 v_W = Rotate(yaw_, v_H_);
   p_des_.head<2>() += v_W * dt;
   const double height_target =
       command_.base_height > 0.0 ? ground_height_ + command_.base_height : nominal_height_;
-  double height_rate = 0.0;
   if (dt > 0.0) {
     const double step = params_.max_height_rate * dt;
     const double applied = std::clamp(height_target - height_, -step, step);
     height_ += applied;
-    height_rate = applied / dt;
+    *height_rate = applied / dt;
   }
   p_des_.z() = height_;
+  return v_W;
+}
 
+void GaitPlanner::BaseShift(double t, const Vector2& v_W, const std::vector<FootFeedback>& feet,
+                            Vector2* s, Vector2* ds, Vector2* dds) const {
   // Crawl shift (statically stable crawl), or the return of a stopped one.
-  Vector2 s = Vector2::Zero(), ds = Vector2::Zero(), dds = Vector2::Zero();
   if (running_ == Gait::kCrawl) {
     Vector2 stand[4];
     for (std::size_t k = 0; k < legs_.size(); ++k) {
       stand[k] = legs_[k].phase == FootPhase::kSwing ? Vector2(legs_[k].to.head<2>())
                                                       : Vector2(feet[k].p_WC.head<2>());
     }
-    CrawlShift((t - clock_start_) / params_.crawl.period, stand, v_W, Rotate(yaw_, a_H_), &s, &ds,
-               &dds);
+    CrawlShift((t - clock_start_) / params_.crawl.period, stand, v_W, Rotate(yaw_, a_H_), s, ds, dds);
   } else if (t - stop_time_ < params_.crawl_gap()) {
     const double gap = params_.crawl_gap();
     double b, db, ddb;
     MinimumJerk((t - stop_time_) / gap, &b, &db, &ddb);
-    s = stop_shift_ * (1.0 - b);
-    ds = -stop_shift_ * (db / gap);
-    dds = -stop_shift_ * (ddb / (gap * gap));
+    *s = stop_shift_ * (1.0 - b);
+    *ds = -stop_shift_ * (db / gap);
+    *dds = -stop_shift_ * (ddb / (gap * gap));
   }
-  shift_ = s;
-  // The reference (with the shift) stays within max_lead of the base.
-  const Vector2& s_W = s;
-  const Vector2 lead = p_des_.head<2>() + s_W - p_WB.head<2>();
-  if (lead.norm() > params_.max_lead) {
-    p_des_.head<2>() = p_WB.head<2>() + lead * (params_.max_lead / lead.norm()) - s_W;
-  }
+}
 
-  out.has_base = true;
-  out.p_WB << p_des_.head<2>() + s_W, height_;
-  out.v_WB << v_W + ds, height_rate;
-  out.a_WB << Rotate(yaw_, a_H_) + dds, 0.0;
-  out.q_WB = Eigen::AngleAxisd(yaw_, Vector3::UnitZ()) *
-             Eigen::AngleAxisd(command_.pitch, Vector3::UnitY()) *
-             Eigen::AngleAxisd(command_.roll, Vector3::UnitX());
-  out.w_WB = Vector3(0.0, 0.0, yaw_rate_);
-  out.dw_WB = Vector3(0.0, 0.0, yaw_acceleration);
-
+void GaitPlanner::ScheduleFeet(double t, bool walking, const Vector3& v_WB,
+                               const std::vector<FootFeedback>& feet, MotionSample& out) {
   // Contact schedule and swings.
   const GaitTiming& g = params_.timing(running_);
   const double swing_fraction = 1.0 - g.duty;

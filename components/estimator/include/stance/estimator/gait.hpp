@@ -156,6 +156,23 @@ class GaitPlanner {
   /// acceleration.
   void CrawlShift(double u, const Vector2* feet, const Vector2& v_W, const Vector2& a_W,
                   Vector2* s, Vector2* ds, Vector2* dds) const;
+  // Update's steps, in order.
+  /// Gait changes: stop first (swings in flight land), then start the new one.
+  void SwitchGait(double t);
+  /// The base's velocity, yaw rate and height references ramped over dt [s]
+  /// toward the command's (zero when not `walking`), yaw_ and p_des_
+  /// advanced; the yaw acceleration [rad/s²] and height rate [m/s] out.
+  /// Returns the base path's horizontal velocity in the world frame [m/s].
+  Vector2 RampBase(double dt, bool walking, double* yaw_acceleration, double* height_rate);
+  /// The base shift added to the path (world frame) [m] and its first and
+  /// second time derivatives: the crawl's (CrawlShift), the return of a
+  /// stopped crawl's to zero over one gap, or zero.
+  void BaseShift(double t, const Vector2& v_W, const std::vector<FootFeedback>& feet, Vector2* s,
+                 Vector2* ds, Vector2* dds) const;
+  /// Contact schedule and swings: each leg's phase and its reference in
+  /// out.feet.
+  void ScheduleFeet(double t, bool walking, const Vector3& v_WB,
+                    const std::vector<FootFeedback>& feet, MotionSample& out);
 
   GaitParameters params_;
   std::vector<Leg> legs_;
