@@ -56,6 +56,18 @@ DantzigQpSolver::DantzigQpSolver(const DantzigParameters& params) : params_(para
   InstallHandlers();
 }
 
+/// The QP as ODE's LCP over the multipliers λ of Ā = [A; I] (I when
+/// nonnegative): what SolveAtCfm reads.
+struct DantzigQpSolver::OdeLcp {
+  const contact::DenseQp& qp;
+  const Eigen::LLT<MatrixX>& llt;  ///< H (+ δI) = L Lᵀ (m × m).
+  const MatrixX& Y;                ///< L⁻¹ Āᵀ (m × rows).
+  const MatrixX& A_ode;            ///< D YᵀY D (rows × rows).
+  const VectorX& D;                ///< The Jacobi scaling (rows): unit diagonal in A_ode.
+  double delta;                    ///< The Hessian's regularization δ (0: none).
+  int solves;                      ///< Proximal steps (1 when H was not regularized).
+};
+
 ReferenceResult DantzigQpSolver::Solve(const contact::DenseQp& qp) {
   const Stopwatch watch;
   ReferenceResult result;
@@ -110,58 +122,9 @@ ReferenceResult DantzigQpSolver::Solve(const contact::DenseQp& qp) {
   const VectorX D = A_ode.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
   A_ode = D.asDiagonal() * A_ode * D.asDiagonal();
 
-  const int n = static_cast<int>(rows);
-  const std::size_t nskip = static_cast<std::size_t>(dPAD(n));
   const int solves = singular ? 1 + std::max(0, params_.proximal_iterations) : 1;
   const double b_scale = std::max(k > 0 ? qp.b.lpNorm<Eigen::Infinity>() : 0.0, 1e-12);
-  // One attempt at a given ε: the proximal steps, each one dSolveLCP call.
-  auto attempt = [&](double eps, VectorX& x, std::string& message) -> bool {
-    x.setZero(m);
-    for (int step = 0; step < solves; ++step) {
-      // Proximal point: min ½xᵀHx + cᵀx + ½δ‖x − x_prev‖² has linear term c − δ x_prev.
-      const VectorX yc = llt.matrixL().solve(step == 0 ? qp.c : VectorX(qp.c - delta * x));
-      VectorX b_ode = Y.transpose() * yc;
-      b_ode.head(k) += qp.b;
-      b_ode = D.cwiseProduct(b_ode);
-      // ODE's layout: row-major, leading dimension dPAD(n); the lower triangle
-      // is read and A, b are overwritten, so they are copied for every call.
-      a_.assign(static_cast<std::size_t>(n) * nskip, 0.0);
-      for (int i = 0; i < n; ++i) {
-        for (int j = 0; j <= i; ++j) {
-          a_[static_cast<std::size_t>(i) * nskip + j] = A_ode(i, j) + (i == j ? eps : 0.0);
-        }
-      }
-      lambda_.assign(static_cast<std::size_t>(n), 0.0);
-      w_.assign(static_cast<std::size_t>(n), 0.0);
-      b_.assign(b_ode.data(), b_ode.data() + n);
-      lo_.assign(static_cast<std::size_t>(n), 0.0);
-      hi_.assign(static_cast<std::size_t>(n), dInfinity);
-      const long messages_before = g_ode_messages.load();
-      const Stopwatch core;
-      bool ok = false;
-      try {
-        ok = ode::dSolveLCP(n, a_.data(), lambda_.data(), b_.data(), w_.data(), /*nub=*/0,
-                            lo_.data(), hi_.data(), /*findex=*/nullptr,
-                            /*earlyTermination=*/false);
-      } catch (const OdeFailure& e) {
-        message = e.what();
-        ok = false;
-      }
-      result.solver_seconds += core.Seconds();
-      ++result.iterations;
-      const long messages = g_ode_messages.load() - messages_before;
-      if (!ok || messages > 0) {
-        if (message.empty())
-          message = "dSolveLCP: " + std::string(ok ? "true" : "false") + " (" +
-                    std::to_string(messages) + " ODE messages)";
-        return false;
-      }
-      const VectorX lambda = D.cwiseProduct(Eigen::Map<const VectorX>(lambda_.data(), rows));
-      x = llt.matrixU().solve(Y * lambda - yc);
-    }
-    message = "dSolveLCP: true";
-    return x.allFinite();
-  };
+  const OdeLcp lcp{qp, llt, Y, A_ode, D, delta, solves};
 
   // ε escalates by 100× (up to max_dual_regularization) while the answer
   // fails or violates the constraints by more than accept_violation of their scale.
@@ -171,7 +134,7 @@ ReferenceResult DantzigQpSolver::Solve(const contact::DenseQp& qp) {
   std::string message;
   for (double eps = params_.dual_regularization;; eps *= 100.0) {
     message.clear();
-    const bool ok = attempt(eps, x, message);
+    const bool ok = SolveAtCfm(lcp, eps, x, message, result);
     const double violation = ok ? MaxViolation(qp, x) : INFINITY;
     if (ok && violation < best_violation) {
       best_violation = violation;
@@ -191,6 +154,66 @@ ReferenceResult DantzigQpSolver::Solve(const contact::DenseQp& qp) {
   Evaluate(qp, result);
   result.seconds = watch.Seconds();
   return result;
+}
+
+bool DantzigQpSolver::SolveAtCfm(const OdeLcp& lcp, double eps, VectorX& x, std::string& message,
+                                 ReferenceResult& result) {
+  const contact::DenseQp& qp = lcp.qp;
+  const Eigen::LLT<MatrixX>& llt = lcp.llt;
+  const MatrixX& Y = lcp.Y;
+  const MatrixX& A_ode = lcp.A_ode;
+  const VectorX& D = lcp.D;
+  const double delta = lcp.delta;
+  const Index m = qp.variables();
+  const Index k = qp.A.rows();
+  const Index rows = Y.cols();
+  const int n = static_cast<int>(rows);
+  const std::size_t nskip = static_cast<std::size_t>(dPAD(n));
+  x.setZero(m);
+  for (int step = 0; step < lcp.solves; ++step) {
+    // Proximal point: min ½xᵀHx + cᵀx + ½δ‖x − x_prev‖² has linear term c − δ x_prev.
+    const VectorX yc = llt.matrixL().solve(step == 0 ? qp.c : VectorX(qp.c - delta * x));
+    VectorX b_ode = Y.transpose() * yc;
+    b_ode.head(k) += qp.b;
+    b_ode = D.cwiseProduct(b_ode);
+    // ODE's layout: row-major, leading dimension dPAD(n); the lower triangle
+    // is read and A, b are overwritten, so they are copied for every call.
+    a_.assign(static_cast<std::size_t>(n) * nskip, 0.0);
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        a_[static_cast<std::size_t>(i) * nskip + j] = A_ode(i, j) + (i == j ? eps : 0.0);
+      }
+    }
+    lambda_.assign(static_cast<std::size_t>(n), 0.0);
+    w_.assign(static_cast<std::size_t>(n), 0.0);
+    b_.assign(b_ode.data(), b_ode.data() + n);
+    lo_.assign(static_cast<std::size_t>(n), 0.0);
+    hi_.assign(static_cast<std::size_t>(n), dInfinity);
+    const long messages_before = g_ode_messages.load();
+    const Stopwatch core;
+    bool ok = false;
+    try {
+      ok = ode::dSolveLCP(n, a_.data(), lambda_.data(), b_.data(), w_.data(), /*nub=*/0,
+                          lo_.data(), hi_.data(), /*findex=*/nullptr,
+                          /*earlyTermination=*/false);
+    } catch (const OdeFailure& e) {
+      message = e.what();
+      ok = false;
+    }
+    result.solver_seconds += core.Seconds();
+    ++result.iterations;
+    const long messages = g_ode_messages.load() - messages_before;
+    if (!ok || messages > 0) {
+      if (message.empty())
+        message = "dSolveLCP: " + std::string(ok ? "true" : "false") + " (" +
+                  std::to_string(messages) + " ODE messages)";
+      return false;
+    }
+    const VectorX lambda = D.cwiseProduct(Eigen::Map<const VectorX>(lambda_.data(), rows));
+    x = llt.matrixU().solve(Y * lambda - yc);
+  }
+  message = "dSolveLCP: true";
+  return x.allFinite();
 }
 
 }  // namespace stance::reference

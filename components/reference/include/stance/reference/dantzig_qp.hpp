@@ -63,6 +63,14 @@ class DantzigQpSolver final : public QpSolver {
   ReferenceResult Solve(const contact::DenseQp& qp) override;
 
  private:
+  struct OdeLcp;
+  /// One attempt at constraint force mixing `eps` (on A_ode's unit
+  /// diagonal): the proximal steps, each one dSolveLCP call, x (m) out.
+  /// False, with `message` saying why, when a call fails or ODE complains;
+  /// else whether x is finite. Counts its calls and their time in `result`.
+  bool SolveAtCfm(const OdeLcp& lcp, double eps, VectorX& x, std::string& message,
+                  ReferenceResult& result);
+
   DantzigParameters params_;
   std::vector<double> a_, lambda_, b_, w_, lo_, hi_;  // ODE's padded row-major buffers
 };
