@@ -64,32 +64,36 @@ std::vector<int> ParseList(const std::string& text) {
   return out;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The command line: the run's options and what to print and write.
+struct BenchCommandLine {
   stance::bench::BenchOptions o;
   bool json = false;
   std::string cases = "quadruped,contacts";
   std::string contacts = "4,8,16,32,40,64";
-  bool cold = false, no_reference = false;
+  bool cold = false, no_reference = false, no_limit = false;
+  std::string json_file, ticks_csv, plot;
+};
 
+/// Parses the command line into `c`; returns -1 to go on, else the exit
+/// code (0 for --help, 2 for a bad option).
+int ParseCommandLine(int argc, char** argv, BenchCommandLine& c) {
+  stance::bench::BenchOptions& o = c.o;
   CLI::App app{
       "stance-bench: Phase I + Phase II (Lemke) timing and checks on synthetic contact "
       "problems, side by side with Phase I's dense LCP form, Ipopt and ODE's Dantzig LCP "
       "solver."};
   app.footer(kNotes);
-  app.add_flag("--json", json, "Print a JSON list of records instead of a table");
-  std::string json_file;
-  app.add_option("--json-file", json_file, "Also write the JSON list to this file");
+  app.add_flag("--json", c.json, "Print a JSON list of records instead of a table");
+  app.add_option("--json-file", c.json_file, "Also write the JSON list to this file");
   app.add_option("--ticks", o.ticks, "Ticks of the quadruped_sway case")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_option("--contact-ticks", o.contact_ticks, "Ticks of each sole_contacts case")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--cases", cases, "Comma-separated cases: quadruped, contacts")
+  app.add_option("--cases", c.cases, "Comma-separated cases: quadruped, contacts")
       ->capture_default_str();
-  app.add_option("--contacts", contacts,
+  app.add_option("--contacts", c.contacts,
                  "Contact counts of the sole_contacts cases (multiples of 4)")
       ->capture_default_str();
   app.add_option("--seed", o.seed,
@@ -114,30 +118,34 @@ int main(int argc, char** argv) {
                  "(removes most host preemption from single ticks)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  std::string ticks_csv, plot;
-  app.add_option("--ticks-csv", ticks_csv,
+  app.add_option("--ticks-csv", c.ticks_csv,
                  "Write every tick's times and work (stance loop and same_tick repeats) to this CSV");
-  app.add_option("--plot", plot,
+  app.add_option("--plot", c.plot,
                  "Plot them with gnuplot into this PNG (also writes PNG.csv, unless --ticks-csv, "
                  "and the script PNG.gp)");
-  app.add_flag("--cold", cold, "Disable the tick-to-tick warm start");
-  app.add_flag("--no-reference", no_reference, "Skip Ipopt and ODE");
-  bool no_limit = false;
+  app.add_flag("--cold", c.cold, "Disable the tick-to-tick warm start");
+  app.add_flag("--no-reference", c.no_reference, "Skip Ipopt and ODE");
   app.add_flag(
-      "--no-normal-limit", no_limit,
+      "--no-normal-limit", c.no_limit,
       "Solve Phase I without the optional row 1ᵀc_N ≤ κ (Phase1Parameters::limit_normal_impulse)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;  // --help: 0; a bad option: 2, as documented above
   }
+  return -1;
+}
 
-  o.warm_start = !cold;
-  o.references = !no_reference;
-  o.limit_normal_impulse = !no_limit;
+/// The flags, cases and contact counts into c.o; false (with a message on
+/// stderr) when --cases or --contacts is not understood.
+bool ApplyCommandLine(BenchCommandLine& c) {
+  stance::bench::BenchOptions& o = c.o;
+  o.warm_start = !c.cold;
+  o.references = !c.no_reference;
+  o.limit_normal_impulse = !c.no_limit;
   o.quadruped = o.sole_contacts = false;
   {
-    std::stringstream in(cases);
+    std::stringstream in(c.cases);
     std::string item;
     while (std::getline(in, item, ',')) {
       if (item == "quadruped") {
@@ -146,24 +154,63 @@ int main(int argc, char** argv) {
         o.sole_contacts = true;
       } else if (!item.empty()) {
         std::cerr << "stance-bench: --cases: unknown case '" << item << "' (quadruped, contacts)\n";
-        return 2;
+        return false;
       }
     }
   }
   try {
-    o.contacts = ParseList(contacts);
+    o.contacts = ParseList(c.contacts);
   } catch (const std::exception&) {
     std::cerr << "stance-bench: --contacts: expected a comma-separated list of integers, got '"
-              << contacts << "'\n";
-    return 2;
+              << c.contacts << "'\n";
+    return false;
   }
   for (int n : o.contacts) {
     if (n < 4 || n % 4 != 0) {
       std::cerr << "stance-bench: --contacts: " << n
                 << " is not a positive multiple of 4 (4 feet)\n";
-      return 2;
+      return false;
     }
   }
+  return true;
+}
+
+/// The per-tick CSV, its plot and the JSON file asked for; returns what
+/// could not be written ("" when all was).
+std::string WriteFiles(BenchCommandLine& c, const stance::bench::CaseLog& log,
+                       const nlohmann::json& list) {
+  // Per-tick output (a failure here is a setup error: exit 3 after the rest is printed).
+  std::string output_error;
+  if (!c.ticks_csv.empty()) {
+    output_error = stance::bench::WriteTicksCsv(c.ticks_csv, log.ticks);
+    if (output_error.empty()) {
+      std::cerr << "stance-bench: wrote " << c.ticks_csv << " (" << log.ticks.size() << " ticks)\n";
+    }
+  }
+  if (!c.plot.empty() && output_error.empty()) {
+    output_error = stance::bench::PlotTicks(c.ticks_csv, c.plot + ".gp", c.plot, log.ticks);
+    if (output_error.empty()) std::cerr << "stance-bench: plot: " << c.plot << "\n";
+  }
+  if (!output_error.empty()) std::cerr << "stance-bench: " << output_error << "\n";
+  if (!c.json_file.empty()) {
+    std::ofstream file(c.json_file);
+    file << list.dump(1) << "\n";
+    if (!file) {
+      std::cerr << "stance-bench: " << c.json_file << ": cannot write\n";
+      if (output_error.empty()) output_error = c.json_file + ": cannot write";
+    }
+  }
+  return output_error;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  BenchCommandLine c;
+  const int parsed = ParseCommandLine(argc, argv, c);
+  if (parsed >= 0) return parsed;
+  if (!ApplyCommandLine(c)) return 2;
+  const stance::bench::BenchOptions& o = c.o;
 
   std::vector<stance::bench::CaseSpec> specs;
   if (o.quadruped) specs.push_back({"quadruped_sway", 1, o.ticks});
@@ -172,11 +219,11 @@ int main(int argc, char** argv) {
   }
   std::vector<stance::bench::Record> records;
   stance::bench::CaseLog log;
-  log.keep_ticks = !ticks_csv.empty() || !plot.empty();
-  if (!plot.empty() && ticks_csv.empty()) ticks_csv = plot + ".csv";
+  log.keep_ticks = !c.ticks_csv.empty() || !c.plot.empty();
+  if (!c.plot.empty() && c.ticks_csv.empty()) c.ticks_csv = c.plot + ".csv";
   for (const auto& spec : specs) {
     stance::bench::RunCase(spec, o, records, log);
-    if (!json)
+    if (!c.json)
       std::cerr << "stance-bench: done " << spec.name << " n=" << 4 * spec.points_per_foot << "\n";
   }
   for (const std::string& note : log.notes) std::cerr << "note: " << note << "\n";
@@ -190,30 +237,10 @@ int main(int argc, char** argv) {
     if (r.solver != "stance" && r.phase == "total")
       suboptimal += r.extra.value("stance_suboptimal", 0L);
   }
-  // Per-tick output (a failure here is a setup error: exit 3 after the rest is printed).
-  std::string output_error;
-  if (!ticks_csv.empty()) {
-    output_error = stance::bench::WriteTicksCsv(ticks_csv, log.ticks);
-    if (output_error.empty()) {
-      std::cerr << "stance-bench: wrote " << ticks_csv << " (" << log.ticks.size() << " ticks)\n";
-    }
-  }
-  if (!plot.empty() && output_error.empty()) {
-    output_error = stance::bench::PlotTicks(ticks_csv, plot + ".gp", plot, log.ticks);
-    if (output_error.empty()) std::cerr << "stance-bench: plot: " << plot << "\n";
-  }
-  if (!output_error.empty()) std::cerr << "stance-bench: " << output_error << "\n";
   nlohmann::json list = nlohmann::json::array();
   for (const auto& r : records) list.push_back(stance::bench::ToJson(r));
-  if (!json_file.empty()) {
-    std::ofstream file(json_file);
-    file << list.dump(1) << "\n";
-    if (!file) {
-      std::cerr << "stance-bench: " << json_file << ": cannot write\n";
-      if (output_error.empty()) output_error = json_file + ": cannot write";
-    }
-  }
-  if (json) {
+  const std::string output_error = WriteFiles(c, log, list);
+  if (c.json) {
     std::cout << list.dump(1) << "\n";
   } else {
     std::cout << stance::bench::ToTable(records) << growth;
