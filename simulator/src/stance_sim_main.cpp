@@ -85,6 +85,162 @@ void WriteReserved(const std::string& path, const std::string& text) {
   if (err != 0) throw std::runtime_error(path + ": writing the summary failed: " + Errno(err));
 }
 
+/// stance-sim's own flags (besides the node's).
+struct SimCommandLine {
+  std::string robot = stance::stand::DefaultConfigPath();
+  std::string timing = "lockstep";
+  double duration = -1.0;
+  std::string motion;
+  stance::sim::SimNodeOptions options;
+  std::string telemetry, summary_path;
+};
+
+void AddSimOptions(CLI::App& app, SimCommandLine& c) {
+  app.add_option("--robot", c.robot, "Robot / stand config (JSON, docs/stand-config.md)")
+      ->capture_default_str();
+  app.add_option("--timing", c.timing,
+                 "lockstep: wait for command k before stepping; realtime: step on a 1/h wall "
+                 "clock and count late commands")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  app.add_option("--duration", c.duration, "Simulated time [s] (default: the robot config's)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--motion", c.motion,
+                 "Override the config's desired motion: stand, sway, crawl or trot (the walking "
+                 "criteria judge a walk)")
+      ->check(CLI::IsMember(stance::stand::MotionTypeNames()));
+  app.add_option("--command-timeout-ms", c.options.command_timeout_ms,
+                 "Lockstep: how long to wait for command k before stepping with zero torque")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-missed", c.options.max_missed,
+                 "Consecutive missing commands after which the controller is lost (run ends)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--start-timeout", c.options.start_timeout,
+                 "Seconds to wait for the command of tick 0 (discovery of the whole chain)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--lockstep-rt-pause", c.options.lockstep_rt_pause,
+                 "Lockstep: idle this fraction of each tick's wall time before the next state; "
+                 "default (-1): automatic, enough to keep a SCHED_FIFO set under the kernel's RT "
+                 "throttling limit (sched_rt_runtime_us), which otherwise stalls it ~50 ms a second")
+      ->check(CLI::Range(-1.0, 10.0))
+      ->capture_default_str();
+  app.add_option("--state-resend-ms", c.options.state_resend_ms,
+                 "Lockstep: re-publish state k this often while command k has not come (0: "
+                 "off), for a lossy link; counted in the summary (state_resends, resent_ticks)")
+      ->capture_default_str();
+  app.add_option("--telemetry", c.telemetry, "Write per-tick telemetry to this CSV file");
+  app.add_option("--summary", c.summary_path, "Also write the JSON summary to this file");
+}
+
+/// Runs the simulation, with signals and the 1 Hz stage report watched on
+/// their own thread, off the tick path.
+stance::sim::SimSummary RunWatched(stance::sim::SimNode& sim, stance::bus::Signals& signals) {
+  std::atomic<bool> done{false};
+  std::thread watcher([&] {
+    auto last = std::chrono::steady_clock::now();
+    while (!done.load() && !signals.stop_requested()) {
+      if (signals.Wait(0.1) != 0) {
+        Log(LogLevel::kInfo, "signal received: stopping");
+        break;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last >= std::chrono::seconds(1)) {
+        last = now;
+        sim.PublishReport();
+      }
+    }
+  });
+  stance::sim::SimSummary summary;
+  try {
+    summary = sim.Run([&] { return signals.stop_requested(); });
+  } catch (...) {
+    done.store(true);
+    watcher.join();
+    throw;
+  }
+  done.store(true);
+  watcher.join();
+  return summary;
+}
+
+/// Writes the telemetry CSV when asked for; returns the files that could
+/// not be written (a JSON array, for the summary), each also logged.
+nlohmann::json WriteTelemetry(const stance::sim::SimNode& sim, const std::string& telemetry) {
+  nlohmann::json write_errors = nlohmann::json::array();
+  if (telemetry.empty()) return write_errors;
+  try {
+    sim.WriteTelemetryCsv(telemetry);
+  } catch (const std::runtime_error& e) {
+    // A partial CSV is of no use and holds the space the summary may need.
+    const bool removed = std::remove(telemetry.c_str()) == 0;
+    Log(LogLevel::kError, "%s; the telemetry is lost%s", e.what(),
+        removed ? " (the partial file was removed)" : "");
+    write_errors.push_back({{"file", telemetry}, {"error", e.what()},
+                            {"partial_removed", removed}});
+  }
+  return write_errors;
+}
+
+/// The node's body: the run, its telemetry and summary; returns the exit code.
+int RunSimulator(const stance::bus::NodeOptions& node, SimCommandLine& c,
+                 stance::bus::Signals& signals) {
+  stance::sim::SimNodeOptions& options = c.options;
+  const std::string name = stance::bus::InstanceName(node, "simulator");
+  options.node = node;
+  options.timing =
+      c.timing == "realtime" ? stance::sim::Timing::kRealtime : stance::sim::Timing::kLockstep;
+  options.duration = c.duration;
+  if (!c.motion.empty()) options.motion = stance::stand::MotionTypeNames().at(c.motion);
+
+  stance::stand::StandConfig config;
+  try {
+    config = stance::stand::LoadStandConfigFile(c.robot);
+  } catch (const stance::stand::ConfigError& e) {
+    throw InputError(std::string("--robot: ") + e.what());
+  }
+  stance::bus::BusOptions bus_options = node.bus;
+  bus_options.name = "stance/" + name;
+  stance::bus::Bus bus(bus_options);
+  stance::sim::SimNode sim(config, bus, options);
+  for (const std::string& w : sim.model().description().warnings) {
+    Log(LogLevel::kWarn, "%s", w.c_str());
+  }
+  Log(LogLevel::kInfo,
+      "%s (%s): %ld joints, %ld feet, %.2f kg, nominal height %.4f m; %ld ticks, %s, "
+      "domain %d, %s transport",
+      sim.model().name().c_str(), config.source.c_str(), static_cast<long>(sim.model().nq()),
+      static_cast<long>(sim.model().num_feet()), sim.model().total_mass(),
+      sim.nominal_height(), sim.planned_ticks(), c.timing.c_str(), node.bus.domain,
+      node.bus.transport.c_str());
+
+  if (!c.summary_path.empty()) ReserveFile(c.summary_path, kSummaryReserve);
+  const stance::sim::SimSummary summary = RunWatched(sim, signals);
+  sim.PublishReport();
+  bus.Stop();
+
+  // What could not be written is said in the log and in the summary; the run's
+  // verdict stands (the robot was controlled all the same).
+  const nlohmann::json write_errors = WriteTelemetry(sim, c.telemetry);
+  nlohmann::json j = nlohmann::json::parse(stance::sim::ToJson(summary));
+  j["write_errors"] = write_errors;
+  const nlohmann::json report = nlohmann::json::parse(sim.ReportJson(), nullptr, false);
+  j["log_lines_lost"] = report.is_object() ? report.value("log_lines_lost", std::uint64_t{0})
+                                           : std::uint64_t{0};
+  const std::string json = j.dump();
+  if (!c.summary_path.empty()) WriteReserved(c.summary_path, json);
+  std::printf("%s\n", json.c_str());
+  std::fflush(stdout);
+  Log(LogLevel::kInfo, "report %s", sim.ReportJson().c_str());
+  const int code = stance::sim::ExitCode(summary.verdict);
+  Log(code == 0 ? LogLevel::kInfo : LogLevel::kWarn, "%s%s%s (exit %d)",
+      stance::sim::ToString(summary.verdict), summary.reason.empty() ? "" : ": ",
+      summary.reason.c_str(), code);
+  return code;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -97,138 +253,8 @@ int main(int argc, char** argv) {
   stance::bus::NodeOptions node;
   node.bus.identity = "sim";  // --security: its certificate and permissions
   stance::bus::AddNodeOptions(app, node);
-  std::string robot = stance::stand::DefaultConfigPath();
-  std::string timing = "lockstep";
-  double duration = -1.0;
-  std::string motion;
-  stance::sim::SimNodeOptions options;
-  std::string telemetry, summary_path;
-  app.add_option("--robot", robot, "Robot / stand config (JSON, docs/stand-config.md)")
-      ->capture_default_str();
-  app.add_option("--timing", timing,
-                 "lockstep: wait for command k before stepping; realtime: step on a 1/h wall "
-                 "clock and count late commands")
-      ->check(CLI::IsMember({"lockstep", "realtime"}))
-      ->capture_default_str();
-  app.add_option("--duration", duration, "Simulated time [s] (default: the robot config's)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--motion", motion,
-                 "Override the config's desired motion: stand, sway, crawl or trot (the walking "
-                 "criteria judge a walk)")
-      ->check(CLI::IsMember(stance::stand::MotionTypeNames()));
-  app.add_option("--command-timeout-ms", options.command_timeout_ms,
-                 "Lockstep: how long to wait for command k before stepping with zero torque")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--max-missed", options.max_missed,
-                 "Consecutive missing commands after which the controller is lost (run ends)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--start-timeout", options.start_timeout,
-                 "Seconds to wait for the command of tick 0 (discovery of the whole chain)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--lockstep-rt-pause", options.lockstep_rt_pause,
-                 "Lockstep: idle this fraction of each tick's wall time before the next state; "
-                 "default (-1): automatic, enough to keep a SCHED_FIFO set under the kernel's RT "
-                 "throttling limit (sched_rt_runtime_us), which otherwise stalls it ~50 ms a second")
-      ->check(CLI::Range(-1.0, 10.0))
-      ->capture_default_str();
-  app.add_option("--state-resend-ms", options.state_resend_ms,
-                 "Lockstep: re-publish state k this often while command k has not come (0: "
-                 "off), for a lossy link; counted in the summary (state_resends, resent_ticks)")
-      ->capture_default_str();
-  app.add_option("--telemetry", telemetry, "Write per-tick telemetry to this CSV file");
-  app.add_option("--summary", summary_path, "Also write the JSON summary to this file");
-  return stance::bus::RunNode(app, argc, argv, node, "simulator", [&]() -> int {
-    const std::string name = stance::bus::InstanceName(node, "simulator");
-    options.node = node;
-    options.timing =
-        timing == "realtime" ? stance::sim::Timing::kRealtime : stance::sim::Timing::kLockstep;
-    options.duration = duration;
-    if (!motion.empty()) options.motion = stance::stand::MotionTypeNames().at(motion);
-
-    stance::stand::StandConfig config;
-    try {
-      config = stance::stand::LoadStandConfigFile(robot);
-    } catch (const stance::stand::ConfigError& e) {
-      throw InputError(std::string("--robot: ") + e.what());
-    }
-    stance::bus::BusOptions bus_options = node.bus;
-    bus_options.name = "stance/" + name;
-    stance::bus::Bus bus(bus_options);
-    stance::sim::SimNode sim(config, bus, options);
-    for (const std::string& w : sim.model().description().warnings) {
-      Log(LogLevel::kWarn, "%s", w.c_str());
-    }
-    Log(LogLevel::kInfo,
-        "%s (%s): %ld joints, %ld feet, %.2f kg, nominal height %.4f m; %ld ticks, %s, "
-        "domain %d, %s transport",
-        sim.model().name().c_str(), config.source.c_str(), static_cast<long>(sim.model().nq()),
-        static_cast<long>(sim.model().num_feet()), sim.model().total_mass(),
-        sim.nominal_height(), sim.planned_ticks(), timing.c_str(), node.bus.domain,
-        node.bus.transport.c_str());
-
-    if (!summary_path.empty()) ReserveFile(summary_path, kSummaryReserve);
-
-    // Signals and the 1 Hz stage report on their own thread, off the tick path.
-    std::atomic<bool> done{false};
-    std::thread watcher([&] {
-      auto last = std::chrono::steady_clock::now();
-      while (!done.load() && !signals.stop_requested()) {
-        if (signals.Wait(0.1) != 0) {
-          Log(LogLevel::kInfo, "signal received: stopping");
-          break;
-        }
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last >= std::chrono::seconds(1)) {
-          last = now;
-          sim.PublishReport();
-        }
-      }
-    });
-    stance::sim::SimSummary summary;
-    try {
-      summary = sim.Run([&] { return signals.stop_requested(); });
-    } catch (...) {
-      done.store(true);
-      watcher.join();
-      throw;
-    }
-    done.store(true);
-    watcher.join();
-    sim.PublishReport();
-    bus.Stop();
-
-    // What could not be written is said in the log and in the summary; the run's
-    // verdict stands (the robot was controlled all the same).
-    nlohmann::json write_errors = nlohmann::json::array();
-    if (!telemetry.empty()) {
-      try {
-        sim.WriteTelemetryCsv(telemetry);
-      } catch (const std::runtime_error& e) {
-        // A partial CSV is of no use and holds the space the summary may need.
-        const bool removed = std::remove(telemetry.c_str()) == 0;
-        Log(LogLevel::kError, "%s; the telemetry is lost%s", e.what(),
-            removed ? " (the partial file was removed)" : "");
-        write_errors.push_back({{"file", telemetry}, {"error", e.what()},
-                                {"partial_removed", removed}});
-      }
-    }
-    nlohmann::json j = nlohmann::json::parse(stance::sim::ToJson(summary));
-    j["write_errors"] = write_errors;
-    const nlohmann::json report = nlohmann::json::parse(sim.ReportJson(), nullptr, false);
-    j["log_lines_lost"] = report.is_object() ? report.value("log_lines_lost", std::uint64_t{0})
-                                             : std::uint64_t{0};
-    const std::string json = j.dump();
-    if (!summary_path.empty()) WriteReserved(summary_path, json);
-    std::printf("%s\n", json.c_str());
-    std::fflush(stdout);
-    Log(LogLevel::kInfo, "report %s", sim.ReportJson().c_str());
-    const int code = stance::sim::ExitCode(summary.verdict);
-    Log(code == 0 ? LogLevel::kInfo : LogLevel::kWarn, "%s%s%s (exit %d)",
-        stance::sim::ToString(summary.verdict), summary.reason.empty() ? "" : ": ",
-        summary.reason.c_str(), code);
-    return code;
-  });
+  SimCommandLine c;
+  AddSimOptions(app, c);
+  return stance::bus::RunNode(app, argc, argv, node, "simulator",
+                              [&]() -> int { return RunSimulator(node, c, signals); });
 }
