@@ -367,52 +367,52 @@ int Record(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
 
 // ---- replay ----
 
-int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string& file,
-           const std::string& expect, const std::string& out_path, double timeout_ms) {
-  CheckTopic(expect);
-  // The inputs, grouped by tick (a stage with two inputs gets both of a tick).
+/// A recording's inputs of the stage under test: every sample but those of
+/// the topic it answers on, grouped by tick (a stage with two inputs gets
+/// both of a tick), and their topics.
+struct RecordedInputs {
   std::map<std::uint64_t, std::vector<bus::RecordedSample>> by_tick;
-  std::set<std::string> input_topics;
-  {
-    bus::RecordReader reader(file);
-    bus::RecordedSample s;
-    long skipped = 0;
-    while (reader.Next(s)) {
-      if (s.topic == expect) {
-        ++skipped;
-        continue;
-      }
-      std::uint64_t tick = 0;
-      bool known = WithTopic(s.topic, [&](auto tag) {
-        using Msg = typename decltype(tag)::type;
-        Msg m;
-        if (!bus::Decode(s, m)) throw bus::InputError(file + ": a " + s.topic + " sample does not decode as " + s.type);
-        if constexpr (kTicked<Msg>) tick = m.header().tick();
-      });
-      if (!known) {
-        ++skipped;
-        continue;
-      }
-      input_topics.insert(s.topic);
-      by_tick[tick].push_back(s);
+  std::set<std::string> topics;
+};
+
+RecordedInputs ReadInputs(const std::string& file, const std::string& expect) {
+  RecordedInputs inputs;
+  bus::RecordReader reader(file);
+  bus::RecordedSample s;
+  long skipped = 0;
+  while (reader.Next(s)) {
+    if (s.topic == expect) {
+      ++skipped;
+      continue;
     }
-    if (by_tick.empty()) throw bus::InputError(file + ": no samples to replay (other than " + expect + ")");
-    if (skipped > 0) bus::Log(bus::LogLevel::kInfo, "skipped %ld recorded samples of %s or unknown topics", skipped, expect.c_str());
+    std::uint64_t tick = 0;
+    bool known = WithTopic(s.topic, [&](auto tag) {
+      using Msg = typename decltype(tag)::type;
+      Msg m;
+      if (!bus::Decode(s, m)) throw bus::InputError(file + ": a " + s.topic + " sample does not decode as " + s.type);
+      if constexpr (kTicked<Msg>) tick = m.header().tick();
+    });
+    if (!known) {
+      ++skipped;
+      continue;
+    }
+    inputs.topics.insert(s.topic);
+    inputs.by_tick[tick].push_back(s);
   }
-  std::ofstream out;
-  if (!out_path.empty()) {
-    out.open(out_path);
-    if (!out) throw bus::InputError("--out " + out_path + ": cannot write");
-  }
-  bus::BusOptions bo = opt.bus;
-  bo.name = "stance/spy-replay";
-  bus::Bus dds(bo);
-  // Writers for the inputs: the strongest on their topics.
+  if (inputs.by_tick.empty()) throw bus::InputError(file + ": no samples to replay (other than " + expect + ")");
+  if (skipped > 0) bus::Log(bus::LogLevel::kInfo, "skipped %ld recorded samples of %s or unknown topics", skipped, expect.c_str());
+  return inputs;
+}
+
+/// A publisher of recorded samples on each input topic (by topic): the
+/// strongest writer on it, `strength`.
+std::map<std::string, std::function<bool(const bus::RecordedSample&)>> MakePublishers(
+    bus::Bus& dds, const std::set<std::string>& topics, int strength) {
   std::map<std::string, std::function<bool(const bus::RecordedSample&)>> publish;
-  for (const auto& topic : input_topics) {
+  for (const auto& topic : topics) {
     WithTopic(topic, [&, topic](auto tag) {
       using Msg = typename decltype(tag)::type;
-      auto writer = std::make_shared<bus::Writer<Msg>>(dds.MakeWriter<Msg>(topic, opt.strength));
+      auto writer = std::make_shared<bus::Writer<Msg>>(dds.MakeWriter<Msg>(topic, strength));
       auto sample = std::make_shared<Msg>();
       const bus::Stage stage = PublisherOf(topic);
       publish[topic] = [writer, sample, stage](const bus::RecordedSample& s) {
@@ -428,17 +428,49 @@ int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
       };
     });
   }
+  return publish;
+}
+
+/// The stage's answers by tick (output as JSON, when taken), filled by the
+/// reader's callback.
+struct Answers {
   std::mutex mutex;
   std::condition_variable cv;
-  std::map<std::uint64_t, std::pair<json, std::int64_t>> answers;  // tick → (output, taken)
+  std::map<std::uint64_t, std::pair<json, std::int64_t>> by_tick;  // tick → (output, taken)
+
+  /// True when tick's answer came within `ms`.
+  bool Wait(std::uint64_t tick, double ms) {
+    std::unique_lock<std::mutex> lock(mutex);
+    return cv.wait_for(lock, std::chrono::duration<double, std::milli>(ms),
+                       [&] { return by_tick.count(tick) > 0; });
+  }
+};
+
+int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string& file,
+           const std::string& expect, const std::string& out_path, double timeout_ms) {
+  CheckTopic(expect);
+  const RecordedInputs inputs = ReadInputs(file, expect);
+  const auto& by_tick = inputs.by_tick;
+  std::ofstream out;
+  if (!out_path.empty()) {
+    out.open(out_path);
+    if (!out) throw bus::InputError("--out " + out_path + ": cannot write");
+  }
+  bus::BusOptions bo = opt.bus;
+  bo.name = "stance/spy-replay";
+  bus::Bus dds(bo);
+  // Writers for the inputs: the strongest on their topics.
+  std::map<std::string, std::function<bool(const bus::RecordedSample&)>> publish =
+      MakePublishers(dds, inputs.topics, opt.strength);
+  Answers answers;
   WithTopic(expect, [&](auto tag) {
     using Msg = typename decltype(tag)::type;
     dds.MakeReader<Msg>(
         [&](const Msg& m, std::int64_t taken_ns) {
           if constexpr (kTicked<Msg>) {
-            std::lock_guard<std::mutex> lock(mutex);
-            answers.emplace(m.header().tick(), std::make_pair(bus::ToJson(m), taken_ns));
-            cv.notify_all();
+            std::lock_guard<std::mutex> lock(answers.mutex);
+            answers.by_tick.emplace(m.header().tick(), std::make_pair(bus::ToJson(m), taken_ns));
+            answers.cv.notify_all();
           }
         },
         expect);
@@ -448,24 +480,19 @@ int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
       if (!publish[s.topic](s)) throw std::runtime_error("could not publish a " + s.topic + " sample");
     }
   };
-  const auto wait_answer = [&](std::uint64_t tick, double ms) {
-    std::unique_lock<std::mutex> lock(mutex);
-    return cv.wait_for(lock, std::chrono::duration<double, std::milli>(ms),
-                       [&] { return answers.count(tick) > 0; });
-  };
   // Discovery: the first tick again and again until the stage answers it.
   const auto first = by_tick.begin();
   bool found = false;
   for (int attempt = 0; attempt < 200 && !found && !signals.stop_requested(); ++attempt) {
     send_tick(first->second);
-    found = wait_answer(first->first, 50.0);
+    found = answers.Wait(first->first, 50.0);
   }
   if (!found) throw std::runtime_error("no answer on " + expect + " within 10 s: is the stage running on domain " + std::to_string(opt.bus.domain) + "?");
   // Let answers to the repeated first tick drain before timing starts.
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   {
-    std::lock_guard<std::mutex> lock(mutex);
-    answers.clear();
+    std::lock_guard<std::mutex> lock(answers.mutex);
+    answers.by_tick.clear();
   }
   std::vector<double> latency;
   latency.reserve(by_tick.size());
@@ -474,16 +501,16 @@ int Replay(const bus::NodeOptions& opt, bus::Signals& signals, const std::string
     if (signals.stop_requested()) break;
     const std::int64_t sent = bus::NowNs();
     send_tick(samples);
-    const bool answered = wait_answer(tick, timeout_ms);
+    const bool answered = answers.Wait(tick, timeout_ms);
     json line = {{"tick", tick}, {"answered", answered}};
     if (answered) {
-      std::lock_guard<std::mutex> lock(mutex);
-      const auto& [output, taken] = answers[tick];
+      std::lock_guard<std::mutex> lock(answers.mutex);
+      const auto& [output, taken] = answers.by_tick[tick];
       const double us = 1e-3 * static_cast<double>(taken - sent);
       latency.push_back(us);
       line["latency_us"] = us;
       line["output"] = output;
-      answers.erase(tick);
+      answers.by_tick.erase(tick);
     } else {
       ++timeouts;
     }
