@@ -444,104 +444,109 @@ double Max(const std::vector<double>& v) {
   return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
 }
 
-template <typename Solver>
-void RunReference(const char* name, Solver& solver, Index cap, const CaseSpec& spec,
-                  const synthetic::StandingSequence& seq, const LemkeRun& lemke,
-                  const BenchOptions& o, std::vector<Record>& records, CaseLog& log) {
-  const Index n = seq.contacts();
-  const Index k0 = FirstTick(seq, o);
-  const contact::Phase2Parameters params2 = Phase2Params(o);
-  const std::size_t every =
-      std::max<std::size_t>(1, (lemke.samples.size() + static_cast<std::size_t>(cap) - 1) /
-                                   static_cast<std::size_t>(std::max<Index>(cap, 1)));
+/// A reference solver's answers at the sample ticks, against Lemke's: times
+/// [µs], iterations, objective differences, violations and counts.
+struct ReferenceStats {
   std::vector<double> t1, t2, tt, i1, i2, it, rel1, rel2, ex1, ex2, call1, call2, viol, nullres;
   long fail1 = 0, fail2 = 0, failt = 0, worse1 = 0, worse2 = 0;
   std::size_t notes = 0;
-  bool budget_hit = false;
-  ContactProblem problem;
-  const Stopwatch budget;
-  for (std::size_t j = 0; j < lemke.samples.size(); j += every) {
-    if (budget.Seconds() > o.reference_budget) {
-      budget_hit = true;
-      break;
-    }
-    const StoredSample& s = lemke.samples[j];
-    seq.Fill(k0 + s.tick, problem);
-    // The same QP Lemke solved: with the row 1ᵀc_N ≤ κ when Phase I used it.
-    const contact::DenseQp qp1 = contact::BuildPhase1Qp(problem, s.kappa);
-    const reference::ReferenceResult a = solver.Solve(qp1);
-    const bool ok1 = Accept(qp1, a);
-    const double f1 = qp1.Objective(s.z1);
-    const double scale1 =
-        0.5 * std::abs(s.z1.dot(qp1.H * s.z1)) + std::abs(qp1.c.dot(s.z1)) + 1e-300;
-    if (ok1) {
-      rel1.push_back(std::abs(a.objective - f1) / scale1);
-      ex1.push_back((f1 - a.objective) / scale1);
-      if (ex1.back() > kSuboptimal) {
-        ++worse1;
-        if (notes++ < kMaxNotes) {
-          Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
-                        std::to_string(s.tick) +
-                        " phase1: Lemke's objective exceeds the reference's by " +
-                        std::to_string(ex1.back()) + " of its scale");
-        }
+};
+
+/// The reference's Phase I on the QP Lemke solved at sample `s` (its answer
+/// into `a`); returns whether it is accepted.
+template <typename Solver>
+bool ComparePhase1(const char* name, Solver& solver, const CaseSpec& spec, Index n,
+                   const ContactProblem& problem, const StoredSample& s, CaseLog& log,
+                   ReferenceStats& st, reference::ReferenceResult& a) {
+  // The same QP Lemke solved: with the row 1ᵀc_N ≤ κ when Phase I used it.
+  const contact::DenseQp qp1 = contact::BuildPhase1Qp(problem, s.kappa);
+  a = solver.Solve(qp1);
+  const bool ok1 = Accept(qp1, a);
+  const double f1 = qp1.Objective(s.z1);
+  const double scale1 =
+      0.5 * std::abs(s.z1.dot(qp1.H * s.z1)) + std::abs(qp1.c.dot(s.z1)) + 1e-300;
+  if (ok1) {
+    st.rel1.push_back(std::abs(a.objective - f1) / scale1);
+    st.ex1.push_back((f1 - a.objective) / scale1);
+    if (st.ex1.back() > kSuboptimal) {
+      ++st.worse1;
+      if (st.notes++ < kMaxNotes) {
+        Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
+                      std::to_string(s.tick) +
+                      " phase1: Lemke's objective exceeds the reference's by " +
+                      std::to_string(st.ex1.back()) + " of its scale");
       }
-    }
-    viol.push_back(a.max_violation);
-    t1.push_back(1e6 * a.seconds);
-    call1.push_back(1e6 * a.solver_seconds);
-    i1.push_back(a.iterations);
-    fail1 += !ok1;
-    if (!ok1 && notes++ < kMaxNotes) {
-      Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
-                    std::to_string(s.tick) + " phase1: " + reference::ToString(a.status) + " " +
-                    a.message + " violation " + std::to_string(a.max_violation));
-    }
-    if (!s.phase2_ok) continue;
-    // The same Phase II QP our method solved (generator form for Newton, the
-    // design note's w form for Lemke), and the check that z stays in
-    // z* + null(R_b) either way.
-    MatrixX P;
-    const contact::DenseQp qp_w = contact::BuildPhase2Qp(problem, s.z1, s.x1, params2, &P);
-    const VectorX w = P.transpose() * (s.z2 - s.z1);
-    nullres.push_back((s.z1 + P * w - s.z2).lpNorm<Eigen::Infinity>() /
-                      std::max(s.z2.lpNorm<Eigen::Infinity>(), 1e-12));
-    const bool edge_form = params2.method == contact::Phase2Method::kNewton;
-    const contact::DenseQp qp2 =
-        edge_form ? contact::BuildPhase2EdgeQp(problem, s.z1, s.x1, params2) : qp_w;
-    const reference::ReferenceResult b = solver.Solve(qp2);
-    const bool ok2 = Accept(qp2, b);
-    // The QPs drop a constant: ½‖a‖² in the generator form, ½‖x*‖² + ½ε‖z*‖²
-    // in the w form; scale2 below is Phase II's full objective.
-    const double f2 = edge_form ? qp2.Objective(s.beta2) : qp2.Objective(w);
-    const double scale2 = std::abs(s.phase2_objective) + 1e-300;  // ½‖x‖² + ½ε‖z‖²
-    if (ok2) {
-      rel2.push_back(std::abs(b.objective - f2) / scale2);
-      ex2.push_back((f2 - b.objective) / scale2);
-      if (ex2.back() > kSuboptimal) {
-        ++worse2;
-        if (notes++ < kMaxNotes) {
-          Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
-                        std::to_string(s.tick) +
-                        " phase2: Lemke's objective exceeds the reference's by " +
-                        std::to_string(ex2.back()) + " of its scale");
-        }
-      }
-    }
-    viol.push_back(b.max_violation);
-    t2.push_back(1e6 * b.seconds);
-    call2.push_back(1e6 * b.solver_seconds);
-    i2.push_back(b.iterations);
-    tt.push_back(1e6 * (a.seconds + b.seconds));
-    it.push_back(a.iterations + b.iterations);
-    fail2 += !ok2;
-    failt += !(ok1 && ok2);
-    if (!ok2 && notes++ < kMaxNotes) {
-      Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
-                    std::to_string(s.tick) + " phase2: " + reference::ToString(b.status) + " " +
-                    b.message + " violation " + std::to_string(b.max_violation));
     }
   }
+  st.viol.push_back(a.max_violation);
+  st.t1.push_back(1e6 * a.seconds);
+  st.call1.push_back(1e6 * a.solver_seconds);
+  st.i1.push_back(a.iterations);
+  st.fail1 += !ok1;
+  if (!ok1 && st.notes++ < kMaxNotes) {
+    Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
+                  std::to_string(s.tick) + " phase1: " + reference::ToString(a.status) + " " +
+                  a.message + " violation " + std::to_string(a.max_violation));
+  }
+  return ok1;
+}
+
+/// The reference's Phase II on the QP our method solved at sample `s`, and
+/// the totals with its Phase I (`a`, accepted when `ok1`).
+template <typename Solver>
+void ComparePhase2(const char* name, Solver& solver, const CaseSpec& spec, Index n,
+                   const ContactProblem& problem, const StoredSample& s,
+                   const contact::Phase2Parameters& params2, const reference::ReferenceResult& a,
+                   bool ok1, CaseLog& log, ReferenceStats& st) {
+  // The same Phase II QP our method solved (generator form for Newton, the
+  // design note's w form for Lemke), and the check that z stays in
+  // z* + null(R_b) either way.
+  MatrixX P;
+  const contact::DenseQp qp_w = contact::BuildPhase2Qp(problem, s.z1, s.x1, params2, &P);
+  const VectorX w = P.transpose() * (s.z2 - s.z1);
+  st.nullres.push_back((s.z1 + P * w - s.z2).lpNorm<Eigen::Infinity>() /
+                       std::max(s.z2.lpNorm<Eigen::Infinity>(), 1e-12));
+  const bool edge_form = params2.method == contact::Phase2Method::kNewton;
+  const contact::DenseQp qp2 =
+      edge_form ? contact::BuildPhase2EdgeQp(problem, s.z1, s.x1, params2) : qp_w;
+  const reference::ReferenceResult b = solver.Solve(qp2);
+  const bool ok2 = Accept(qp2, b);
+  // The QPs drop a constant: ½‖a‖² in the generator form, ½‖x*‖² + ½ε‖z*‖²
+  // in the w form; scale2 below is Phase II's full objective.
+  const double f2 = edge_form ? qp2.Objective(s.beta2) : qp2.Objective(w);
+  const double scale2 = std::abs(s.phase2_objective) + 1e-300;  // ½‖x‖² + ½ε‖z‖²
+  if (ok2) {
+    st.rel2.push_back(std::abs(b.objective - f2) / scale2);
+    st.ex2.push_back((f2 - b.objective) / scale2);
+    if (st.ex2.back() > kSuboptimal) {
+      ++st.worse2;
+      if (st.notes++ < kMaxNotes) {
+        Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
+                      std::to_string(s.tick) +
+                      " phase2: Lemke's objective exceeds the reference's by " +
+                      std::to_string(st.ex2.back()) + " of its scale");
+      }
+    }
+  }
+  st.viol.push_back(b.max_violation);
+  st.t2.push_back(1e6 * b.seconds);
+  st.call2.push_back(1e6 * b.solver_seconds);
+  st.i2.push_back(b.iterations);
+  st.tt.push_back(1e6 * (a.seconds + b.seconds));
+  st.it.push_back(a.iterations + b.iterations);
+  st.fail2 += !ok2;
+  st.failt += !(ok1 && ok2);
+  if (!ok2 && st.notes++ < kMaxNotes) {
+    Note(log, std::string(name) + " " + spec.name + " n=" + std::to_string(n) + " tick " +
+                  std::to_string(s.tick) + " phase2: " + reference::ToString(b.status) + " " +
+                  b.message + " violation " + std::to_string(b.max_violation));
+  }
+}
+
+/// The reference's records (phase1, phase2, total) beside Lemke's times.
+void AddReferenceRecords(const char* name, Index cap, const CaseSpec& spec, Index n,
+                         const LemkeRun& lemke, const ReferenceStats& st, bool budget_hit,
+                         std::vector<Record>& records) {
   const Summary l1 = Summarize(lemke.t1), l2 = Summarize(lemke.t2), lt = Summarize(lemke.tt);
   struct Row {
     const char* phase;
@@ -555,9 +560,10 @@ void RunReference(const char* name, Solver& solver, Index cap, const CaseSpec& s
     long worse;
   };
   for (const Row& row :
-       {Row{"phase1", t1, i1, fail1, l1.median, &rel1, &ex1, &call1, worse1},
-        Row{"phase2", t2, i2, fail2, l2.median, &rel2, &ex2, &call2, worse2},
-        Row{"total", tt, it, failt, lt.median, nullptr, nullptr, nullptr, worse1 + worse2}}) {
+       {Row{"phase1", st.t1, st.i1, st.fail1, l1.median, &st.rel1, &st.ex1, &st.call1, st.worse1},
+        Row{"phase2", st.t2, st.i2, st.fail2, l2.median, &st.rel2, &st.ex2, &st.call2, st.worse2},
+        Row{"total", st.tt, st.it, st.failt, lt.median, nullptr, nullptr, nullptr,
+            st.worse1 + st.worse2}}) {
     Record r;
     r.case_name = spec.name;
     r.contacts = static_cast<long>(n);
@@ -575,14 +581,43 @@ void RunReference(const char* name, Solver& solver, Index cap, const CaseSpec& s
     }
     if (row.call && !row.call->empty())
       r.extra["solver_call_median_us"] = Summarize(*row.call).median;
-    if (std::string(row.phase) == "phase2" && !nullres.empty())
-      r.extra["stance_nullspace_residual_max"] = Max(nullres);
-    if (std::string(row.phase) == "total") r.extra["max_violation_max"] = Max(viol);
+    if (std::string(row.phase) == "phase2" && !st.nullres.empty())
+      r.extra["stance_nullspace_residual_max"] = Max(st.nullres);
+    if (std::string(row.phase) == "total") r.extra["max_violation_max"] = Max(st.viol);
     r.extra["stance_suboptimal"] = row.worse;
     r.extra["samples_cap"] = cap;
     if (budget_hit) r.extra["stopped_by_budget"] = true;
     records.push_back(std::move(r));
   }
+}
+
+template <typename Solver>
+void RunReference(const char* name, Solver& solver, Index cap, const CaseSpec& spec,
+                  const synthetic::StandingSequence& seq, const LemkeRun& lemke,
+                  const BenchOptions& o, std::vector<Record>& records, CaseLog& log) {
+  const Index n = seq.contacts();
+  const Index k0 = FirstTick(seq, o);
+  const contact::Phase2Parameters params2 = Phase2Params(o);
+  const std::size_t every =
+      std::max<std::size_t>(1, (lemke.samples.size() + static_cast<std::size_t>(cap) - 1) /
+                                   static_cast<std::size_t>(std::max<Index>(cap, 1)));
+  ReferenceStats st;
+  bool budget_hit = false;
+  ContactProblem problem;
+  const Stopwatch budget;
+  for (std::size_t j = 0; j < lemke.samples.size(); j += every) {
+    if (budget.Seconds() > o.reference_budget) {
+      budget_hit = true;
+      break;
+    }
+    const StoredSample& s = lemke.samples[j];
+    seq.Fill(k0 + s.tick, problem);
+    reference::ReferenceResult a;
+    const bool ok1 = ComparePhase1(name, solver, spec, n, problem, s, log, st, a);
+    if (!s.phase2_ok) continue;
+    ComparePhase2(name, solver, spec, n, problem, s, params2, a, ok1, log, st);
+  }
+  AddReferenceRecords(name, cap, spec, n, lemke, st, budget_hit, records);
 }
 
 }  // namespace
