@@ -74,53 +74,126 @@ void Note(CaseLog& log, const std::string& text) {
   if (log.notes.size() < 4 * kMaxNotes) log.notes.push_back(text);
 }
 
+/// One control loop over the sequence: its own workspaces, results sized
+/// once as a control loop would.
+struct LemkeLoop {
+  contact::Phase1Workspace ws1;
+  contact::Phase2Workspace ws2;
+  contact::Phase1Result r1;
+  contact::Phase2Result r2;
+  LemkeLoop(Index nv, Index nq, Index n) : ws1(nv, n), ws2(nv, n) {
+    r1.z.setZero(5 * n);
+    r1.x.setZero(nq);
+    r2.z.setZero(5 * n);
+    r2.x.setZero(nq);
+    r2.beta.setZero(4 * n);
+  }
+};
+
+struct TickCost {
+  double s1 = 0, s2 = 0;  // [s]
+};
+
+/// Solves one tick, counts its allocations into `run`, returns its times.
+TickCost SolveTick(const ContactProblem& problem, const contact::Phase1Parameters& params1,
+                   const contact::Phase2Parameters& params2, LemkeLoop& loop, LemkeRun& run) {
+  TickCost c;
+  const CountAllocations scope;
+  const Stopwatch w1;
+  contact::Phase1Solver::Solve(problem, params1, loop.ws1, loop.r1);
+  c.s1 = w1.Seconds();
+  const std::size_t a1 = scope.count();
+  const Stopwatch w2;
+  contact::Phase2Solver::Solve(problem, loop.r1, params2, loop.ws2, loop.r2);
+  c.s2 = w2.Seconds();
+  const std::size_t a2 = scope.count() - a1;
+  run.new_calls += scope.operator_new_calls();
+  run.alloc1 += a1;
+  run.alloc2 += a2;
+  run.alloc_max = std::max(run.alloc_max, a1 + a2);
+  if (a1 + a2 > 0) ++run.alloc_ticks;
+  return c;
+}
+
+/// Tick k's times, work and checks into `run` (its answers kept when k is
+/// a sample tick, every `stride`); `notes`: the case's notes so far.
+void RecordTick(const CaseSpec& spec, Index n, Index k, Index stride, const ContactProblem& problem,
+                const LemkeLoop& loop, const TickCost& c, const contact::Phase1Parameters& params1,
+                const BenchOptions& o, CaseLog& log, std::size_t& notes, LemkeRun& run) {
+  const contact::Phase1Result& r1 = loop.r1;
+  const contact::Phase2Result& r2 = loop.r2;
+  run.t1.push_back(1e6 * c.s1);
+  run.t2.push_back(1e6 * c.s2);
+  run.tt.push_back(1e6 * (c.s1 + c.s2));
+  run.p1.push_back(r1.lcp.pivots);
+  run.objective1.push_back(r1.status == contact::PhaseStatus::kSolved ? r1.objective : NAN);
+  run.torque_norm2.push_back(r2.status == contact::PhaseStatus::kSolved ? r2.torque_norm : NAN);
+  run.p2.push_back(r2.lcp.pivots);
+  run.pt.push_back(r1.lcp.pivots + r2.lcp.pivots);
+  if (r1.lcp.warm_start == lcp::WarmStart::kAccepted) ++run.warm1;
+  if (r2.lcp.warm_start == lcp::WarmStart::kAccepted) ++run.warm2;
+  if (r2.status == contact::PhaseStatus::kFallback) ++run.fallbacks;
+
+  const std::string e1 = CheckPhase1(problem, r1, o.check_tolerance);
+  const std::string e2 = e1.empty() ? CheckPhase2(problem, r1, r2, o.check_tolerance)
+                                    : std::string("phase2: not run on a failed phase1");
+  run.fail1 += !e1.empty();
+  run.fail2 += !e2.empty();
+  run.fail_total += !(e1.empty() && e2.empty());
+  if (!(e1.empty() && e2.empty()) && notes++ < kMaxNotes) {
+    Note(log,
+         spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(k) + ": " + e1 + e2);
+  }
+  if (k % stride == 0 && e1.empty()) {
+    StoredSample s;
+    s.tick = k;
+    s.kappa = params1.limit_normal_impulse ? r1.kappa : -1.0;
+    s.z1 = r1.z;
+    s.x1 = r1.x;
+    s.z2 = r2.z;
+    s.beta2 = r2.beta;
+    s.phase2_ok = e2.empty();
+    s.phase2_objective = r2.objective;
+    run.samples.push_back(std::move(s));
+  }
+}
+
+/// Further runs of the same loop over `run`'s ticks (the solves are
+/// deterministic: the same ticks, pivots and iterations) keep each tick's
+/// fastest time, which removes most of what host preemption adds to single
+/// ticks. `problem`: the first run's, filled again for each tick.
+void KeepFastestTimes(const CaseSpec& spec, const synthetic::StandingSequence& seq, Index k0,
+                      const contact::Phase1Parameters& params1,
+                      const contact::Phase2Parameters& params2, const BenchOptions& o,
+                      ContactProblem& problem, CaseLog& log, LemkeRun& run) {
+  const Index n = seq.contacts(), nv = seq.robot().nv(), nq = seq.robot().nq();
+  const std::size_t ticks = run.t1.size();
+  for (int extra = 1; extra < o.runs; ++extra) {
+    LemkeLoop loop(nv, nq, n);
+    for (std::size_t k = 0; k < ticks; ++k) {
+      seq.Fill(k0 + static_cast<Index>(k), problem);
+      const TickCost c = SolveTick(problem, params1, params2, loop, run);
+      run.t1[k] = std::min(run.t1[k], 1e6 * c.s1);
+      run.t2[k] = std::min(run.t2[k], 1e6 * c.s2);
+      run.tt[k] = std::min(run.tt[k], 1e6 * (c.s1 + c.s2));
+      if (loop.r1.lcp.pivots != run.p1[k] || loop.r2.lcp.pivots != run.p2[k]) {
+        if (run.nondeterministic++ == 0) {
+          Note(log, spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(k) +
+                        ": pivots differ between runs");
+        }
+      }
+    }
+  }
+}
+
 LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
                   const BenchOptions& o, CaseLog& log) {
   const Index n = seq.contacts(), nv = seq.robot().nv(), nq = seq.robot().nq();
   const Index k0 = FirstTick(seq, o);
   const contact::Phase1Parameters params1 = Phase1Params(o);
   const contact::Phase2Parameters params2 = Phase2Params(o);
-  // One control loop over the sequence: its own workspaces, results sized
-  // once as a control loop would.
-  struct Loop {
-    contact::Phase1Workspace ws1;
-    contact::Phase2Workspace ws2;
-    contact::Phase1Result r1;
-    contact::Phase2Result r2;
-    Loop(Index nv, Index nq, Index n) : ws1(nv, n), ws2(nv, n) {
-      r1.z.setZero(5 * n);
-      r1.x.setZero(nq);
-      r2.z.setZero(5 * n);
-      r2.x.setZero(nq);
-      r2.beta.setZero(4 * n);
-    }
-  };
   LemkeRun run;
-  struct TickCost {
-    double s1 = 0, s2 = 0;  // [s]
-  };
-  // Solves one tick, counts its allocations into `run`, returns its times.
-  auto solve = [&](const ContactProblem& problem, Loop& loop) {
-    TickCost c;
-    const CountAllocations scope;
-    const Stopwatch w1;
-    contact::Phase1Solver::Solve(problem, params1, loop.ws1, loop.r1);
-    c.s1 = w1.Seconds();
-    const std::size_t a1 = scope.count();
-    const Stopwatch w2;
-    contact::Phase2Solver::Solve(problem, loop.r1, params2, loop.ws2, loop.r2);
-    c.s2 = w2.Seconds();
-    const std::size_t a2 = scope.count() - a1;
-    run.new_calls += scope.operator_new_calls();
-    run.alloc1 += a1;
-    run.alloc2 += a2;
-    run.alloc_max = std::max(run.alloc_max, a1 + a2);
-    if (a1 + a2 > 0) ++run.alloc_ticks;
-    return c;
-  };
-  Loop first(nv, nq, n);
-  const contact::Phase1Result& r1 = first.r1;
-  const contact::Phase2Result& r2 = first.r2;
+  LemkeLoop first(nv, nq, n);
   ContactProblem problem;
   const Index stride =
       std::max<Index>(1, spec.ticks / std::max<Index>(1, std::max(o.ipopt_samples, o.ode_samples)));
@@ -133,66 +206,14 @@ LemkeRun RunLemke(const CaseSpec& spec, const synthetic::StandingSequence& seq,
   const Stopwatch budget;
   for (Index k = 0; k < spec.ticks; ++k) {
     seq.Fill(k0 + k, problem);
-    const TickCost c = solve(problem, first);
-    run.t1.push_back(1e6 * c.s1);
-    run.t2.push_back(1e6 * c.s2);
-    run.tt.push_back(1e6 * (c.s1 + c.s2));
-    run.p1.push_back(r1.lcp.pivots);
-    run.objective1.push_back(r1.status == contact::PhaseStatus::kSolved ? r1.objective : NAN);
-    run.torque_norm2.push_back(r2.status == contact::PhaseStatus::kSolved ? r2.torque_norm : NAN);
-    run.p2.push_back(r2.lcp.pivots);
-    run.pt.push_back(r1.lcp.pivots + r2.lcp.pivots);
-    if (r1.lcp.warm_start == lcp::WarmStart::kAccepted) ++run.warm1;
-    if (r2.lcp.warm_start == lcp::WarmStart::kAccepted) ++run.warm2;
-    if (r2.status == contact::PhaseStatus::kFallback) ++run.fallbacks;
-
-    const std::string e1 = CheckPhase1(problem, r1, o.check_tolerance);
-    const std::string e2 = e1.empty() ? CheckPhase2(problem, r1, r2, o.check_tolerance)
-                                      : std::string("phase2: not run on a failed phase1");
-    run.fail1 += !e1.empty();
-    run.fail2 += !e2.empty();
-    run.fail_total += !(e1.empty() && e2.empty());
-    if (!(e1.empty() && e2.empty()) && notes++ < kMaxNotes) {
-      Note(log,
-           spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(k) + ": " + e1 + e2);
-    }
-    if (k % stride == 0 && e1.empty()) {
-      StoredSample s;
-      s.tick = k;
-      s.kappa = params1.limit_normal_impulse ? r1.kappa : -1.0;
-      s.z1 = r1.z;
-      s.x1 = r1.x;
-      s.z2 = r2.z;
-      s.beta2 = r2.beta;
-      s.phase2_ok = e2.empty();
-      s.phase2_objective = r2.objective;
-      run.samples.push_back(std::move(s));
-    }
+    const TickCost c = SolveTick(problem, params1, params2, first, run);
+    RecordTick(spec, n, k, stride, problem, first, c, params1, o, log, notes, run);
     if (budget.Seconds() > o.lemke_budget) {
       run.truncated = k + 1 < spec.ticks;
       break;
     }
   }
-  // Further runs of the same loop (the solves are deterministic: the same
-  // ticks, pivots and iterations) keep each tick's fastest time, which
-  // removes most of what host preemption adds to single ticks.
-  const std::size_t ticks = run.t1.size();
-  for (int extra = 1; extra < o.runs; ++extra) {
-    Loop loop(nv, nq, n);
-    for (std::size_t k = 0; k < ticks; ++k) {
-      seq.Fill(k0 + static_cast<Index>(k), problem);
-      const TickCost c = solve(problem, loop);
-      run.t1[k] = std::min(run.t1[k], 1e6 * c.s1);
-      run.t2[k] = std::min(run.t2[k], 1e6 * c.s2);
-      run.tt[k] = std::min(run.tt[k], 1e6 * (c.s1 + c.s2));
-      if (loop.r1.lcp.pivots != run.p1[k] || loop.r2.lcp.pivots != run.p2[k]) {
-        if (run.nondeterministic++ == 0) {
-          Note(log, spec.name + " n=" + std::to_string(n) + " tick " + std::to_string(k) +
-                        ": pivots differ between runs");
-        }
-      }
-    }
-  }
+  KeepFastestTimes(spec, seq, k0, params1, params2, o, problem, log, run);
   return run;
 }
 
