@@ -51,3 +51,9 @@ add_test(NAME architecture.layers
                  --source ${PROJECT_SOURCE_DIR} --graph ${CMAKE_CURRENT_BINARY_DIR}/link_graph.txt
                  --doc ${PROJECT_SOURCE_DIR}/docs/architecture.md)
 set_tests_properties(architecture.layers PROPERTIES TIMEOUT 60 LABELS architecture)
+
+# No function of components/ or simulator/ over 120 lines (issue 20): each
+# reads as its named steps (deploy/long-functions lists the longest).
+add_test(NAME architecture.function_length
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/long-functions --check -n 120)
+set_tests_properties(architecture.function_length PROPERTIES TIMEOUT 60 LABELS architecture)
