@@ -88,6 +88,17 @@ class ActuationStage {
       // timeout). Send it again; the simulator takes the first that arrives and
       // counts the others as duplicates.
       n.repeats.fetch_add(1, std::memory_order_relaxed);
+      if (sent_without_solutions_) {
+        // That command was safe mode for want of any solution of the tick: at
+        // start-up the chain's readers match one by one, and the estimator may
+        // have got only this re-send (integration.set_stands_lockstep: tick 0
+        // in safe mode, 2026-12-23). Answer it again as a state not answered
+        // yet: with a fresh deadline, and with the solutions that came since.
+        sent_ = false;
+        state_taken_ns_ = taken_ns;
+        wake_.notify_one();
+        return;
+      }
       ++resent_;
       if (resent_ == 1 || resent_ % 1000 == 0) {
         bus::Log(bus::LogLevel::kWarn,
@@ -134,10 +145,13 @@ class ActuationStage {
     auto& n = report_.counters();
     n.inputs.fetch_add(1, std::memory_order_relaxed);
     const std::uint64_t tick = in.header().tick();
-    if (have_tick_ && (tick < tick_ || (tick == tick_ && sent_))) {
-      n.stale.fetch_add(1, std::memory_order_relaxed);  // arrived after its command went out
+    if (have_tick_ && tick < tick_) {
+      n.stale.fetch_add(1, std::memory_order_relaxed);  // the simulator moved past its tick
       return;
     }
+    // Arrived after its command went out: counted, and kept for a repeated
+    // state of the tick whose command had no solution (OnState).
+    if (have_tick_ && tick == tick_ && sent_) n.stale.fetch_add(1, std::memory_order_relaxed);
     Slot& s = phase == 1 ? phase1_ : phase2_;
     s.present = static_cast<Index>(in.nq()) == nq_ || in.status() != 0;
     if (!s.present) {
@@ -244,6 +258,7 @@ class ActuationStage {
     again_.Sent(message_);
     report_.AddCompute(1e-3 * static_cast<double>(sent - taken));
     sent_ = true;
+    sent_without_solutions_ = !p1 && !p2;
     if (command_.mode == actuation::Mode::kFallback) n.fallbacks.fetch_add(1);
     if (command_.mode == actuation::Mode::kSafe) n.safe.fetch_add(1);
     if (command_.mode != last_mode_ || command_.reason != last_reason_) {
@@ -267,6 +282,7 @@ class ActuationStage {
   std::condition_variable wake_;
   bus::TickGate ticks_;  // of the robot state, which sets the tick
   bool have_tick_ = false, sent_ = false, state_ok_ = false;
+  bool sent_without_solutions_ = false;  // the command of tick_ had neither phase's solution
   std::uint64_t tick_ = 0, skipped_ = 0;
   std::uint64_t resent_ = 0;  // commands re-sent for a repeated state
   std::uint32_t timing_ = 0;
