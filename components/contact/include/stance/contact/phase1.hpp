@@ -26,13 +26,12 @@
 // The paper's optional row 1ᵀc_N ≤ κ, with κ the total normal impulse of the
 // frictionless problem, is used by default with the paper's objective
 // (Phase1Parameters::limit_normal_impulse): without it, a sliding contact lets
-// the QP buy extra friction with extra normal impulse (for a body sliding at
-// 1 m/s on μ = 0.2 the normal impulses came out 20× its weight), which no
-// physical contact does. The frictionless problem is one more LCP of 2n rows.
-// With a base target the row is never added: the target already prices the
-// normal impulse (more of it moves the base off its desired vertical
-// velocity), and the frictionless optimum's total is no bound on what a
-// tracked motion needs (it made 316 of 10,000 sway ticks infeasible).
+// the QP buy extra friction with extra normal impulse, which no physical
+// contact does (docs/solver.md, "Phase I", has the measurement). The
+// frictionless problem is one more LCP of 2n rows. With a base target the row
+// is never added: the target already prices the normal impulse, and the
+// frictionless optimum's total is no bound on what a tracked motion needs
+// (docs/contact-qp.md, "Tracking form").
 //
 // The torques follow from the joint rows of the dynamics:
 //

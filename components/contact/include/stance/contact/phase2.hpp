@@ -48,10 +48,9 @@
 // ε = regularization · ‖R_q / h‖_F², solved in z rather than w: the same QP,
 // with z* + P w written as z ≥ 0 plus E (z − z*) = 0, where the rows of E
 // (r = rank R_b) are the orthonormal row-space basis from the same SVD. Its
-// KKT LCP has blocks of order one (WᵀW, not (WᵀW + εI)⁻¹, whose condition
-// number 1/ε made the dual LCP in w fail numerically on 40 % of random
-// problems), and it needs the r ≤ 6 row-space vectors instead of the 5n − r
-// nullspace ones. The equality is eliminated: Gauss–Jordan with complete
+// KKT LCP has blocks of order one (WᵀW, not the ill-conditioned (WᵀW + εI)⁻¹
+// of the dual in w: docs/solver.md, "Phase II", compares the forms), and it
+// needs the r ≤ 6 row-space vectors instead of the 5n − r nullspace ones. The equality is eliminated: Gauss–Jordan with complete
 // pivoting on E picks r dependent impulses z_B = c − F z_N, so the LCP (6n
 // rows, dense) is in z_N ≥ 0 with z_B ≥ 0 and friction as rows.
 //

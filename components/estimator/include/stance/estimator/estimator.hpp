@@ -49,9 +49,8 @@
 // changes). That is why M, f and the Jacobians are computed here from
 // Simbody's cached kinematics (realize(), getHCol, the spatial inertias and
 // centrifugal forces, which allocate nothing) rather than by Simbody's
-// operators, which made 145 small allocations per Estimate() with four feet
-// (calcM 58, the residual 11, 19 per station Jacobian). Both are compared
-// to 1e-12 in tests/estimator/estimator_test.cpp.
+// operators, which allocate (docs/estimator.md, "Allocation", counts them).
+// Both are compared to 1e-12 in tests/estimator/estimator_test.cpp.
 #pragma once
 
 #include <cstdint>
