@@ -29,10 +29,14 @@ add_library(stance_bus
   src/convert.cpp
   src/node.cpp
   src/latency_window.cpp
+  src/log.cpp
   src/motion_command_inbox.cpp
+  src/motion_command_input.cpp
   src/msg_json.cpp
   src/recording.cpp
   src/security.cpp
+  src/stage_input.cpp
+  src/stage_report.cpp
   src/stamps.cpp
 )
 stance_library(stance_bus bus)

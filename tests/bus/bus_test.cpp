@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "stance/bus/convert.hpp"
+#include "stance/bus/motion_command_input.hpp"
 #include "stance/bus/node.hpp"
 
 #include "bus_test_support.hpp"
@@ -15,10 +17,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <cstdlib>
 #include <thread>
+#include <vector>
 
 namespace stance::bus {
 namespace {
@@ -87,6 +91,88 @@ TEST(Bus, SampleArrivesIntactWithItsTick) {
   EXPECT_TRUE(WaitFor([&] { return reader.counters().matched_writers.load() == 1; }, 5.0))
       << "the reader does not count its matched writer";
   EXPECT_EQ(reader.counters().most_matched_writers.load(), 1);
+}
+
+TEST(StageOutput, StampsWritesCountsAndTimesEachOutputAndResendsTheLast) {
+  Bus pub(Options("pub")), sub(Options("sub"));
+  std::mutex mutex;
+  std::vector<msg::TickHeader> got;
+  auto reader = sub.MakeReader<msg::ContactSolution>(
+      [&](const msg::ContactSolution& s, std::int64_t) {
+        std::lock_guard<std::mutex> lock(mutex);
+        got.push_back(s.header());
+      },
+      kPhase2Topic);
+  NodeOptions opt;
+  opt.bus = Options("pub");
+  opt.strength = 7;
+  StageReporter report(pub, Stage::kPhase2, opt);
+  StageOutput<msg::ContactSolution> out(pub, report, kPhase2Topic, Stage::kPhase2, opt);
+  EXPECT_FALSE(out.again().enabled());
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0; }, 10.0)) << "no match";
+  const auto phase1 = static_cast<std::size_t>(Stage::kPhase1);
+  const auto phase2 = static_cast<std::size_t>(Stage::kPhase2);
+  msg::TickHeader in;
+  BeginTick(in, 42, 0.042);
+  in.published_ns()[phase1] = 5;
+  const std::int64_t taken = NowNs();
+  msg::ContactSolution& m = out.Begin(in, taken);
+  EXPECT_EQ(&m, &out.message());
+  EXPECT_EQ(report.counters().last_tick.load(), 42u);
+  m.nq(12);
+  out.Publish();
+  ASSERT_TRUE(WaitFor([&] { std::lock_guard<std::mutex> l(mutex); return got.size() == 1; }, 5.0));
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(got[0].tick(), 42u);
+    EXPECT_EQ(got[0].published_ns()[phase1], 5) << "the input's stamps are kept";
+    EXPECT_EQ(got[0].received_ns()[phase2], taken);
+    EXPECT_EQ(got[0].instance()[phase2], 7u);
+    EXPECT_GE(got[0].published_ns()[phase2], taken);
+  }
+  EXPECT_EQ(report.counters().outputs.load(), 1u);
+  EXPECT_NE(report.Json().find("\"window_ticks\":1"), std::string::npos) << report.Json();
+  // The same output again (actuation's answer to a repeated state): a fresh
+  // publish stamp, counted as an output, no compute time.
+  out.Resend();
+  ASSERT_TRUE(WaitFor([&] { std::lock_guard<std::mutex> l(mutex); return got.size() == 2; }, 5.0));
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(got[1].tick(), 42u);
+    EXPECT_GT(got[1].published_ns()[phase2], got[0].published_ns()[phase2]);
+    EXPECT_EQ(got[1].received_ns()[phase2], taken);
+  }
+  EXPECT_EQ(report.counters().outputs.load(), 2u);
+  EXPECT_NE(report.Json().find("\"window_ticks\":1"), std::string::npos) << report.Json();
+}
+
+TEST(MotionCommandInput, HandsTheTickTheNewestValidCommandAndCountsTheRest) {
+  Bus pub(Options("driver")), sub(Options("estimator"));
+  MotionCommandInput walk(sub, true, 0.0), stand(sub, false, 0.0);
+  auto writer = pub.MakeWriter<msg::MotionCommand>();
+  ASSERT_TRUE(WaitFor([&] { return writer.matched() >= 2; }, 10.0)) << "no match";
+  EXPECT_EQ(walk.Take(), nullptr);
+  MotionCommand trot;
+  trot.gait = Gait::kTrot;
+  trot.forward_speed = 0.2;
+  msg::MotionCommand m;
+  ToMessage(trot, m);
+  m.sequence_number(1);
+  ASSERT_TRUE(writer.Write(m));
+  const MotionCommand* taken = nullptr;
+  ASSERT_TRUE(WaitFor([&] { return (taken = walk.Take()) != nullptr; }, 5.0));
+  EXPECT_EQ(taken->gait, Gait::kTrot);
+  EXPECT_EQ(taken->forward_speed, 0.2);
+  EXPECT_EQ(walk.Take(), nullptr) << "nothing new: the command in force stays";
+  m.forward_speed(std::numeric_limits<double>::quiet_NaN());
+  m.sequence_number(2);
+  ASSERT_TRUE(writer.Write(m));
+  ASSERT_TRUE(WaitFor([&] { return walk.Counts().find("rejected 1") != std::string::npos; }, 5.0));
+  EXPECT_EQ(walk.Take(), nullptr);
+  EXPECT_EQ(walk.Counts(), "commands taken 1, rejected 1, ignored 0, timeouts 0");
+  ASSERT_TRUE(WaitFor([&] { return stand.Counts().find("rejected 1") != std::string::npos; }, 5.0));
+  EXPECT_EQ(stand.Counts(), "commands taken 0, rejected 1, ignored 1, timeouts 0");
+  EXPECT_EQ(stand.Take(), nullptr);
 }
 
 TEST(Republisher, ResendsTheLastOutputOnceAfterTheDelayUnlessANewerOneFollowed) {

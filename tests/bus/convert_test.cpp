@@ -123,6 +123,38 @@ TEST(ConvertRobotState, RoundTripAndJointCountCheck) {
   EXPECT_FALSE(Ok(FromMessage(m, 12, r)));
 }
 
+TEST(ConvertRobotState, JointsAloneForActuationLeaveTheLastUsableOnAFailure) {
+  auto m = std::make_unique<msg::RobotState>();
+  m->nq(3);
+  for (std::size_t j = 0; j < 3; ++j) {
+    m->q()[j] = 0.25 * static_cast<double>(j + 1);
+    m->v()[6 + j] = -1.0 * static_cast<double>(j + 1);
+  }
+  m->v()[0] = std::numeric_limits<double>::quiet_NaN();  // the base's: not looked at
+  double q[3] = {}, qd[3] = {};
+  ASSERT_TRUE(Ok(JointsFromMessage(*m, 3, q, qd)));
+  EXPECT_EQ(q[2], 0.75);
+  EXPECT_EQ(qd[1], -2.0);
+  EXPECT_STREQ(JointsFromMessage(*m, 4, q, qd), "robot_state: nq is not the robot's");
+  m->q()[0] = 9.0;
+  m->v()[8] = std::numeric_limits<double>::infinity();
+  EXPECT_STREQ(JointsFromMessage(*m, 3, q, qd), "robot_state: non-finite q or v");
+  EXPECT_EQ(q[0], 0.25) << "left as it was";
+  EXPECT_EQ(qd[2], -3.0);
+}
+
+TEST(ConvertSolution, TorquesAloneAreCopiedAndANonFiniteOneIsTold) {
+  auto m = std::make_unique<msg::ContactSolution>();
+  for (std::size_t j = 0; j < 4; ++j) m->x()[j] = static_cast<double>(j);
+  m->x()[5] = std::numeric_limits<double>::quiet_NaN();  // beyond nq: not looked at
+  double x[4] = {};
+  EXPECT_TRUE(CopyTorques(*m, 4, x));
+  EXPECT_EQ(x[3], 3.0);
+  m->x()[1] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(CopyTorques(*m, 4, x));
+  EXPECT_EQ(x[1], std::numeric_limits<double>::infinity()) << "copied all the same";
+}
+
 TEST(ConvertSolution, PhaseOneRoundTripForPhaseTwo) {
   contact::Phase1Result r;
   r.status = contact::PhaseStatus::kSolved;

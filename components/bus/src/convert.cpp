@@ -58,6 +58,20 @@ ConvertError FromMessage(const msg::RobotState& in, Index nq, RobotState& state)
   return nullptr;
 }
 
+ConvertError JointsFromMessage(const msg::RobotState& in, Index nq, double* q, double* qd) {
+  if (static_cast<Index>(in.nq()) != nq) return "robot_state: nq is not the robot's";
+  for (std::size_t j = 0; j < static_cast<std::size_t>(nq); ++j) {
+    if (!std::isfinite(in.q()[j]) || !std::isfinite(in.v()[6 + j])) {
+      return "robot_state: non-finite q or v";
+    }
+  }
+  for (std::size_t j = 0; j < static_cast<std::size_t>(nq); ++j) {
+    q[j] = in.q()[j];
+    qd[j] = in.v()[6 + j];
+  }
+  return nullptr;
+}
+
 ConvertError ToMessage(const contact::ContactProblem& p, const std::vector<Index>& foot,
                        msg::ContactProblem& out) {
   const Index nv = p.nv(), n = p.contacts();
@@ -233,6 +247,15 @@ ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& 
   for (Index i = 0; i < m; ++i) r.z[i] = in.z()[static_cast<std::size_t>(i)];
   for (Index j = 0; j < nq; ++j) r.x[j] = in.x()[static_cast<std::size_t>(j)];
   return nullptr;
+}
+
+bool CopyTorques(const msg::ContactSolution& in, Index nq, double* x) {
+  bool finite = true;
+  for (std::size_t j = 0; j < static_cast<std::size_t>(nq); ++j) {
+    x[j] = in.x()[j];
+    finite = finite && std::isfinite(x[j]);
+  }
+  return finite;
 }
 
 void ToMessage(const MotionCommand& c, msg::MotionCommand& out) {

@@ -28,6 +28,10 @@ ConvertError ToMessage(const RobotState& state, msg::RobotState& out);
 /// Into `state` (q sized nq, v sized 6 + nq). Fails on a different nq or
 /// non-finite values.
 ConvertError FromMessage(const msg::RobotState& in, Index nq, RobotState& state);
+/// The joint angles and velocities alone (actuation's safe mode), into `q`
+/// and `qd` (nq ≤ MAX_JOINTS each); left as they were on a failure:
+/// "robot_state: nq is not the robot's", "robot_state: non-finite q or v".
+ConvertError JointsFromMessage(const msg::RobotState& in, Index nq, double* q, double* qd);
 
 // --- ContactProblem (estimator → Phase I, Phase II) ---
 /// `foot[i]` names contact i's foot (may be empty). Header and status: caller's.
@@ -40,6 +44,9 @@ void ToMessage(const contact::Phase1Result& result, msg::ContactSolution& out);
 void ToMessage(const contact::Phase2Result& result, msg::ContactSolution& out);
 /// The parts of a Phase I result that Phase II uses: status, z, x, objective.
 ConvertError FromMessage(const msg::ContactSolution& in, contact::Phase1Result& result);
+/// The first nq ≤ MAX_JOINTS entries of x (the joint torques, actuation's
+/// input) into `x`; false when one of them is not finite (copied all the same).
+bool CopyTorques(const msg::ContactSolution& in, Index nq, double* x);
 
 // --- MotionCommand (a driver → estimator) ---
 /// Gait and the velocity, height and attitude; sequence_number and source_ns are the caller's.
