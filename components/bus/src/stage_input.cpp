@@ -39,31 +39,6 @@ bool StageInput::NotARepeat(const msg::TickHeader& header, std::int64_t taken_ns
   return true;
 }
 
-bool AdmitTick(TickGate& gate, std::uint64_t tick, StageCounters& counters, const char* input) {
-  const std::uint64_t before = gate.last();
-  const bool had = gate.have();
-  switch (gate.Admit(tick)) {
-    case TickGate::Verdict::kStale:
-      counters.stale.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    case TickGate::Verdict::kJump:
-      if (counters.tick_jumps.fetch_add(1, std::memory_order_relaxed) % 1000 == 0) {
-        Log(LogLevel::kWarn, "%s: tick %llu refused, %llu ahead of the last taken (%llu)", input,
-            static_cast<unsigned long long>(tick),
-            static_cast<unsigned long long>(tick - before), static_cast<unsigned long long>(before));
-      }
-      return false;
-    case TickGate::Verdict::kTake:
-      break;
-  }
-  if (gate.resynchronized() && had) {
-    counters.resyncs.fetch_add(1, std::memory_order_relaxed);
-    Log(LogLevel::kWarn, "%s: following a new tick sequence from tick %llu (the last taken was %llu)",
-        input, static_cast<unsigned long long>(tick), static_cast<unsigned long long>(before));
-  }
-  return true;
-}
-
 void LogInputSwitch(const RepeatFilter& repeats, const msg::TickHeader& header,
                     std::int64_t taken_ns) {
   if (repeats.switched_from() == 0) return;

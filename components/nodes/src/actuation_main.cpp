@@ -11,10 +11,12 @@
 // this file only times it. Inputs of another tick are never used: older
 // ones are counted stale, a tick the simulator moved past before its
 // command was sent is counted as skipped (the simulator counts it late).
-#include <cmath>
+#include <algorithm>
 #include <condition_variable>
 #include <mutex>
+#include <string>
 #include <thread>
+#include <utility>
 
 #include "stance/actuation/actuation.hpp"
 #include "stance/bus/convert.hpp"
@@ -29,135 +31,90 @@ struct ActuationOptions {
   std::string robot;
   double phase2_wait_ms = -1.0;  // < 0: by timing mode
   double deadline_ms = -1.0;
-  double safe_kp = 60.0;
-  double safe_kd = 3.0;
+  actuation::ActuationParameters params;  // safe_kp, safe_kd from the flags; the rest the robot's
 };
 
 // Defaults by the simulator's timing mode (RobotState.timing).
 constexpr double kLockstepPhase2WaitMs = 20.0, kLockstepDeadlineMs = 30.0;
 constexpr double kRealtimePhase2WaitMs = 0.3, kRealtimeDeadlineMs = 0.7;
-
-struct Slot {
-  bool present = false;
-  std::uint64_t tick = 0;
-  std::int64_t taken_ns = 0;
-  contact::PhaseStatus status = contact::PhaseStatus::kBadInput;
-  double x[msg::MAX_JOINTS] = {};
-  msg::TickHeader header;
-};
+// Slots of the join: the state leads (it sets the tick), the solutions follow it.
+constexpr std::size_t kState = 0, kPhase1 = 1, kPhase2 = 2;
 
 class ActuationStage {
  public:
   ActuationStage(bus::Bus& dds, const bus::NodeOptions& opt, const ActuationOptions& ao,
-                 const config::RobotSetup& robot)
-      : opt_(opt),
-        ao_(ao),
-        nq_(robot.model.nq()),
-        actuation_(MakeParameters(ao, robot)),
+                 actuation::Actuation actuation)
+      : ao_(ao),
+        nq_(actuation.nq()),
+        actuation_(std::move(actuation)),
         report_(dds, bus::Stage::kActuation, opt),
-        out_(dds.MakeWriter<msg::JointCommand>(bus::TopicOf<msg::JointCommand>::kDefaultTopic,
-                                               opt.strength)),
-        again_(dds, out_, bus::TopicOf<msg::JointCommand>::kDefaultTopic, bus::Stage::kActuation,
-               opt) {
+        out_(dds, report_, bus::TopicOf<msg::JointCommand>::kDefaultTopic, bus::Stage::kActuation,
+             opt) {
     command_.tau.setZero(nq_);
   }
-
   bus::StageReporter& report() { return report_; }
-  int matched() const { return out_.downstream(); }
-  bus::Republisher<msg::JointCommand>& again() { return again_; }
+  bus::StageOutput<msg::JointCommand>& out() { return out_; }
 
   void OnState(const msg::RobotState& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto& n = report_.counters();
-    n.inputs.fetch_add(1, std::memory_order_relaxed);
     const std::uint64_t tick = in.header().tick();
     // An older tick, or one far ahead (a stray sample), is dropped.
-    if (!bus::AdmitTick(ticks_, tick, n, "robot_state")) return;
-    // The same state again before it was answered (the simulator re-sends
-    // state 0 at start-up every 20 ms until command 0 comes) is taken again
-    // below with a fresh deadline: keeping the first arrival's deadline sent
-    // ticks 0-5 in safe mode while the chain's first samples were still on
-    // their way (integration.set_stands_lockstep, 2026-12-23).
-    if (have_tick_ && tick == tick_ && sent_) {
-      // The same state again: the simulator re-sends a state only while it
-      // waits for its command (tick 0 at its start-up, every 20 ms; any tick with
-      // --state-resend-ms), so command
-      // tick_ did not reach it: lost on the way, or written before the
-      // simulator's reader was matched (the topic is VOLATILE; seen over a lossy
-      // link, where the simulator then waited for command 0 until its start
-      // timeout). Send it again; the simulator takes the first that arrives and
-      // counts the others as duplicates.
-      n.repeats.fetch_add(1, std::memory_order_relaxed);
-      ++resent_;
-      if (resent_ == 1 || resent_ % 1000 == 0) {
+    if (!state_input_.Take(join_, kState, in.header(), taken_ns)) return;
+    if (join_.consumed() && tick == join_.tick()) {
+      // The state again after its command went out: the simulator re-sends a
+      // state only while it waits for its command (docs/topics.md), so that
+      // did not arrive. Sent again; the simulator counts extra ones as duplicates.
+      report_.counters().repeats.fetch_add(1, std::memory_order_relaxed);
+      if (++resent_ == 1 || resent_ % 1000 == 0) {
         bus::Log(bus::LogLevel::kWarn,
                  "tick %llu: the state came again, so its command did not arrive: re-sent "
                  "(%llu so far)",
                  static_cast<unsigned long long>(tick), static_cast<unsigned long long>(resent_));
       }
-      bus::StampPublished(message_.header(), bus::Stage::kActuation);
-      if (out_.Write(message_)) n.outputs.fetch_add(1, std::memory_order_relaxed);
+      out_.Resend();
       return;
     }
-    if (have_tick_ && tick > tick_ && !sent_) ++skipped_;  // moved on before tick_ was answered
-    have_tick_ = true;
-    tick_ = tick;
-    sent_ = false;
-    state_taken_ns_ = taken_ns;
+    // Before its command, the same state again is taken with a fresh deadline.
+    const auto put = join_.Put(kState, tick, taken_ns);
+    if (put.replaced && tick > put.replaced_tick) ++skipped_;  // moved on, unanswered
     state_header_ = in.header();
-    timing_ = in.timing();
-    bool usable = static_cast<Index>(in.nq()) == nq_;
-    for (Index j = 0; usable && j < nq_; ++j) {
-      usable = std::isfinite(in.q()[static_cast<std::size_t>(j)]) &&
-               std::isfinite(in.v()[static_cast<std::size_t>(6 + j)]);
-    }
-    if (usable) {
-      for (Index j = 0; j < nq_; ++j) {
-        q_[j] = in.q()[static_cast<std::size_t>(j)];
-        qd_[j] = in.v()[static_cast<std::size_t>(6 + j)];
-      }
+    const bool realtime = in.timing() == 1;
+    wait_ms_ = ao_.phase2_wait_ms >= 0 ? ao_.phase2_wait_ms
+                                       : (realtime ? kRealtimePhase2WaitMs : kLockstepPhase2WaitMs);
+    deadline_ms_ = ao_.deadline_ms >= 0 ? ao_.deadline_ms
+                                        : (realtime ? kRealtimeDeadlineMs : kLockstepDeadlineMs);
+    const bus::ConvertError bad = bus::JointsFromMessage(in, nq_, q_, qd_);
+    if (bus::Ok(bad)) {
       state_ok_ = true;
     } else {
       // Safe mode damps toward the posture from the last usable joint
       // angles, at rest (zero torque only when none ever came).
       for (Index j = 0; j < nq_; ++j) qd_[j] = 0.0;
-      report_.Rejected(static_cast<Index>(in.nq()) == nq_ ? "robot_state: non-finite q or v"
-                                                          : "robot_state: nq is not the robot's",
-                       tick);
+      report_.Rejected(bad, tick);
     }
-    n.last_tick.store(tick, std::memory_order_relaxed);
+    report_.counters().last_tick.store(tick, std::memory_order_relaxed);
     wake_.notify_one();
   }
 
-  void OnSolution(const msg::ContactSolution& in, std::int64_t taken_ns, int phase) {
+  void OnSolution(const msg::ContactSolution& in, std::int64_t taken_ns, std::size_t slot) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto& n = report_.counters();
-    n.inputs.fetch_add(1, std::memory_order_relaxed);
-    const std::uint64_t tick = in.header().tick();
-    if (have_tick_ && (tick < tick_ || (tick == tick_ && sent_))) {
-      n.stale.fetch_add(1, std::memory_order_relaxed);  // arrived after its command went out
+    Solution& s = solutions_[slot - kPhase1];
+    // Older than the state, or after its command went out: stale.
+    if (!s.input.Take(join_, slot, in.header(), taken_ns)) return;
+    if (static_cast<Index>(in.nq()) != nq_ && in.status() == 0) {
+      join_.Drop(slot);
+      report_.counters().mismatched.fetch_add(1, std::memory_order_relaxed);  // another robot's
       return;
     }
-    Slot& s = phase == 1 ? phase1_ : phase2_;
-    s.present = static_cast<Index>(in.nq()) == nq_ || in.status() != 0;
-    if (!s.present) {
-      n.mismatched.fetch_add(1, std::memory_order_relaxed);  // a solution for another robot
-      return;
-    }
-    s.tick = tick;
-    s.taken_ns = taken_ns;
     s.status = static_cast<contact::PhaseStatus>(in.status());
-    bool finite = true;
-    for (Index j = 0; j < nq_; ++j) {
-      s.x[j] = in.x()[static_cast<std::size_t>(j)];
-      finite = finite && std::isfinite(s.x[j]);
-    }
     // Used only as Decide() allows: a non-finite solution is never sent.
-    if (!finite && s.status == contact::PhaseStatus::kSolved) {
-      report_.Rejected(
-          phase == 1 ? "phase1_solution: non-finite x" : "phase2_solution: non-finite x", tick);
+    if (!bus::CopyTorques(in, nq_, s.x) && s.status == contact::PhaseStatus::kSolved) {
+      report_.Rejected(slot == kPhase1 ? "phase1_solution: non-finite x"
+                                       : "phase2_solution: non-finite x",
+                       in.header().tick());
     }
     s.header = in.header();
+    join_.Put(slot, in.header().tick(), taken_ns);  // one it replaces is no count (see skipped_)
     wake_.notify_one();
   }
 
@@ -165,24 +122,15 @@ class ActuationStage {
   void Loop(const std::atomic<bool>& stop) {
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop.load()) {
-      if (!have_tick_ || sent_) {
+      if (!join_.has_tick() || join_.consumed()) {
         wake_.wait_for(lock, std::chrono::milliseconds(50));
         continue;
       }
-      const bool realtime = timing_ == 1;
-      const double wait_ms = ao_.phase2_wait_ms >= 0
-                                 ? ao_.phase2_wait_ms
-                                 : (realtime ? kRealtimePhase2WaitMs : kLockstepPhase2WaitMs);
-      const double deadline_ms = ao_.deadline_ms >= 0
-                                     ? ao_.deadline_ms
-                                     : (realtime ? kRealtimeDeadlineMs : kLockstepDeadlineMs);
-      const bool p1 = phase1_.present && phase1_.tick == tick_;
-      const bool p2 = phase2_.present && phase2_.tick == tick_;
+      const bool p1 = join_.Holds(kPhase1, join_.tick()), p2 = join_.Holds(kPhase2, join_.tick());
       const std::int64_t now = bus::NowNs();
-      const std::int64_t deadline = state_taken_ns_ + static_cast<std::int64_t>(deadline_ms * 1e6);
-      std::int64_t due = deadline;
+      std::int64_t due = join_.taken_ns(kState) + static_cast<std::int64_t>(deadline_ms_ * 1e6);
       if (p1 && !p2) {
-        due = std::min(due, phase1_.taken_ns + static_cast<std::int64_t>(wait_ms * 1e6));
+        due = std::min(due, join_.taken_ns(kPhase1) + static_cast<std::int64_t>(wait_ms_ * 1e6));
       }
       if (p2 || now >= due) {
         Send(p1, p2, now);
@@ -198,145 +146,113 @@ class ActuationStage {
   }
 
  private:
-  static actuation::ActuationParameters MakeParameters(const ActuationOptions& ao,
-                                                       const config::RobotSetup& robot) {
-    actuation::ActuationParameters p;
-    p.effort_limit = robot.model.effort_limits();
-    p.posture = robot.nominal.q;
-    p.safe_kp = ao.safe_kp;
-    p.safe_kd = ao.safe_kd;
-    return p;
-  }
+  struct Solution {  // the tick and its arrival: the join's
+    Solution(bus::StageCounters& counters, const char* name) : input(counters, name) {}
+    bus::StageInput input;
+    contact::PhaseStatus status = contact::PhaseStatus::kBadInput;
+    double x[msg::MAX_JOINTS] = {};
+    msg::TickHeader header;
+  };
 
   // Mutex held.
   void Send(bool p1, bool p2, std::int64_t now) {
     auto& n = report_.counters();
+    const Solution &phase1 = solutions_[0], &phase2 = solutions_[1];
     actuation::TickInputs in;
-    if (p1) in.phase1 = {true, phase1_.status, phase1_.x};
-    if (p2) in.phase2 = {true, phase2_.status, phase2_.x};
+    if (p1) in.phase1 = {true, phase1.status, phase1.x};
+    if (p2) in.phase2 = {true, phase2.status, phase2.x};
     if (state_ok_) {
       in.q = q_;
       in.qd = qd_;
     }
     actuation_.Decide(in, command_);
     // Stamps: the header of the input the torques came from.
-    const Slot* used = nullptr;
-    if (command_.mode == actuation::Mode::kNormal ||
-        (command_.mode == actuation::Mode::kFallback && p2 &&
-         phase2_.status == contact::PhaseStatus::kFallback)) {
-      used = &phase2_;
-    } else if (command_.mode == actuation::Mode::kFallback) {
-      used = &phase1_;
-    }
-    message_.header(used != nullptr ? used->header : state_header_);
-    const std::int64_t taken = used != nullptr ? used->taken_ns : now;
-    bus::StampReceived(message_.header(), bus::Stage::kActuation, taken,
-                       static_cast<std::uint32_t>(opt_.strength));
-    message_.mode(static_cast<std::uint32_t>(command_.mode));
-    message_.reason(static_cast<std::uint32_t>(command_.reason));
-    message_.nq(static_cast<std::uint32_t>(nq_));
-    message_.saturated(static_cast<std::uint32_t>(command_.saturated));
-    message_.phase1_status(p1 ? static_cast<std::uint32_t>(phase1_.status) : 99u);
-    message_.phase2_status(p2 ? static_cast<std::uint32_t>(phase2_.status) : 99u);
-    bus::CopyOut(command_.tau, message_.tau());
-    const std::int64_t sent = bus::StampPublished(message_.header(), bus::Stage::kActuation);
-    if (out_.Write(message_)) n.outputs.fetch_add(1, std::memory_order_relaxed);
-    again_.Sent(message_);
-    report_.AddCompute(1e-3 * static_cast<double>(sent - taken));
-    sent_ = true;
-    if (command_.mode == actuation::Mode::kFallback) n.fallbacks.fetch_add(1);
-    if (command_.mode == actuation::Mode::kSafe) n.safe.fetch_add(1);
-    if (command_.mode != last_mode_ || command_.reason != last_reason_) {
-      bus::Log(command_.mode == actuation::Mode::kNormal ? bus::LogLevel::kInfo
-                                                         : bus::LogLevel::kWarn,
-               "tick %llu: mode %s (%s)", static_cast<unsigned long long>(tick_),
-               actuation::ToString(command_.mode), actuation::ToString(command_.reason));
-      last_mode_ = command_.mode;
-      last_reason_ = command_.reason;
-    }
+    const actuation::Mode mode = command_.mode;
+    const bool from_phase2 = mode == actuation::Mode::kNormal ||
+                             (mode == actuation::Mode::kFallback && p2 &&
+                              phase2.status == contact::PhaseStatus::kFallback);
+    const std::size_t used =
+        from_phase2 ? kPhase2 : (mode == actuation::Mode::kFallback ? kPhase1 : kState);
+    msg::JointCommand& m =
+        out_.Begin(used == kState ? state_header_ : solutions_[used - kPhase1].header,
+                   used == kState ? now : join_.taken_ns(used));
+    m.mode(static_cast<std::uint32_t>(mode));
+    m.reason(static_cast<std::uint32_t>(command_.reason));
+    m.nq(static_cast<std::uint32_t>(nq_));
+    m.saturated(static_cast<std::uint32_t>(command_.saturated));
+    m.phase1_status(p1 ? static_cast<std::uint32_t>(phase1.status) : 99u);
+    m.phase2_status(p2 ? static_cast<std::uint32_t>(phase2.status) : 99u);
+    bus::CopyOut(command_.tau, m.tau());
+    out_.Publish();
+    join_.Consume();
+    if (mode == actuation::Mode::kFallback) n.fallbacks.fetch_add(1);
+    if (mode == actuation::Mode::kSafe) n.safe.fetch_add(1);
+    if (mode == last_mode_ && command_.reason == last_reason_) return;
+    bus::Log(mode == actuation::Mode::kNormal ? bus::LogLevel::kInfo : bus::LogLevel::kWarn,
+             "tick %llu: mode %s (%s)", static_cast<unsigned long long>(join_.tick()),
+             actuation::ToString(mode), actuation::ToString(command_.reason));
+    last_mode_ = mode;
+    last_reason_ = command_.reason;
   }
 
-  bus::NodeOptions opt_;
   ActuationOptions ao_;
   Index nq_;
   actuation::Actuation actuation_;
   bus::StageReporter report_;
-  bus::Writer<msg::JointCommand> out_;
-  bus::Republisher<msg::JointCommand> again_;
+  bus::StageOutput<msg::JointCommand> out_;
   std::mutex mutex_;
   std::condition_variable wake_;
-  bus::TickGate ticks_;  // of the robot state, which sets the tick
-  bool have_tick_ = false, sent_ = false, state_ok_ = false;
-  std::uint64_t tick_ = 0, skipped_ = 0;
-  std::uint64_t resent_ = 0;  // commands re-sent for a repeated state
-  std::uint32_t timing_ = 0;
-  std::int64_t state_taken_ns_ = 0;
+  bus::TickJoin<3> join_{1u << kState};
+  bus::StageInput state_input_{report_.counters(), "robot_state"};
+  Solution solutions_[2] = {{report_.counters(), "phase1_solution"},
+                            {report_.counters(), "phase2_solution"}};
+  bool state_ok_ = false;
+  std::uint64_t skipped_ = 0, resent_ = 0;  // ticks moved past unanswered; commands re-sent
+  double wait_ms_ = 0.0, deadline_ms_ = 0.0;  // of the state's timing mode
   msg::TickHeader state_header_;
   double q_[msg::MAX_JOINTS] = {}, qd_[msg::MAX_JOINTS] = {};
-  Slot phase1_, phase2_;
   actuation::Command command_;
-  msg::JointCommand message_;
   actuation::Mode last_mode_ = actuation::Mode::kNormal;
   actuation::Reason last_reason_ = actuation::Reason::kNone;
 };
 
-config::RobotSetup LoadRobot(const std::string& path) {
-  try {
-    return config::RobotSetup(config::LoadStandConfigFile(path));
-  } catch (const std::exception& e) {
-    throw bus::InputError(e.what());
-  }
-}
-
-int Run(const bus::NodeOptions& opt, const ActuationOptions& ao, bus::Signals& signals) {
-  const config::RobotSetup robot = LoadRobot(ao.robot);
+int Run(const bus::NodeOptions& opt, ActuationOptions ao, bus::Signals& signals) {
+  const config::RobotSetup robot =
+      bus::AsInput([&] { return config::RobotSetup(config::LoadStandConfigFile(ao.robot)); });
   if (robot.model.nq() > static_cast<Index>(msg::MAX_JOINTS)) {
     throw bus::InputError(ao.robot + ": the robot has more joints than a JointCommand holds");
   }
-  bus::BusOptions bo = opt.bus;
-  bo.name = "stance/" + bus::InstanceName(opt, "actuation");
-  bus::Bus dds(bo);
-  std::unique_ptr<ActuationStage> stage;
-  try {
-    stage = std::make_unique<ActuationStage>(dds, opt, ao, robot);
-  } catch (const std::invalid_argument& e) {
-    throw bus::InputError(ao.robot + ": " + e.what());
-  }
+  ao.params.effort_limit = robot.model.effort_limits();
+  ao.params.posture = robot.nominal.q;
+  bus::Bus dds(bus::ParticipantOptions(opt, "actuation"));
+  ActuationStage stage(dds, opt, ao, bus::AsInput([&] { return actuation::Actuation(ao.params); },
+                                                  ao.robot + ": "));
   auto states = bus::MakeStageInput<msg::RobotState>(
-      dds, [&](const msg::RobotState& m, std::int64_t t) { stage->OnState(m, t); },
+      dds, [&](const msg::RobotState& m, std::int64_t t) { stage.OnState(m, t); },
       bus::TopicOf<msg::RobotState>::kDefaultTopic, bus::Stage::kSimulator, opt);
   auto phase1 = bus::MakeStageInput<msg::ContactSolution>(
-      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage->OnSolution(m, t, 1); },
+      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage.OnSolution(m, t, kPhase1); },
       bus::kPhase1Topic, bus::Stage::kPhase1, opt);
   auto phase2 = bus::MakeStageInput<msg::ContactSolution>(
-      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage->OnSolution(m, t, 2); },
+      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage.OnSolution(m, t, kPhase2); },
       bus::kPhase2Topic, bus::Stage::kPhase2, opt);
   std::atomic<bool> stop{false};
-  std::thread timing([&] { stage->Loop(stop); });
+  std::thread timing([&] { stage.Loop(stop); });
   bus::Log(bus::LogLevel::kInfo, "ready: %s, %lld joints, domain %d (%s), strength %d",
            robot.model.name().c_str(), static_cast<long long>(robot.model.nq()), opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  bus::ServeUntilStopped(signals, stage->report(), [&] { return stage->matched(); },
-                         bus::PollOf(stage->again()));
-  dds.Stop();
-  stop.store(true);
-  timing.join();
-  stage->report().Publish();
-  bus::LogResends(stage->again());
-  // Per input (samples taken / the most writers matched at once), so that an
-  // instance that never served shows which input never came, and whether its
-  // reader had found a writer at all.
-  bus::Log(bus::LogLevel::kInfo,
-           "stopped (%llu ticks skipped; inputs: robot_state %llu/%d, phase1 %llu/%d, phase2 "
-           "%llu/%d): %s",
-           static_cast<unsigned long long>(stage->skipped()),
-           static_cast<unsigned long long>(states.counters().samples.load()),
-           states.counters().most_matched_writers.load(),
-           static_cast<unsigned long long>(phase1.counters().samples.load()),
-           phase1.counters().most_matched_writers.load(),
-           static_cast<unsigned long long>(phase2.counters().samples.load()),
-           phase2.counters().most_matched_writers.load(), stage->report().Json().c_str());
-  return bus::kExitOk;
+  // The exit line has, per input, the samples taken and the most writers
+  // matched at once: an instance that never served shows which never came.
+  const auto stopped = [&] {
+    stop.store(true);
+    timing.join();
+  };
+  return bus::ServeStage(signals, dds, stage.report(), stage.out(), stopped, [&] {
+    return std::to_string(stage.skipped()) + " ticks skipped; inputs: " +
+           bus::InputCounts({{"robot_state", states.counters()},
+                             {"phase1", phase1.counters()},
+                             {"phase2", phase2.counters()}});
+  });
 }
 
 }  // namespace
@@ -348,9 +264,7 @@ int main(int argc, char** argv) {
       "damping mode), clamped to the effort limits. Subscribes stance/robot_state,\n"
       "stance/phase1_solution and stance/phase2_solution; publishes stance/joint_command."};
   bus::NodeOptions opt;
-  opt.bus.identity = "actuation";  // --security: its certificate and permissions
-  bus::AddNodeOptions(app, opt);
-  bus::AddRepublishOption(app, opt);
+  bus::AddStageOptions(app, opt, "actuation");
   ActuationOptions ao;
   ao.robot = config::DefaultConfigPath();
   app.add_option("--robot", ao.robot, "Robot config (effort limits, standing posture)")
@@ -363,10 +277,10 @@ int main(int argc, char** argv) {
                  "Safe mode when no usable solution came this long after the state "
                  "(default: 30 lockstep, 0.7 realtime)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--safe-kp", ao.safe_kp, "Safe-mode stiffness [N*m/rad]")
+  app.add_option("--safe-kp", ao.params.safe_kp, "Safe-mode stiffness [N*m/rad]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--safe-kd", ao.safe_kd, "Safe-mode damping [N*m*s/rad]")
+  app.add_option("--safe-kd", ao.params.safe_kd, "Safe-mode damping [N*m*s/rad]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   return bus::RunNode(app, argc, argv, opt, "actuation", [&] { return Run(opt, ao, signals); });

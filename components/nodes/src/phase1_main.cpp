@@ -11,8 +11,8 @@
 // 1ᵀc_N ≤ κ (as Lemke with --no-normal-limit), Ipopt returns the interior
 // point of the optimal face rather than a vertex, and their iterations are
 // reported as "pivots".
-#include <cstdio>
 #include <memory>
+#include <string>
 
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
@@ -27,18 +27,33 @@ namespace {
 
 using namespace stance;
 
+/// What a solve's result says, logged and counted: the dense form after a
+/// factored failure; a bad input (rejected, by reason); a failure.
+void Check(const contact::ContactProblem& problem, const contact::Phase1Parameters& params,
+           const contact::Phase1Result& result, std::uint64_t tick, bus::StageReporter& report) {
+  if (result.lcp_form != params.lcp_form) {
+    bus::Log(bus::LogLevel::kInfo, "tick %llu: factored LCP %s, solved in the dense form",
+             static_cast<unsigned long long>(tick), lcp::ToString(result.factored_failure));
+  }
+  if (result.status == contact::PhaseStatus::kBadInput) {
+    // Well-formed bytes, impossible problem (M not symmetric, μ < 0, ...).
+    const std::string why = contact::Validate(problem);
+    report.Rejected(why.empty() ? "problem: beyond the workspace's sizes" : why.c_str(), tick);
+  } else if (result.status != contact::PhaseStatus::kSolved) {
+    report.counters().failures.fetch_add(1, std::memory_order_relaxed);
+    bus::Log(bus::LogLevel::kWarn, "tick %llu: Phase I %s (LCP %s, %d pivots)",
+             static_cast<unsigned long long>(tick), contact::ToString(result.status),
+             lcp::ToString(result.lcp.status), result.lcp.pivots);
+  }
+}
+
 int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
         const std::string& solver, bus::Signals& signals) {
-  const std::string name = bus::InstanceName(opt, "phase1");
-  bus::BusOptions bo = opt.bus;
-  bo.name = "stance/" + name;
-  bus::Bus dds(bo);
+  bus::Bus dds(bus::ParticipantOptions(opt, "phase1"));
   bus::StageReporter report(dds, bus::Stage::kPhase1, opt);
-  auto& n = report.counters();
-  bus::Writer<msg::ContactSolution> out =
-      dds.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic, opt.strength);
-  bus::Republisher<msg::ContactSolution> again(dds, out, bus::kPhase1Topic,
-                                                bus::Stage::kPhase1, opt);
+  bus::StageOutput<msg::ContactSolution> out(dds, report, bus::kPhase1Topic, bus::Stage::kPhase1,
+                                             opt);
+  bus::StageInput input(report.counters(), "contact_problem", bus::Stage::kEstimator);
 
   contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
 #if STANCE_WITH_REFERENCE
@@ -48,26 +63,14 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
 #endif
   contact::ContactProblem problem;
   contact::Phase1Result result;
-  msg::ContactSolution solution;
-  bus::TickGate ticks;
-  bus::RepeatFilter repeats(bus::Stage::kEstimator);
 
   auto reader = bus::MakeStageInput<msg::ContactProblem>(
       dds,
       [&](const msg::ContactProblem& in, std::int64_t taken_ns) {
-        n.inputs.fetch_add(1, std::memory_order_relaxed);
+        // Stale, far ahead, or a re-send of the problem just solved: dropped.
+        if (!input.Take(in.header(), taken_ns)) return;
         const std::uint64_t tick = in.header().tick();
-        // An older tick than one already solved, or one far ahead: dropped.
-        if (!bus::AdmitTick(ticks, tick, n, "contact_problem")) return;
-        if (repeats.IsRepeat(in.header())) {  // a re-send of the problem just solved
-          n.repeats.fetch_add(1, std::memory_order_relaxed);
-          return;
-        }
-        bus::LogInputSwitch(repeats, in.header(), taken_ns);
-        n.last_tick.store(tick, std::memory_order_relaxed);
-        solution.header(in.header());
-        bus::StampReceived(solution.header(), bus::Stage::kPhase1, taken_ns,
-                           static_cast<std::uint32_t>(opt.strength));
+        msg::ContactSolution& solution = out.Begin(in.header(), taken_ns);
         const bus::ConvertError bad =
             in.status() == 0 ? bus::FromMessage(in, problem) : "estimator reported a bad state";
         if (!bus::Ok(bad)) {
@@ -85,27 +88,10 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
             if (in.contact_set_changed() != 0) workspace.ResetWarmStart();
             contact::Phase1Solver::Solve(problem, params, workspace, result);
           }
-          if (result.lcp_form != params.lcp_form) {
-            bus::Log(bus::LogLevel::kInfo, "tick %llu: factored LCP %s, solved in the dense form",
-                     static_cast<unsigned long long>(tick), lcp::ToString(result.factored_failure));
-          }
-          if (result.status == contact::PhaseStatus::kBadInput) {
-            // Well-formed bytes, impossible problem (M not symmetric, μ < 0, ...).
-            const std::string why = contact::Validate(problem);
-            report.Rejected(why.empty() ? "problem: beyond the workspace's sizes" : why.c_str(),
-                            tick);
-          } else if (result.status != contact::PhaseStatus::kSolved) {
-            n.failures.fetch_add(1, std::memory_order_relaxed);
-            bus::Log(bus::LogLevel::kWarn, "tick %llu: Phase I %s (LCP %s, %d pivots)",
-                     static_cast<unsigned long long>(tick), contact::ToString(result.status),
-                     lcp::ToString(result.lcp.status), result.lcp.pivots);
-          }
+          Check(problem, params, result, tick, report);
         }
         bus::ToMessage(result, solution);
-        const std::int64_t sent = bus::StampPublished(solution.header(), bus::Stage::kPhase1);
-        if (out.Write(solution)) n.outputs.fetch_add(1, std::memory_order_relaxed);
-        again.Sent(solution);
-        report.AddCompute(1e-3 * static_cast<double>(sent - taken_ns));
+        out.Publish();
       },
       bus::TopicOf<msg::ContactProblem>::kDefaultTopic, bus::Stage::kEstimator, opt);
 
@@ -113,7 +99,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase1Parameters& params,
            "ready on domain %d (%s), strength %d, solver %s (%s LCP, %s objective)", opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength, solver.c_str(),
            contact::ToString(params.lcp_form), contact::ToString(params.objective));
-  return bus::ServeStage(signals, dds, report, [&] { return out.downstream(); }, again);
+  return bus::ServeStage(signals, dds, report, out);
 }
 
 }  // namespace
@@ -124,9 +110,7 @@ int main(int argc, char** argv) {
       "stance-phase1: Phase I of the contact solve (Lemke on the maximum-dissipation QP).\n"
       "Subscribes stance/contact_problem, publishes stance/phase1_solution."};
   bus::NodeOptions opt;
-  opt.bus.identity = "phase1";  // --security: its certificate and permissions
-  bus::AddNodeOptions(app, opt);
-  bus::AddRepublishOption(app, opt);
+  bus::AddStageOptions(app, opt, "phase1");
   contact::Phase1Parameters params;
   app.add_flag("!--no-warm-start", params.warm_start, "Solve every tick from scratch");
   app.add_flag("!--no-normal-limit", params.limit_normal_impulse,

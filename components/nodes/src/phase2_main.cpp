@@ -5,9 +5,10 @@
 // (and on different Fast DDS threads). They are paired by tick number: a
 // problem waits for its Phase I solution and vice versa; an input of an
 // older tick than the newest taken on either topic (or one far ahead of it,
-// bus::TickGate) is stale and dropped; a held input overtaken by a newer tick
-// on the other topic could not be paired (mismatched).
-// Both are counted and reported, never mixed.
+// bus::TickGate) is stale and dropped; a held input replaced on its topic, or
+// overtaken by a newer tick on the other, could not be paired (mismatched;
+// bus::TickJoin). Both are counted and reported, never mixed.
+#include <cstddef>
 #include <mutex>
 
 #include "stance/bus/convert.hpp"
@@ -18,88 +19,53 @@ namespace {
 
 using namespace stance;
 
+// Slots of the join: both lead (either may come first).
+constexpr std::size_t kProblem = 0, kPhase1 = 1;
+
 class Phase2Stage {
  public:
   Phase2Stage(bus::Bus& dds, const bus::NodeOptions& opt, const contact::Phase2Parameters& params)
-      : opt_(opt),
-        params_(params),
+      : params_(params),
         report_(dds, bus::Stage::kPhase2, opt),
-        out_(dds.MakeWriter<msg::ContactSolution>(bus::kPhase2Topic, opt.strength)),
-        again_(dds, out_, bus::kPhase2Topic, bus::Stage::kPhase2, opt),
+        out_(dds, report_, bus::kPhase2Topic, bus::Stage::kPhase2, opt),
         workspace_(msg::MAX_DOF, msg::MAX_CONTACTS) {}
 
   bus::StageReporter& report() { return report_; }
-  int matched() const { return out_.downstream(); }
-  bus::Republisher<msg::ContactSolution>& again() { return again_; }
+  bus::StageOutput<msg::ContactSolution>& out() { return out_; }
 
   void OnProblem(const msg::ContactProblem& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const std::uint64_t tick = in.header().tick();
-    if (!Admit(in.header(), taken_ns, have_problem_, problem_tick_, problem_repeats_)) return;
-    have_problem_ = false;
-    problem_status_ = in.status() == 0 ? bus::FromMessage(in, problem_) : "estimator reported a bad state";
+    if (!problems_.Take(join_, kProblem, in.header(), taken_ns)) return;
+    problem_status_ =
+        in.status() == 0 ? bus::FromMessage(in, problem_) : "estimator reported a bad state";
     reset_warm_start_ = reset_warm_start_ || in.contact_set_changed() != 0;
-    problem_tick_ = tick;
-    problem_taken_ns_ = taken_ns;
-    have_problem_ = true;
-    Pair(tick, have_phase1_, phase1_tick_);
+    Put(kProblem, in.header().tick(), taken_ns);
   }
 
   void OnPhase1(const msg::ContactSolution& in, std::int64_t taken_ns) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const std::uint64_t tick = in.header().tick();
-    if (!Admit(in.header(), taken_ns, have_phase1_, phase1_tick_, phase1_repeats_)) return;
+    if (!solutions_.Take(join_, kPhase1, in.header(), taken_ns)) return;
     phase1_header_ = in.header();
     phase1_status_ = bus::FromMessage(in, phase1_);
-    phase1_tick_ = tick;
-    phase1_taken_ns_ = taken_ns;
-    have_phase1_ = true;
-    Pair(tick, have_problem_, problem_tick_);
+    Put(kPhase1, in.header().tick(), taken_ns);
   }
 
  private:
-  // An input of either kind (mutex held): counted; false (dropped) when older
-  // than the newest tick taken on either side, or far ahead of it (TickGate),
-  // or a re-send of the last input taken on its side (repeat). One of another tick held on the same side is replaced
-  // by it (mismatched). An input from another upstream instance than the
-  // last one is logged (LogInputSwitch).
-  bool Admit(const msg::TickHeader& header, std::int64_t taken_ns, bool have_same_side,
-             std::uint64_t same_side_tick, bus::RepeatFilter& repeats) {
-    const std::uint64_t tick = header.tick();
-    auto& n = report_.counters();
-    n.inputs.fetch_add(1, std::memory_order_relaxed);
-    if (!bus::AdmitTick(ticks_, tick, n, "phase2 inputs")) return false;
-    if (repeats.IsRepeat(header)) {
-      n.repeats.fetch_add(1, std::memory_order_relaxed);
-      return false;
-    }
-    bus::LogInputSwitch(repeats, header, taken_ns);
-    if (have_same_side && same_side_tick != tick) n.mismatched.fetch_add(1, std::memory_order_relaxed);
-    return true;
-  }
-
-  // One side now holds `tick` (mutex held): solve when the other side holds
-  // the same tick; an older input held on the other side was overtaken and
-  // will never be paired (mismatched, dropped).
-  void Pair(std::uint64_t tick, bool& have_other, std::uint64_t other_tick) {
-    if (!have_other) return;
-    if (other_tick == tick) {
-      Solve();
-    } else if (other_tick < tick) {
-      report_.counters().mismatched.fetch_add(1, std::memory_order_relaxed);
-      have_other = false;
-    }
+  // One side now holds `tick` (mutex held): an input it replaced, or one of
+  // an older tick it overtook on the other side, is mismatched; both sides
+  // holding the tick are solved.
+  void Put(std::size_t slot, std::uint64_t tick, std::int64_t taken_ns) {
+    const int unpaired = join_.Put(slot, tick, taken_ns).count();
+    if (unpaired > 0) report_.counters().mismatched.fetch_add(unpaired, std::memory_order_relaxed);
+    if (join_.Complete()) Solve();
   }
 
   // Both inputs of one tick are here (mutex held).
   void Solve() {
     auto& n = report_.counters();
-    const std::uint64_t tick = phase1_tick_;
+    const std::uint64_t tick = join_.tick();
     // The latest of the two arrivals is when this stage could start.
-    const std::int64_t taken = std::max(problem_taken_ns_, phase1_taken_ns_);
-    solution_.header(phase1_header_);
-    bus::StampReceived(solution_.header(), bus::Stage::kPhase2, taken,
-                       static_cast<std::uint32_t>(opt_.strength));
+    msg::ContactSolution& solution = out_.Begin(phase1_header_, join_.LatestTaken());
     if (!bus::Ok(problem_status_) || !bus::Ok(phase1_status_)) {
       result_.status = contact::PhaseStatus::kBadInput;
       result_.failure = contact::PhaseStatus::kBadInput;
@@ -119,41 +85,30 @@ class Phase2Stage {
         n.failures.fetch_add(1, std::memory_order_relaxed);
       }
     }
-    bus::ToMessage(result_, solution_);
-    const std::int64_t sent = bus::StampPublished(solution_.header(), bus::Stage::kPhase2);
-    if (out_.Write(solution_)) n.outputs.fetch_add(1, std::memory_order_relaxed);
-    again_.Sent(solution_);
-    report_.AddCompute(1e-3 * static_cast<double>(sent - taken));
-    n.last_tick.store(tick, std::memory_order_relaxed);
-    have_problem_ = have_phase1_ = false;
+    bus::ToMessage(result_, solution);
+    out_.Publish();
+    join_.Consume();
   }
 
-  bus::NodeOptions opt_;
   contact::Phase2Parameters params_;
   bus::StageReporter report_;
-  bus::Writer<msg::ContactSolution> out_;
-  bus::Republisher<msg::ContactSolution> again_;
-  bus::RepeatFilter problem_repeats_{bus::Stage::kEstimator};
-  bus::RepeatFilter phase1_repeats_{bus::Stage::kPhase1};
+  bus::StageOutput<msg::ContactSolution> out_;
   std::mutex mutex_;
+  bus::TickJoin<2> join_;  // both inputs: one tick sequence
+  bus::StageInput problems_{report_.counters(), "phase2 inputs", bus::Stage::kEstimator};
+  bus::StageInput solutions_{report_.counters(), "phase2 inputs", bus::Stage::kPhase1};
   contact::Phase2Workspace workspace_;
   contact::ContactProblem problem_;
   contact::Phase1Result phase1_;
   contact::Phase2Result result_;
   msg::TickHeader phase1_header_;
-  msg::ContactSolution solution_;
   bus::ConvertError problem_status_ = nullptr, phase1_status_ = nullptr;
-  bool have_problem_ = false, have_phase1_ = false, reset_warm_start_ = true;
-  std::uint64_t problem_tick_ = 0, phase1_tick_ = 0;
-  bus::TickGate ticks_;  // both inputs: one tick sequence
-  std::int64_t problem_taken_ns_ = 0, phase1_taken_ns_ = 0;
+  bool reset_warm_start_ = true;
 };
 
 int Run(const bus::NodeOptions& opt, const contact::Phase2Parameters& params,
         bus::Signals& signals) {
-  bus::BusOptions bo = opt.bus;
-  bo.name = "stance/" + bus::InstanceName(opt, "phase2");
-  bus::Bus dds(bo);
+  bus::Bus dds(bus::ParticipantOptions(opt, "phase2"));
   Phase2Stage stage(dds, opt, params);
   auto problems = bus::MakeStageInput<msg::ContactProblem>(
       dds, [&](const msg::ContactProblem& m, std::int64_t t) { stage.OnProblem(m, t); },
@@ -163,8 +118,7 @@ int Run(const bus::NodeOptions& opt, const contact::Phase2Parameters& params,
       bus::kPhase1Topic, bus::Stage::kPhase1, opt);
   bus::Log(bus::LogLevel::kInfo, "ready on domain %d (%s), strength %d, method %s", opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength, contact::ToString(params.method));
-  return bus::ServeStage(signals, dds, stage.report(), [&] { return stage.matched(); },
-                         stage.again());
+  return bus::ServeStage(signals, dds, stage.report(), stage.out());
 }
 
 }  // namespace
@@ -176,9 +130,7 @@ int main(int argc, char** argv) {
       "Phase I's objective). Subscribes stance/contact_problem and stance/phase1_solution,\n"
       "publishes stance/phase2_solution."};
   bus::NodeOptions opt;
-  opt.bus.identity = "phase2";  // --security: its certificate and permissions
-  bus::AddNodeOptions(app, opt);
-  bus::AddRepublishOption(app, opt);
+  bus::AddStageOptions(app, opt, "phase2");
   contact::Phase2Parameters params;
   app.add_option("--method", params.method,
                  "newton (semismooth Newton on the generator form's dual, O(n) per iteration) or "

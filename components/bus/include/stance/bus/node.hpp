@@ -98,19 +98,6 @@ int ServeStage(Signals& signals, Bus& dds, StageReporter& report, StageOutput<Ms
   return kExitOk;
 }
 
-/// The end of a one-output stage's main() with its own writer and
-/// Republisher (until the nodes use StageOutput).
-template <class Msg>
-int ServeStage(Signals& signals, Bus& dds, StageReporter& report,
-               const std::function<int()>& output_matched, Republisher<Msg>& again) {
-  ServeUntilStopped(signals, report, output_matched, PollOf(again));
-  dds.Stop();
-  report.Publish();
-  LogResends(again);
-  Log(LogLevel::kInfo, "stopped: %s", report.Json().c_str());
-  return kExitOk;
-}
-
 /// Runs `body` and maps exceptions to exit codes (InputError and CLI errors
 /// 2, BusError 3, anything else 1), logging the message.
 int RunGuarded(const std::function<int()>& body);

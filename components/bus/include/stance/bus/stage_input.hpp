@@ -30,10 +30,6 @@ namespace stance::bus {
 void LogInputSwitch(const RepeatFilter& repeats, const msg::TickHeader& header,
                     std::int64_t taken_ns);
 
-/// TickGate on one input of a stage, as StageInput::Take admits a tick (the
-/// nodes' own scaffolding, until they use StageInput).
-bool AdmitTick(TickGate& gate, std::uint64_t tick, StageCounters& counters, const char* input);
-
 /// The first steps of an input's callback, in this order: counted in
 /// `inputs`; its tick admitted (a TickGate of its own, or its slot of the
 /// stage's TickJoin): stale counted in `stale`, a jump in `tick_jumps` (the
