@@ -41,6 +41,9 @@ constexpr std::int64_t kLivelinessNs = 2'000'000;
 constexpr std::uint32_t kPhaseSolved = 0;
 constexpr std::uint32_t kPhaseNone = 99;
 constexpr std::uint32_t kReasonPhase1Failed = 4;
+/// JointCommand.mode and .reason (idl/stance.idl): safe mode for want of inputs.
+constexpr std::uint32_t kModeSafe = 2;
+constexpr std::uint32_t kReasonInputsStale = 3;
 
 timespec ToTimespec(std::int64_t ns) {
   timespec ts;
@@ -527,6 +530,7 @@ void SimNode::Impl::Describe(SimSummary& sum) const {
 bool SimNode::Impl::AwaitController(std::int64_t run_start, const std::function<bool()>& stop,
                                     bool* stopped) {
   bool started = false;
+  long safe_answers = 0;  // commands 0 in safe mode for want of inputs
   const std::int64_t resend_ns = static_cast<std::int64_t>(options.start_resend_ms * 1e6);
   const std::int64_t give_up = run_start + static_cast<std::int64_t>(options.start_timeout * 1e9);
   std::unique_lock<std::mutex> lock(inbox->mutex);
@@ -539,6 +543,27 @@ bool SimNode::Impl::AwaitController(std::int64_t run_start, const std::function<
     lock.lock();
     const std::int64_t until = std::min(give_up, bus::NowNs() + resend_ns);
     started = Wait(lock, until, stop, stopped);
+    if (started && inbox->slot.mode() == kModeSafe && inbox->slot.reason() == kReasonInputsStale &&
+        until < give_up) {
+      // Command 0 in safe mode for want of inputs: actuation has the state,
+      // but not yet the chain (at start-up, and with DDS Security, readers
+      // match one by one; a secured set ran its first 19 ticks in safe mode).
+      // Not the controller yet: state 0 again at the next re-send, until a
+      // command with the chain's solutions comes (or the start timeout,
+      // when this one is taken).
+      if (safe_answers++ == 0) {
+        bus::Log(bus::LogLevel::kInfo,
+                 "command 0 came in safe mode (inputs stale): not every controller stage has "
+                 "the state yet; state 0 again every %g ms",
+                 options.start_resend_ms);
+      }
+      inbox->have = false;
+      started = false;
+      lock.unlock();
+      SleepUntil(until);
+      lock.lock();
+      continue;
+    }
     if (!started && bus::NowNs() >= give_up) break;
   }
   return started;

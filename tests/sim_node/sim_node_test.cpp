@@ -256,6 +256,36 @@ TEST(SimNodeLockstep, ModesAndSolverFailuresAreCounted) {
   EXPECT_EQ(run.row(12).reason, 3);
 }
 
+TEST(SimNodeLockstep, CommandZeroInSafeModeForWantOfInputsIsNotTheControllerYet) {
+  // At start-up actuation may answer state 0 before the chain has it (safe
+  // mode, inputs stale): the simulator sends state 0 again until a command
+  // with the chain's solutions comes, and starts with that one.
+  std::atomic<int> answers_to_zero{0};
+  Rig run(83, 0.05, Options(), Torques::kPd, [&](std::uint64_t tick, Answer& a) {
+    if (tick == 0 && answers_to_zero.fetch_add(1) < 3) a.mode = 2, a.reason = 3, a.phase1_status = 99;
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 50) << s.reason;
+  EXPECT_EQ(s.safe_ticks, 0);
+  EXPECT_EQ(run.row(0).mode, 0);
+  EXPECT_GE(answers_to_zero.load(), 4);
+  EXPECT_GE(s.startup_s, 3 * 0.9e-3 * SimNodeOptions().start_resend_ms)
+      << "state 0 again at the re-send period";
+}
+
+TEST(SimNodeLockstep, OnlySafeAnswersToStateZeroStartTheRunAtTheStartTimeout) {
+  SimNodeOptions o = Options();
+  o.start_timeout = 0.3;
+  Rig run(84, 0.05, o, Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick == 0) a.mode = 2, a.reason = 3, a.phase1_status = 99;
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 50) << s.reason;
+  EXPECT_EQ(run.row(0).mode, 2);
+  EXPECT_GE(s.startup_s, 0.25);
+  EXPECT_LT(s.startup_s, 1.0);
+}
+
 TEST(SimNodeLockstep, ControllerLostEndsTheRun) {
   SimNodeOptions o = Options();
   o.command_timeout_ms = 5;
