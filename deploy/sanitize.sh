@@ -46,7 +46,9 @@ run_mode() {
       sanitizers=address,undefined
       build="${STANCE_ASAN_BUILD_DIR:-$here/build-asan}"
       targets=(stance-unit-tests stance-cli-tests)
-      exclude='integration'
+      # package.install_and_consume installs the whole tree, which is not
+      # built here (only the unit and CLI tests are).
+      exclude='integration|package'
       exclude_names='^interop[.]' ;;
     tsan)
       sanitizers=thread
@@ -55,7 +57,7 @@ run_mode() {
       # Only these binaries are built here: the other GoogleTest binaries show
       # up in ctest as <target>_NOT_BUILT and are left out by name, as are the
       # CLI, interop and integration tests.
-      exclude='integration|cli'
+      exclude='integration|cli|package'
       exclude_names='^interop[.]|_NOT_BUILT$' ;;
   esac
   local logs="$build/sanitizer-logs"
