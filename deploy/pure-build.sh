@@ -7,6 +7,10 @@
 # Prints one JSON line at the end; exit 0 only when all of it passed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
+case "${1:-}" in
+  -h|--help) sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  -*) echo "pure-build.sh: unknown option $1 (usage: deploy/pure-build.sh [BUILD_DIR])" >&2; exit 2 ;;
+esac
 build=${1:-$here/build-pure}
 log() { echo "pure-build.sh: $*" >&2; }
 mkdir -p "$build"
