@@ -164,6 +164,11 @@ TEST(MotionCommandInput, HandsTheTickTheNewestValidCommandAndCountsTheRest) {
   EXPECT_EQ(taken->gait, Gait::kTrot);
   EXPECT_EQ(taken->forward_speed, 0.2);
   EXPECT_EQ(walk.Take(), nullptr) << "nothing new: the command in force stays";
+  // The standing stage's reader may match the writer later than the walking
+  // one (seen under TSan): wait until it had command 1 too, so that command 2
+  // does not replace it in the topic's last-sample history before it reads it.
+  ASSERT_TRUE(WaitFor([&] { return stand.Counts().find("ignored 1") != std::string::npos; }, 5.0))
+      << stand.Counts();
   m.forward_speed(std::numeric_limits<double>::quiet_NaN());
   m.sequence_number(2);
   ASSERT_TRUE(writer.Write(m));
