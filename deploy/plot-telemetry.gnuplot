@@ -1,5 +1,5 @@
 # Plots a stance-sim telemetry CSV (docs/sim-node.md) into a PNG, two panels:
-#   top     the applied joint torques tau_0 .. tau_{nq-1} against simulated time;
+#   top     the applied joint torques (tau_<joint>, named by joint) against simulated time;
 #   bottom  each stage's compute time and the simulator's state-to-command
 #           latency per tick [us], log scale.
 #
@@ -25,10 +25,10 @@ set datafile missing "nan"
 set datafile columnheaders  # the first line names the columns
 
 # Columns: tick, t, base_z, height_error, tilt_deg, mode, reason, command,
-# 10 latency columns (9..18), then tau_0 .. tau_{nq-1} from column 19.
+# 10 latency columns (9..18), then the nq tau_<joint> columns from column 19.
 # "every ::1" leaves out tick 0: its latency is the startup discovery.
 stats file using 2 nooutput
-ncol = STATS_columns
+ncol = STATS_columns  # the last two are base_x, base_y
 first_tau = 19
 t_end = STATS_max
 
@@ -40,7 +40,7 @@ set key outside right top noenhanced
 set title "Applied joint torques"
 set xlabel "simulated time [s]"
 set ylabel "tau [N m]"
-plot for [i=first_tau:ncol] file using 2:i every ::1 with lines lw 1 title columnhead(i)
+plot for [i=first_tau:ncol-2] file using 2:i every ::1 with lines lw 1 title columnhead(i)
 
 set title "Per-stage compute time and state-to-command latency (per tick)"
 set ylabel "[us]"

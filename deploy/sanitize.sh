@@ -9,7 +9,8 @@
 #         not the launched sets (labels integration, interop), which the
 #         normal tree runs.
 #   tsan  TSan (${STANCE_TSAN_BUILD_DIR:-<repo>/build-tsan}): the bus tests
-#         (tests/bus: DDS in one process, failover QoS, conversions).
+#         (tests/bus: DDS in one process, failover QoS, conversions) and the
+#         stages' libraries on the bus (tests/nodes: threads and DDS).
 #   all   both (the default).
 #
 # An undefined-behaviour report, an ASan or LSan error and a TSan warning each
@@ -53,7 +54,7 @@ run_mode() {
     tsan)
       sanitizers=thread
       build="${STANCE_TSAN_BUILD_DIR:-$here/build-tsan}"
-      targets=(stance_bus_convert_test stance_bus_dds_test stance_bus_failover_test)
+      targets=(stance_bus_convert_test stance_bus_dds_test stance_bus_failover_test stance_actuation_node_test stance_estimator_node_test)
       # Only these binaries are built here: the other GoogleTest binaries show
       # up in ctest as <target>_NOT_BUILT and are left out by name, as are the
       # CLI, interop and integration tests.

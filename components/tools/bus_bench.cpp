@@ -25,6 +25,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/bus.hpp"
 #include "stance/bus/latency_window.hpp"
 #include "stance/bus/node.hpp"
@@ -142,10 +143,10 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode, "process: echo in a child process; inproc: in this process")
       ->check(CLI::IsMember({"process", "inproc"}))
       ->capture_default_str();
-  app.add_option("--count", count, "round trips measured")->check(CLI::PositiveNumber)
+  app.add_option("--count", count, "round trips measured")->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--period-ms", period_ms, "time between pings (1 ms: a 1 kHz loop)")
-      ->check(CLI::PositiveNumber)
+      ->check(stance::cli::Positive())
       ->capture_default_str();
   std::string security;
   app.add_option("--security", security,

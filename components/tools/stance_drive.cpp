@@ -25,6 +25,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/bus.hpp"
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
@@ -200,7 +201,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--height", d.command.base_height,
                  "Base height above the ground [m]; 0: the robot's nominal height")
-      ->check(CLI::NonNegativeNumber)
+      ->check(stance::cli::NonNegative())
       ->capture_default_str();
   app.add_option("--rate", d.rate, "Commands per second [Hz]")
       ->check(CLI::Range(0.1, 1000.0))
@@ -208,7 +209,7 @@ int main(int argc, char** argv) {
   app.add_option("--duration", d.duration,
                  "Send for this long [s, wall clock], then stop (default: until SIGINT/SIGTERM); "
                  "with --once: how long to wait for a reader (default 5 s)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stance::cli::NonNegative());
   app.add_flag("--once", d.once,
                "Send one command, once a reader matched, and exit (no stop; an estimator with a "
                "--command-timeout stops the walk that long after it: give it --command-timeout 0)");

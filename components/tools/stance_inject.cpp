@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/bus.hpp"
 #include "stance/bus/node.hpp"
 
@@ -208,15 +209,15 @@ int main(int argc, char** argv) {
       "(10¹² ahead), burst (--burst copies a tick), and for contact_problem also asymmetric "
       "(M), indefinite (M), mu (< 0)";
   app.add_option("--kind", o.kinds, kind_help)->required()->check(CLI::IsMember(KindNames()));
-  app.add_option("--seconds", o.seconds, "How long to inject [s]")->check(CLI::PositiveNumber)
+  app.add_option("--seconds", o.seconds, "How long to inject [s]")->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--after", o.after, "Wait this long after the template before injecting [s]")
-      ->check(CLI::NonNegativeNumber)
+      ->check(stance::cli::NonNegative())
       ->capture_default_str();
   app.add_option("--wait", o.wait, "Give up when no template and tick came within this [s]")
-      ->check(CLI::PositiveNumber)
+      ->check(stance::cli::Positive())
       ->capture_default_str();
-  app.add_option("--burst", o.burst, "Copies a tick for --kind burst")->check(CLI::PositiveNumber)
+  app.add_option("--burst", o.burst, "Copies a tick for --kind burst")->check(stance::cli::Positive())
       ->capture_default_str();
   return bus::RunNode(app, argc, argv, node, "inject", [&]() -> int {
     if (o.topic.rfind("stance/", 0) != 0) o.topic = "stance/" + o.topic;

@@ -30,6 +30,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/bus.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/bus/stamps.hpp"
@@ -76,10 +77,10 @@ int ParseCommandLine(int argc, char** argv, IntruderOptions& o) {
   o.node.bus.identity = "observer";
   bus::AddNodeOptions(app, o.node);
   app.add_option("--seconds", o.seconds, "How long to try [s]")
-      ->check(CLI::PositiveNumber)
+      ->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--torque", o.torque, "Torque of every command, alternating sign by joint [N·m]")
-      ->check(CLI::NonNegativeNumber)
+      ->check(stance::cli::NonNegative())
       ->capture_default_str();
   app.add_option("--blind-hz", o.blind_hz, "Blind commands per second (ticks 0, 1, 2, ...; 0: none)")
       ->check(CLI::Range(0.0, 10000.0))

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/contact/contact_json.hpp"
 #include "stance/contact/phase1.hpp"
 #include "stance/contact/phase2.hpp"
@@ -118,7 +119,7 @@ int ParseCommandLine(int argc, char** argv, PaperOptions& o) {
                  "tracking (stance's default; default for three_legs, whose base must shift)")
       ->check(CLI::IsMember(contact::Phase1ObjectiveNames()));
   app.add_option("--duration", o.duration, "Override the scenario's duration [s]")
-      ->check(CLI::PositiveNumber);
+      ->check(stance::cli::Positive());
   app.add_option("--ticks", o.ticks_path,
                  "Write one CSV row per tick: t, contacts, contact_set_changed, dtau_norm "
                  "(‖τ_k − τ_k−1‖ / h over all joints [N·m/s]), phase1_us, phase2_us, "

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/contact/contact_json.hpp"
 #include "stance/lcp/lcp_text.hpp"
 
@@ -103,11 +104,11 @@ int main(int argc, char** argv) {
   int max_pivots = 0;
   auto* lcp_cmd = app.add_subcommand("lcp", "solve w = Mz + q, z >= 0, w >= 0, z'w = 0 from a plain-text file");
   lcp_cmd->add_option("FILE", path, "LCP file: '#' comments, n, n rows of M, one line q")->required();
-  lcp_cmd->add_option("--repeat", repeat, "solve N times and report min/median/max seconds")->check(CLI::PositiveNumber);
-  lcp_cmd->add_option("--max-pivots", max_pivots, "pivot cap (default 20 n + 100)")->check(CLI::PositiveNumber);
+  lcp_cmd->add_option("--repeat", repeat, "solve N times and report min/median/max seconds")->check(stance::cli::Positive());
+  lcp_cmd->add_option("--max-pivots", max_pivots, "pivot cap (default 20 n + 100)")->check(stance::cli::Positive());
   auto* contact_cmd = app.add_subcommand("contact", "solve Phase I and Phase II for a contact problem in JSON");
   contact_cmd->add_option("FILE", path, "contact problem file (docs/contact-json.md)")->required();
-  contact_cmd->add_option("--repeat", repeat, "solve N times and report min/median/max seconds")->check(CLI::PositiveNumber);
+  contact_cmd->add_option("--repeat", repeat, "solve N times and report min/median/max seconds")->check(stance::cli::Positive());
   contact::Phase1LcpForm form = contact::Phase1LcpForm::kFactored;
   contact_cmd->add_option("--lcp-form", form,
                           "Phase I's LCP: factored (pyramid generators, rank <= 14) or dense (the "

@@ -37,6 +37,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/bus.hpp"
 #include "stance/bus/latency_window.hpp"
 #include "stance/bus/msg_json.hpp"
@@ -103,6 +104,21 @@ bool WithTopic(const std::string& topic, F&& f) {
     return false;
   }
   return true;
+}
+
+/// A topic named without its "stance/" prefix (joint_command) is that
+/// stance topic; any other name is kept, and checked by CheckTopic.
+CLI::Validator ShortTopicNames() {
+  return CLI::Validator(
+      [](std::string& name) {
+        if (name.find('/') == std::string::npos) {
+          for (const auto& t : AllTopics()) {
+            if (t == "stance/" + name) name = t;
+          }
+        }
+        return std::string();
+      },
+      "");
 }
 
 void CheckTopic(const std::string& topic) {
@@ -554,7 +570,9 @@ int main(int argc, char** argv) {
   auto* echo = app.add_subcommand("echo", "print the samples of a topic as JSON lines");
   std::string echo_topic;
   long count = 0;
-  echo->add_option("topic", echo_topic, "e.g. stance/joint_command")->required();
+  echo->add_option("topic", echo_topic, "e.g. stance/joint_command (or joint_command)")
+      ->required()
+      ->transform(ShortTopicNames());
   echo->add_option("--count", count, "stop after this many samples (0: no limit)");
   echo->add_option("--seconds", seconds, "stop after this long");
 
@@ -565,7 +583,7 @@ int main(int argc, char** argv) {
 
   auto* latency = app.add_subcommand("latency", "live per-stage and per-hop latency table from the stamps");
   std::size_t window = 1000;
-  latency->add_option("--window", window, "commands in the window")->check(CLI::PositiveNumber)->capture_default_str();
+  latency->add_option("--window", window, "commands in the window")->check(stance::cli::Positive())->capture_default_str();
   latency->add_option("--seconds", seconds, "stop after this long");
   latency->add_flag("--json", as_json, "JSON lines instead of a table");
 
@@ -573,7 +591,8 @@ int main(int argc, char** argv) {
   std::string record_out;
   std::vector<std::string> record_topics;
   record->add_option("--out", record_out, "the recording")->required();
-  record->add_option("--topic", record_topics, "a topic to record (default: the five control topics)");
+  record->add_option("--topic", record_topics, "a topic to record (default: the five control topics)")
+      ->transform(ShortTopicNames());
   record->add_option("--seconds", seconds, "stop after this long");
   record->add_option("--count", count, "stop after this many samples");
 
@@ -581,7 +600,9 @@ int main(int argc, char** argv) {
   std::string replay_file, expect, replay_out;
   double timeout_ms = 200.0;
   replay->add_option("file", replay_file, "a recording (stance-spy record)")->required()->check(CLI::ExistingFile);
-  replay->add_option("--expect", expect, "the stage's output topic, e.g. stance/phase1_solution")->required();
+  replay->add_option("--expect", expect, "the stage's output topic, e.g. stance/phase1_solution")
+      ->required()
+      ->transform(ShortTopicNames());
   replay->add_option("--out", replay_out, "the outputs and their latency, one JSON line per tick");
   replay->add_option("--timeout-ms", timeout_ms, "wait this long for each tick's output")->capture_default_str();
 

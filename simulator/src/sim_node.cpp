@@ -396,7 +396,8 @@ struct SimNode::Impl {
   void Describe(SimSummary& sum) const;
   /// Startup: publishes state 0 until command 0 comes (true), the start
   /// timeout passes or `stop` says so (*stopped).
-  bool AwaitController(std::int64_t run_start, const std::function<bool()>& stop, bool* stopped);
+  bool AwaitController(std::int64_t run_start, const std::function<bool()>& stop, bool* stopped,
+                       long* safe_answers);
   /// The summary of a run whose controller never answered tick 0.
   void EndWithoutController(bool stopped, SimSummary& sum);
   /// Lockstep under an RT policy: the share of each tick to idle (logged).
@@ -495,7 +496,7 @@ SimSummary SimNode::Impl::Run(const std::function<bool()>& stop) {
   const std::int64_t run_start = bus::NowNs();
 
   bool stopped = false;
-  const bool started = AwaitController(run_start, stop, &stopped);
+  const bool started = AwaitController(run_start, stop, &stopped, &sum.startup_safe_commands);
   const std::int64_t t_started = bus::NowNs();
   sum.startup_s = 1e-9 * static_cast<double>(t_started - run_start);
   if (!started) {
@@ -528,9 +529,8 @@ void SimNode::Impl::Describe(SimSummary& sum) const {
 }
 
 bool SimNode::Impl::AwaitController(std::int64_t run_start, const std::function<bool()>& stop,
-                                    bool* stopped) {
+                                    bool* stopped, long* safe_answers) {
   bool started = false;
-  long safe_answers = 0;  // commands 0 in safe mode for want of inputs
   const std::int64_t resend_ns = static_cast<std::int64_t>(options.start_resend_ms * 1e6);
   const std::int64_t give_up = run_start + static_cast<std::int64_t>(options.start_timeout * 1e9);
   std::unique_lock<std::mutex> lock(inbox->mutex);
@@ -551,7 +551,7 @@ bool SimNode::Impl::AwaitController(std::int64_t run_start, const std::function<
       // Not the controller yet: state 0 again at the next re-send, until a
       // command with the chain's solutions comes (or the start timeout,
       // when this one is taken).
-      if (safe_answers++ == 0) {
+      if ((*safe_answers)++ == 0) {
         bus::Log(bus::LogLevel::kInfo,
                  "command 0 came in safe mode (inputs stale): not every controller stage has "
                  "the state yet; state 0 again every %g ms",
@@ -906,7 +906,10 @@ void SimNode::Impl::WriteCsv(const std::string& path) const {
   if (f == nullptr) throw std::runtime_error(path + ": cannot write the telemetry file");
   std::fprintf(f, "tick,t,base_z,height_error,tilt_deg,mode,reason,command");
   for (int m = 0; m < kMetricCount; ++m) std::fprintf(f, ",%s_us", MetricName(m));
-  for (Index j = 0; j < nq; ++j) std::fprintf(f, ",tau_%ld", static_cast<long>(j));
+  // tau_<joint name>: the plot's legend names the joints (model joint order).
+  for (Index j = 0; j < nq; ++j) {
+    std::fprintf(f, ",tau_%s", setup.model.joint_names()[static_cast<std::size_t>(j)].c_str());
+  }
   std::fprintf(f, ",base_x,base_y\n");  // last, so the plots' column numbers hold
   std::lock_guard<std::mutex> lock(inbox->mutex);
   for (long i = 0; i < rows_used; ++i) {
@@ -995,6 +998,7 @@ std::string ToJson(const SimSummary& s) {
   j["late_applied"] = s.late_applied;
   j["stale_commands"] = s.stale_commands;
   j["duplicate_commands"] = s.duplicate_commands;
+  j["startup_safe_commands"] = s.startup_safe_commands;
   j["rejected_commands"] = s.rejected_commands;
   j["max_consecutive_missed"] = s.max_consecutive_missed;
   j["state_resends"] = s.state_resends;

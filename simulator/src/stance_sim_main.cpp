@@ -23,6 +23,7 @@
 #include <string>
 #include <thread>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/bus.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/sim/sim_node.hpp"
@@ -104,22 +105,22 @@ void AddSimOptions(CLI::App& app, SimCommandLine& c) {
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
   app.add_option("--duration", c.duration, "Simulated time [s] (default: the robot config's)")
-      ->check(CLI::PositiveNumber);
+      ->check(stance::cli::Positive());
   app.add_option("--motion", c.motion,
                  "Override the config's desired motion: stand, sway, crawl or trot (the walking "
                  "criteria judge a walk)")
       ->check(CLI::IsMember(stance::config::MotionTypeNames()));
   app.add_option("--command-timeout-ms", c.options.command_timeout_ms,
                  "Lockstep: how long to wait for command k before stepping with zero torque")
-      ->check(CLI::PositiveNumber)
+      ->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--max-missed", c.options.max_missed,
                  "Consecutive missing commands after which the controller is lost (run ends)")
-      ->check(CLI::PositiveNumber)
+      ->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--start-timeout", c.options.start_timeout,
                  "Seconds to wait for the command of tick 0 (discovery of the whole chain)")
-      ->check(CLI::PositiveNumber)
+      ->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--lockstep-rt-pause", c.options.lockstep_rt_pause,
                  "Lockstep: idle this fraction of each tick's wall time before the next state; "

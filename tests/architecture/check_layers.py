@@ -14,10 +14,11 @@ INCLUDE_RE = re.compile(r'^\s*#\s*include\s+"stance/([a-z_]+)/', re.M)
 # Header folder (stance/<x>/) -> the libraries its headers belong to, when
 # more than stance_<x> (one folder, several libraries) ...
 HEADER_OWNERS = {"lcp": {"lcp", "lcp_text"}, "contact": {"contact", "contact_json"},
-                 "sim": {"sim", "sim_node"}}
+                 "sim": {"sim", "sim_node"}, "nodes": {"actuation_node", "estimator_node"}}
 # ... and which of them each such header is (the rest: stance_<x>'s).
 HEADER_FILE_OWNER = {"lcp/lcp_text.hpp": "lcp_text", "contact/contact_json.hpp": "contact_json",
-                     "sim/sim_node.hpp": "sim_node"}
+                     "sim/sim_node.hpp": "sim_node", "nodes/actuation_node.hpp": "actuation_node",
+                     "nodes/estimator_node.hpp": "estimator_node"}
 
 
 def short(target):

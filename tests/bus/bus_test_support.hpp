@@ -9,18 +9,11 @@
 #include <thread>
 
 #include "stance/bus/bus.hpp"
+#include "wait_for.hpp"
 
 namespace stance::bus::testing {
 
-template <class Predicate>
-bool WaitFor(Predicate done, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return done();
-}
+using stance::testing::WaitFor;
 
 /// The DDS domain of this test binary (each binary defines its own, so that
 /// binaries run side by side do not see each other).

@@ -49,6 +49,6 @@ check "every applied command came from actuation instance 10; no instance switch
 # Duplicates: actuation answers state 0 again when the simulator re-sends it
 # at start-up before command 0 arrived (a slow secured start); at most 2.
 check "the simulator received only actuation's commands (none rejected or stale; duplicates only start-up answers)" \
-  'S.get("commands_received") == 14000 + S.get("duplicate_commands", 99) and S.get("rejected_commands") == 0 and S.get("stale_commands") == 0 and S.get("duplicate_commands", 99) <= 2'
+  'S.get("commands_received") == 14000 + S.get("duplicate_commands", 99) + S.get("startup_safe_commands", 99) and S.get("rejected_commands") == 0 and S.get("stale_commands") == 0 and S.get("duplicate_commands", 99) <= 2'
 check "no safe or fallback ticks" 'S.get("safe_ticks") == 0 and S.get("fallback_ticks") == 0'
 it_finish

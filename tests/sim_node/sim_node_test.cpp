@@ -269,6 +269,8 @@ TEST(SimNodeLockstep, CommandZeroInSafeModeForWantOfInputsIsNotTheControllerYet)
   EXPECT_EQ(s.safe_ticks, 0);
   EXPECT_EQ(run.row(0).mode, 0);
   EXPECT_GE(answers_to_zero.load(), 4);
+  EXPECT_EQ(s.startup_safe_commands, 3) << "counted, not hidden";
+  EXPECT_EQ(s.commands_received, 50 + s.duplicate_commands + s.startup_safe_commands);
   EXPECT_GE(s.startup_s, 3 * 0.9e-3 * SimNodeOptions().start_resend_ms)
       << "state 0 again at the re-send period";
 }
@@ -363,11 +365,11 @@ TEST(SimNodeLockstep, TelemetryCsvAndSummaryJson) {
   EXPECT_EQ(header.rfind("tick,t,base_z,height_error,tilt_deg,mode,reason,command,"
                          "state_to_command_us,estimator_us,phase1_us,phase2_us,actuation_us,"
                          "hop_state_us,hop_problem_us,hop_phase1_us,hop_phase2_us,hop_command_us,"
-                         "tau_0,",
+                         "tau_LF_HAA,",
                          0),
             0u)
       << header;
-  EXPECT_NE(header.find(",tau_11,base_x,base_y"), std::string::npos);
+  EXPECT_NE(header.find(",tau_RH_KFE,base_x,base_y"), std::string::npos) << "joints by name";
   long lines = 0;
   std::string line, row10;
   while (std::getline(in, line)) {

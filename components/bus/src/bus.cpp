@@ -343,7 +343,9 @@ Bus::Bus(const BusOptions& options)
   dds::DomainParticipantQos pqos;
   if (factory->get_participant_qos_from_profile(options.transport, pqos) !=
       ReturnCode_t::RETCODE_OK) {
-    throw BusError(qos_file_ + ": no participant profile named '" + options.transport + "'");
+    throw BusInputError("--transport " + options.transport + ": " + qos_file_ +
+                        " has no participant profile named '" + options.transport +
+                        "' (stance's profiles files have shm and udp)");
   }
   pqos.name(options.name);
   if (options.domain < 0 || options.domain > 232) {

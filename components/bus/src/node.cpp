@@ -2,6 +2,8 @@
 // loop, exit codes.
 #include "stance/bus/node.hpp"
 
+#include "stance/core/cli_checks.hpp"
+
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -46,7 +48,7 @@ void AddRepublishOption(CLI::App& app, NodeOptions& o) {
                  "Re-send the last output once after this long without a newer one, so a "
                  "standby's output for the tick in flight gets through after a failover; must "
                  "exceed the QoS deadline (0: never; deploy/sets/local-failover.json uses 4.8)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(stance::cli::NonNegative())
       ->capture_default_str();
   app.add_flag("--republish-on-release", o.republish_on_release,
                "Also re-send it as soon as the output topic's readers release a silent owner "
@@ -171,6 +173,9 @@ int RunGuarded(const std::function<int()>& body) {
   try {
     return body();
   } catch (const InputError& e) {
+    Log(LogLevel::kError, "%s", e.what());
+    return kExitBadInput;
+  } catch (const BusInputError& e) {
     Log(LogLevel::kError, "%s", e.what());
     return kExitBadInput;
   } catch (const BusError& e) {

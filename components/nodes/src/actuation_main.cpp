@@ -1,27 +1,14 @@
 // stance-actuation: the last stage. Phase II's (or Phase I's) solution in,
-// JointCommand out, one per tick of the robot state.
-//
-// The tick is set by stance/robot_state (straight from the simulator). For
-// tick k the stage sends exactly one command, as soon as one of these holds:
-//   - Phase II's solution of tick k arrived        (normal, or fallback if it failed)
-//   - Phase I's arrived and Phase II's has not come within --phase2-wait-ms
-//                                                   (fallback: Phase I's torques)
-//   - --deadline-ms passed since state k arrived    (safe: damping toward the posture)
-// What to send is stance::actuation::Actuation::Decide (pure, unit-tested);
-// this file only times it. Inputs of another tick are never used: older
-// ones are counted stale, a tick the simulator moved past before its
-// command was sent is counted as skipped (the simulator counts it late).
-#include <algorithm>
-#include <condition_variable>
-#include <mutex>
+// JointCommand out, one per tick of the robot state; how it is timed is
+// stance::nodes::ActuationNode's (actuation_node.hpp), what it sends
+// stance::actuation::Actuation's. This file reads the robot and the flags.
 #include <string>
-#include <thread>
-#include <utility>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/actuation/actuation.hpp"
-#include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/config/robot_setup.hpp"
+#include "stance/nodes/actuation_node.hpp"
 
 namespace {
 
@@ -29,203 +16,8 @@ using namespace stance;
 
 struct ActuationOptions {
   std::string robot;
-  double phase2_wait_ms = -1.0;  // < 0: by timing mode
-  double deadline_ms = -1.0;
+  nodes::ActuationTiming timing;
   actuation::ActuationParameters params;  // safe_kp, safe_kd from the flags; the rest the robot's
-};
-
-// Defaults by the simulator's timing mode (RobotState.timing).
-constexpr double kLockstepPhase2WaitMs = 20.0, kLockstepDeadlineMs = 30.0;
-constexpr double kRealtimePhase2WaitMs = 0.3, kRealtimeDeadlineMs = 0.7;
-// Slots of the join: the state leads (it sets the tick), the solutions follow it.
-constexpr std::size_t kState = 0, kPhase1 = 1, kPhase2 = 2;
-
-class ActuationStage {
- public:
-  ActuationStage(bus::Bus& dds, const bus::NodeOptions& opt, const ActuationOptions& ao,
-                 actuation::Actuation actuation)
-      : ao_(ao),
-        nq_(actuation.nq()),
-        actuation_(std::move(actuation)),
-        report_(dds, bus::Stage::kActuation, opt),
-        out_(dds, report_, bus::TopicOf<msg::JointCommand>::kDefaultTopic, bus::Stage::kActuation,
-             opt) {
-    command_.tau.setZero(nq_);
-  }
-  bus::StageReporter& report() { return report_; }
-  bus::StageOutput<msg::JointCommand>& out() { return out_; }
-
-  void OnState(const msg::RobotState& in, std::int64_t taken_ns) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    const std::uint64_t tick = in.header().tick();
-    // An older tick, or one far ahead (a stray sample), is dropped.
-    if (!state_input_.Take(join_, kState, in.header(), taken_ns)) return;
-    if (join_.consumed() && tick == join_.tick()) {
-      // The state again after its command went out: the simulator re-sends a
-      // state only while it waits for its command (docs/topics.md), so that
-      // did not arrive. Sent again; the simulator counts extra ones as duplicates.
-      report_.counters().repeats.fetch_add(1, std::memory_order_relaxed);
-      if (sent_without_solutions_) {
-        // That command was safe mode for want of any solution of the tick: at
-        // start-up the chain's readers match one by one, and the estimator may
-        // have got only this re-send (integration.set_stands_lockstep: tick 0
-        // in safe mode, 2026-12-23). Answered again as a state not answered
-        // yet, with a fresh deadline, so the chain's solutions can still come.
-        join_.Put(kState, tick, taken_ns);
-        wake_.notify_one();
-        return;
-      }
-      if (++resent_ == 1 || resent_ % 1000 == 0) {
-        bus::Log(bus::LogLevel::kWarn,
-                 "tick %llu: the state came again, so its command did not arrive: re-sent "
-                 "(%llu so far)",
-                 static_cast<unsigned long long>(tick), static_cast<unsigned long long>(resent_));
-      }
-      out_.Resend();
-      return;
-    }
-    // Before its command, the same state again is taken with a fresh deadline.
-    const auto put = join_.Put(kState, tick, taken_ns);
-    if (put.replaced && tick > put.replaced_tick) ++skipped_;  // moved on, unanswered
-    state_header_ = in.header();
-    const bool realtime = in.timing() == 1;
-    wait_ms_ = ao_.phase2_wait_ms >= 0 ? ao_.phase2_wait_ms
-                                       : (realtime ? kRealtimePhase2WaitMs : kLockstepPhase2WaitMs);
-    deadline_ms_ = ao_.deadline_ms >= 0 ? ao_.deadline_ms
-                                        : (realtime ? kRealtimeDeadlineMs : kLockstepDeadlineMs);
-    const bus::ConvertError bad = bus::JointsFromMessage(in, nq_, q_, qd_);
-    if (bus::Ok(bad)) {
-      state_ok_ = true;
-    } else {
-      // Safe mode damps toward the posture from the last usable joint
-      // angles, at rest (zero torque only when none ever came).
-      for (Index j = 0; j < nq_; ++j) qd_[j] = 0.0;
-      report_.Rejected(bad, tick);
-    }
-    report_.counters().last_tick.store(tick, std::memory_order_relaxed);
-    wake_.notify_one();
-  }
-
-  void OnSolution(const msg::ContactSolution& in, std::int64_t taken_ns, std::size_t slot) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    Solution& s = solutions_[slot - kPhase1];
-    // Older than the state, or after its command went out: stale.
-    if (!s.input.Take(join_, slot, in.header(), taken_ns)) return;
-    if (static_cast<Index>(in.nq()) != nq_ && in.status() == 0) {
-      join_.Drop(slot);
-      report_.counters().mismatched.fetch_add(1, std::memory_order_relaxed);  // another robot's
-      return;
-    }
-    s.status = static_cast<contact::PhaseStatus>(in.status());
-    // Used only as Decide() allows: a non-finite solution is never sent.
-    if (!bus::CopyTorques(in, nq_, s.x) && s.status == contact::PhaseStatus::kSolved) {
-      report_.Rejected(slot == kPhase1 ? "phase1_solution: non-finite x"
-                                       : "phase2_solution: non-finite x",
-                       in.header().tick());
-    }
-    s.header = in.header();
-    join_.Put(slot, in.header().tick(), taken_ns);  // one it replaces is no count (see skipped_)
-    wake_.notify_one();
-  }
-
-  /// The timing loop (its own thread) until `stop`.
-  void Loop(const std::atomic<bool>& stop) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (!stop.load()) {
-      if (!join_.has_tick() || join_.consumed()) {
-        wake_.wait_for(lock, std::chrono::milliseconds(50));
-        continue;
-      }
-      const bool p1 = join_.Holds(kPhase1, join_.tick()), p2 = join_.Holds(kPhase2, join_.tick());
-      const std::int64_t now = bus::NowNs();
-      std::int64_t due = join_.taken_ns(kState) + static_cast<std::int64_t>(deadline_ms_ * 1e6);
-      if (p1 && !p2) {
-        due = std::min(due, join_.taken_ns(kPhase1) + static_cast<std::int64_t>(wait_ms_ * 1e6));
-      }
-      if (p2 || now >= due) {
-        Send(p1, p2, now);
-        continue;
-      }
-      wake_.wait_for(lock, std::chrono::nanoseconds(due - now));
-    }
-  }
-
-  std::uint64_t skipped() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return skipped_;
-  }
-
- private:
-  struct Solution {  // the tick and its arrival: the join's
-    Solution(bus::StageCounters& counters, const char* name) : input(counters, name) {}
-    bus::StageInput input;
-    contact::PhaseStatus status = contact::PhaseStatus::kBadInput;
-    double x[msg::MAX_JOINTS] = {};
-    msg::TickHeader header;
-  };
-
-  // Mutex held.
-  void Send(bool p1, bool p2, std::int64_t now) {
-    auto& n = report_.counters();
-    const Solution &phase1 = solutions_[0], &phase2 = solutions_[1];
-    actuation::TickInputs in;
-    if (p1) in.phase1 = {true, phase1.status, phase1.x};
-    if (p2) in.phase2 = {true, phase2.status, phase2.x};
-    if (state_ok_) {
-      in.q = q_;
-      in.qd = qd_;
-    }
-    actuation_.Decide(in, command_);
-    // Stamps: the header of the input the torques came from.
-    const actuation::Mode mode = command_.mode;
-    const bool from_phase2 = mode == actuation::Mode::kNormal ||
-                             (mode == actuation::Mode::kFallback && p2 &&
-                              phase2.status == contact::PhaseStatus::kFallback);
-    const std::size_t used =
-        from_phase2 ? kPhase2 : (mode == actuation::Mode::kFallback ? kPhase1 : kState);
-    msg::JointCommand& m =
-        out_.Begin(used == kState ? state_header_ : solutions_[used - kPhase1].header,
-                   used == kState ? now : join_.taken_ns(used));
-    m.mode(static_cast<std::uint32_t>(mode));
-    m.reason(static_cast<std::uint32_t>(command_.reason));
-    m.nq(static_cast<std::uint32_t>(nq_));
-    m.saturated(static_cast<std::uint32_t>(command_.saturated));
-    m.phase1_status(p1 ? static_cast<std::uint32_t>(phase1.status) : 99u);
-    m.phase2_status(p2 ? static_cast<std::uint32_t>(phase2.status) : 99u);
-    bus::CopyOut(command_.tau, m.tau());
-    out_.Publish();
-    join_.Consume();
-    sent_without_solutions_ = !p1 && !p2;
-    if (mode == actuation::Mode::kFallback) n.fallbacks.fetch_add(1);
-    if (mode == actuation::Mode::kSafe) n.safe.fetch_add(1);
-    if (mode == last_mode_ && command_.reason == last_reason_) return;
-    bus::Log(mode == actuation::Mode::kNormal ? bus::LogLevel::kInfo : bus::LogLevel::kWarn,
-             "tick %llu: mode %s (%s)", static_cast<unsigned long long>(join_.tick()),
-             actuation::ToString(mode), actuation::ToString(command_.reason));
-    last_mode_ = mode;
-    last_reason_ = command_.reason;
-  }
-
-  ActuationOptions ao_;
-  Index nq_;
-  actuation::Actuation actuation_;
-  bus::StageReporter report_;
-  bus::StageOutput<msg::JointCommand> out_;
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  bus::TickJoin<3> join_{1u << kState};
-  bus::StageInput state_input_{report_.counters(), "robot_state"};
-  Solution solutions_[2] = {{report_.counters(), "phase1_solution"},
-                            {report_.counters(), "phase2_solution"}};
-  bool state_ok_ = false;
-  bool sent_without_solutions_ = false;  // the last command had neither phase's solution
-  std::uint64_t skipped_ = 0, resent_ = 0;  // ticks moved past unanswered; commands re-sent
-  double wait_ms_ = 0.0, deadline_ms_ = 0.0;  // of the state's timing mode
-  msg::TickHeader state_header_;
-  double q_[msg::MAX_JOINTS] = {}, qd_[msg::MAX_JOINTS] = {};
-  actuation::Command command_;
-  actuation::Mode last_mode_ = actuation::Mode::kNormal;
-  actuation::Reason last_reason_ = actuation::Reason::kNone;
 };
 
 int Run(const bus::NodeOptions& opt, ActuationOptions ao, bus::Signals& signals) {
@@ -237,34 +29,14 @@ int Run(const bus::NodeOptions& opt, ActuationOptions ao, bus::Signals& signals)
   ao.params.effort_limit = robot.model.effort_limits();
   ao.params.posture = robot.nominal.q;
   bus::Bus dds(bus::ParticipantOptions(opt, "actuation"));
-  ActuationStage stage(dds, opt, ao, bus::AsInput([&] { return actuation::Actuation(ao.params); },
-                                                  ao.robot + ": "));
-  auto states = bus::MakeStageInput<msg::RobotState>(
-      dds, [&](const msg::RobotState& m, std::int64_t t) { stage.OnState(m, t); },
-      bus::TopicOf<msg::RobotState>::kDefaultTopic, bus::Stage::kSimulator, opt);
-  auto phase1 = bus::MakeStageInput<msg::ContactSolution>(
-      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage.OnSolution(m, t, kPhase1); },
-      bus::kPhase1Topic, bus::Stage::kPhase1, opt);
-  auto phase2 = bus::MakeStageInput<msg::ContactSolution>(
-      dds, [&](const msg::ContactSolution& m, std::int64_t t) { stage.OnSolution(m, t, kPhase2); },
-      bus::kPhase2Topic, bus::Stage::kPhase2, opt);
-  std::atomic<bool> stop{false};
-  std::thread timing([&] { stage.Loop(stop); });
+  nodes::ActuationNode node(dds, opt, ao.timing,
+                            bus::AsInput([&] { return actuation::Actuation(ao.params); },
+                                         ao.robot + ": "));
   bus::Log(bus::LogLevel::kInfo, "ready: %s, %lld joints, domain %d (%s), strength %d",
            robot.model.name().c_str(), static_cast<long long>(robot.model.nq()), opt.bus.domain,
            opt.bus.transport.c_str(), opt.strength);
-  // The exit line has, per input, the samples taken and the most writers
-  // matched at once: an instance that never served shows which never came.
-  const auto stopped = [&] {
-    stop.store(true);
-    timing.join();
-  };
-  return bus::ServeStage(signals, dds, stage.report(), stage.out(), stopped, [&] {
-    return std::to_string(stage.skipped()) + " ticks skipped; inputs: " +
-           bus::InputCounts({{"robot_state", states.counters()},
-                             {"phase1", phase1.counters()},
-                             {"phase2", phase2.counters()}});
-  });
+  return bus::ServeStage(signals, dds, node.report(), node.out(), [&] { node.Stop(); },
+                         [&] { return node.Detail(); });
 }
 
 }  // namespace
@@ -281,19 +53,19 @@ int main(int argc, char** argv) {
   ao.robot = config::DefaultConfigPath();
   app.add_option("--robot", ao.robot, "Robot config (effort limits, standing posture)")
       ->capture_default_str();
-  app.add_option("--phase2-wait-ms", ao.phase2_wait_ms,
+  app.add_option("--phase2-wait-ms", ao.timing.phase2_wait_ms,
                  "After Phase I's solution, wait this long for Phase II's before falling back "
                  "(default: 20 lockstep, 0.3 realtime)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--deadline-ms", ao.deadline_ms,
+      ->check(stance::cli::NonNegative());
+  app.add_option("--deadline-ms", ao.timing.deadline_ms,
                  "Safe mode when no usable solution came this long after the state "
                  "(default: 30 lockstep, 0.7 realtime)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stance::cli::NonNegative());
   app.add_option("--safe-kp", ao.params.safe_kp, "Safe-mode stiffness [N*m/rad]")
-      ->check(CLI::NonNegativeNumber)
+      ->check(stance::cli::NonNegative())
       ->capture_default_str();
   app.add_option("--safe-kd", ao.params.safe_kd, "Safe-mode damping [N*m*s/rad]")
-      ->check(CLI::NonNegativeNumber)
+      ->check(stance::cli::NonNegative())
       ->capture_default_str();
   return bus::RunNode(app, argc, argv, opt, "actuation", [&] { return Run(opt, ao, signals); });
 }

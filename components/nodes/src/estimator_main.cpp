@@ -6,21 +6,18 @@
 //           stance/stage_report    (1 Hz)
 //
 // Knows the robot (URDF → Simbody model, from the robot config) and the
-// desired motion; turns each state into the self-contained contact problem
-// that Phase I and Phase II solve (docs/estimator.md). A walking motion
-// (crawl, trot) takes its velocity command from stance/motion_command at the
-// start of each tick and stops (gait stand) when the driver goes silent for
-// --command-timeout (docs/topics.md).
+// desired motion; the tick is stance::nodes::EstimatorNode's
+// (estimator_node.hpp). This file reads the robot and the flags.
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
-#include "stance/bus/convert.hpp"
-#include "stance/bus/motion_command_input.hpp"
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/node.hpp"
-#include "stance/estimator/estimator.hpp"
-#include "stance/model/model.hpp"
 #include "stance/config/robot_setup.hpp"
+#include "stance/model/model.hpp"
+#include "stance/nodes/estimator_node.hpp"
 
 namespace {
 
@@ -70,60 +67,8 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
   // posture's notes, as stance-sim and stance-stand report them.
   for (const std::string& w : model.description().warnings) bus::Log(bus::LogLevel::kWarn, "%s", w.c_str());
   for (const std::string& w : robot.warnings) bus::Log(bus::LogLevel::kWarn, "%s", w.c_str());
-  const estimator::EstimatorParameters params = robot.estimator_parameters();
   bus::Bus dds(bus::ParticipantOptions(opt, "estimator"));
-  bus::StageReporter report(dds, bus::Stage::kEstimator, opt);
-  auto& n = report.counters();
-  bus::StageOutput<msg::ContactProblem> out(dds, report,
-                                            bus::TopicOf<msg::ContactProblem>::kDefaultTopic,
-                                            bus::Stage::kEstimator, opt);
-  // The simulator repeats tick 0 until the chain answers: a repeat is
-  // estimated again; an older tick, or one far ahead, is dropped.
-  bus::StageInput input(n, "robot_state");
-  bus::MotionCommandInput commands(dds, robot.motion.planner() != nullptr, eo.command_timeout);
-
-  estimator::Workspace workspace(model);
-  estimator::MotionSample sample = robot.motion.MakeSample();
-  RobotState state = model.MakeRobotState();
-  contact::ContactProblem problem;
-
-  auto on_state = [&](const msg::RobotState& in, std::int64_t taken_ns) {
-    if (!input.Take(in.header(), taken_ns)) return;
-    const std::uint64_t tick = in.header().tick();
-    msg::ContactProblem& message = out.Begin(in.header(), taken_ns);
-    bus::ConvertError bad = bus::FromMessage(in, model.nq(), state);
-    const bool usable = bus::Ok(bad);
-    if (!usable) {
-      report.Rejected(bad, tick);  // the input's fault: counted by reason
-    } else {
-      if (const MotionCommand* c = commands.Take()) robot.motion.SetCommand(*c);
-      robot.motion.Next(state, workspace.feet(), sample);
-      const estimator::EstimateStatus status =
-          estimator::Estimate(model, params, state, sample, workspace, problem);
-      if (status != estimator::EstimateStatus::kOk) bad = estimator::ToString(status);
-    }
-    if (bus::Ok(bad)) bad = bus::ToMessage(problem, workspace.active(), message);
-    if (!bus::Ok(bad)) {
-      // Reported downstream (status 1): Phase I answers bad input, actuation goes safe.
-      message.status(static_cast<std::uint32_t>(estimator::EstimateStatus::kBadState));
-      if (usable) {  // our own failure (the estimate or the message)
-        n.failures.fetch_add(1, std::memory_order_relaxed);
-        bus::Log(bus::LogLevel::kWarn, "tick %llu: no contact problem: %s",
-                 static_cast<unsigned long long>(tick), bad);
-      }
-    } else {
-      message.status(static_cast<std::uint32_t>(estimator::EstimateStatus::kOk));
-      message.contact_set_changed(workspace.contact_set_changed() ? 1u : 0u);
-      if (workspace.contact_set_changed()) {
-        bus::Log(bus::LogLevel::kInfo, "tick %llu: %zu feet in contact",
-                 static_cast<unsigned long long>(tick), workspace.active().size());
-      }
-    }
-    out.Publish();
-  };
-  auto reader = bus::MakeStageInput<msg::RobotState>(
-      dds, on_state, bus::TopicOf<msg::RobotState>::kDefaultTopic, bus::Stage::kSimulator, opt);
-
+  nodes::EstimatorNode node(dds, opt, robot, eo.command_timeout);
   char walk[160] = "";
   if (robot.motion.planner() != nullptr) {
     std::snprintf(walk, sizeof walk,
@@ -136,8 +81,8 @@ int Run(const bus::NodeOptions& opt, const EstimatorOptions& eo, bus::Signals& s
            model.name().c_str(), static_cast<long long>(model.nq()),
            static_cast<long long>(model.num_feet()), ToString(robot.config.motion), walk,
            opt.bus.domain, opt.bus.transport.c_str());
-  const int code = bus::ServeStage(signals, dds, report, out);
-  bus::Log(bus::LogLevel::kInfo, "motion %s", commands.Counts().c_str());
+  const int code = bus::ServeStage(signals, dds, node.report(), node.out());
+  bus::Log(bus::LogLevel::kInfo, "motion %s", node.MotionCounts().c_str());
   return code;
 }
 
@@ -165,7 +110,7 @@ int main(int argc, char** argv) {
   app.add_option("--command-timeout", eo.command_timeout,
                  "Stop the walk (gait stand, zero speeds) when no stance/motion_command came for "
                  "this long after one did [s, wall clock]; 0: never")
-      ->check(CLI::NonNegativeNumber)
+      ->check(stance::cli::NonNegative())
       ->capture_default_str();
   return bus::RunNode(app, argc, argv, opt, "estimator", [&] { return Run(opt, eo, signals); });
 }

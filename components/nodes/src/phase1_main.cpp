@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/contact/phase1.hpp"
@@ -143,6 +144,6 @@ int main(int argc, char** argv) {
       ->default_str(contact::ToString(contact::Phase1LcpForm::kFactored));
   app.add_option("--max-pivots", params.lemke.max_pivots,
                  "Lemke pivot cap (0: 20 n + 100)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stance::cli::NonNegative());
   return bus::RunNode(app, argc, argv, opt, "phase1", [&] { return Run(opt, params, solver, signals); });
 }

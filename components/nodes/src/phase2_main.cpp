@@ -11,6 +11,7 @@
 #include <cstddef>
 #include <mutex>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/bus/convert.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/contact/phase2.hpp"
@@ -140,7 +141,7 @@ int main(int argc, char** argv) {
       ->default_str(contact::ToString(contact::Phase2Method::kNewton));
   app.add_option("--regularization", params.regularization,
                  "Tie-break weight relative to ||Y||_F^2 (newton) or ||R_q/h||_F^2 (lemke)")
-      ->check(CLI::PositiveNumber)
+      ->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_flag("!--no-warm-start", params.warm_start, "Solve every tick from scratch");
   return bus::RunNode(app, argc, argv, opt, "phase2", [&] { return Run(opt, params, signals); });

@@ -13,6 +13,7 @@
 #include <set>
 #include <string>
 
+#include "stance/core/cli_checks.hpp"
 #include "stance/model/robot_description.hpp"
 #include "stance/config/stand_config.hpp"
 #include "stance/stand/stand_loop.hpp"
@@ -47,7 +48,7 @@ int ParseCommandLine(int argc, char** argv, StandCommandLine& c) {
                  "Non-physical inertias: repair them or refuse the URDF")
       ->check(CLI::IsMember({"repair", "strict"}));
   app.add_option("--foot-radius", c.foot_radius, "Foot sphere radius [m] (feet.radius)")
-      ->check(CLI::PositiveNumber);
+      ->check(stance::cli::Positive());
   app.add_option("--duration", c.duration, "Override the config's duration [s]");
   app.add_option("--motion", c.motion,
                  "Override the config's desired motion: stand, sway, crawl or trot")

@@ -34,6 +34,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "stance/core/cli_checks.hpp"
+
 #include "bench_plot.hpp"
 #include "bench_run.hpp"
 
@@ -87,10 +89,10 @@ int ParseCommandLine(int argc, char** argv, BenchCommandLine& c) {
   app.add_option("--json-file", c.json_file, "Also write the JSON list to this file");
   app.add_option("--ticks", o.ticks, "Ticks of the quadruped_sway case")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(stance::cli::Positive());
   app.add_option("--contact-ticks", o.contact_ticks, "Ticks of each sole_contacts case")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(stance::cli::Positive());
   app.add_option("--cases", c.cases, "Comma-separated cases: quadruped, contacts")
       ->capture_default_str();
   app.add_option("--contacts", c.contacts,
@@ -101,10 +103,10 @@ int ParseCommandLine(int argc, char** argv, BenchCommandLine& c) {
       ->capture_default_str();
   app.add_option("--ipopt-samples", o.ipopt_samples, "Cap on Ipopt samples per case")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(stance::cli::NonNegative());
   app.add_option("--ode-samples", o.ode_samples, "Cap on ODE Dantzig samples per case")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(stance::cli::NonNegative());
   app.add_option("--reference-budget", o.reference_budget,
                  "Wall-time cap per case and reference solver [s]")
       ->capture_default_str();
@@ -116,7 +118,7 @@ int ParseCommandLine(int argc, char** argv, BenchCommandLine& c) {
   app.add_option("--runs", o.runs,
                  "Runs of each case's Lemke loop; a tick's time is its fastest over the runs "
                  "(removes most host preemption from single ticks)")
-      ->check(CLI::PositiveNumber)
+      ->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--ticks-csv", c.ticks_csv,
                  "Write every tick's times and work (stance loop and same_tick repeats) to this CSV");

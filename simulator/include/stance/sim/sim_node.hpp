@@ -195,6 +195,9 @@ struct SimSummary {
   long late_applied = 0;       ///< Realtime: late ticks stepped with such a late command.
   long stale_commands = 0;     ///< For a tick other than the one awaited.
   long duplicate_commands = 0;  ///< A second command for a tick (e.g. answers to state 0 re-sent).
+  /// Commands 0 in safe mode for want of inputs before the run started (not
+  /// the controller yet: state 0 was sent again); in commands_received.
+  long startup_safe_commands = 0;
   long rejected_commands = 0;   ///< Non-finite torque, wrong nq, mode not 0/1/2.
   long max_consecutive_missed = 0;
   long state_resends = 0;   ///< Lockstep: states re-published while waiting (state_resend_ms).

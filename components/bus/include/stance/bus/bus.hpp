@@ -45,6 +45,14 @@ class BusError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The setup failed for a value the user gave (a --transport the profiles
+/// file has no participant profile for): the programs exit 2, as for a bad
+/// flag, where other BusErrors exit 3.
+class BusInputError : public BusError {
+ public:
+  using BusError::BusError;
+};
+
 /// Topic names and the XML profile of each message type.
 template <class Msg>
 struct TopicOf;

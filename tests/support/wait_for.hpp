@@ -1,0 +1,21 @@
+// Waiting for a condition in the DDS tests: polled every millisecond, at
+// most `seconds`; true when it held (a test then asserts on it, so a sample
+// that never comes fails the test instead of hanging it).
+#pragma once
+
+#include <chrono>
+#include <thread>
+
+namespace stance::testing {
+
+template <class Predicate>
+bool WaitFor(Predicate done, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return done();
+}
+
+}  // namespace stance::testing
