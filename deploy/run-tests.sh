@@ -20,8 +20,21 @@ cd "$build"
 # allows 20 (docs/benchmarks.md, "Flaky tests"). A failed first attempt is
 # printed in full; two failures in a row fail the run.
 rc=0
-ctest --output-on-failure --timeout 900 -j"$(nproc)" -LE retry "$@" || rc=$?
+# What failed, again at the very end of the run: a CI log shown only in part
+# (its head and its tail) then still names the failed checks. Each ctest
+# phase's LastTest.log: the integration tests' FAIL lines, GoogleTest's
+# failure lines and the ctest summary, first attempts of retried tests too.
+failures=$(mktemp)
+trap 'rm -f "$failures"' EXIT
+note_failures() {
+  local log="$build/Testing/Temporary/LastTest.log" phase=$1
+  [ -f "$log" ] || return 0
+  grep -E "^\[[a-z_0-9]+\] FAIL|: Failure$|^(Expected|Which is|  Actual|Value of): |^[[:space:]]+(Expected|Which is|Actual): " "$log" \
+    | head -40 | sed "s/^/  $phase: /" >>"$failures" || true
+}
+ctest --output-on-failure --timeout 900 -j"$(nproc)" -LE retry "$@" || { rc=1; note_failures main; }
 ctest --output-on-failure --timeout 900 -L retry --repeat until-pass:2 "$@" || rc=$?
+note_failures retry  # a first attempt that failed shows here even when the second passed
 # The pure libraries alone (STANCE_WITH_DDS=OFF, Fast DDS hidden from CMake):
 # configure, build and their tests in build-pure/ (docs/architecture.md).
 if [ "${STANCE_PURE_BUILD:-1}" != 0 ]; then
@@ -37,5 +50,9 @@ fi
 # TSan (gcc, -O1, build-asan/ and build-tsan/); STANCE_SANITIZE=0 skips them.
 if [ "${STANCE_SANITIZE:-1}" != 0 ]; then
   "$here/deploy/sanitize.sh" all || rc=$?
+fi
+if [ -s "$failures" ]; then
+  echo "---- run-tests.sh: failed checks of the ctest phases (exit $rc) ----"
+  cat "$failures"
 fi
 exit "$rc"

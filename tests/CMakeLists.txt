@@ -46,5 +46,7 @@ if(STANCE_WITH_DDS)
   add_subdirectory(interop)
   add_subdirectory(sim_node)
   add_subdirectory(bus)
+  add_subdirectory(nodes)
   add_subdirectory(integration)
+  add_subdirectory(docs)          # the docs' command blocks, run
 endif()
