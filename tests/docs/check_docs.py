@@ -17,6 +17,12 @@ before it (invisible when the Markdown is rendered):
   <!-- check: with-set=SET.json ... -->
                                       run it while SET runs (started on the
                                       check's domain, stopped after)
+  <!-- check: stand-config -->        a JSON robot config: written next to
+                                      deploy/robots' files, stance-stand
+                                      stands it for 1 s
+  <!-- check: set-config -->          a JSON set config: in a sets/ folder
+                                      beside deploy's robots/ and qos/,
+                                      stance-launch --dry-run accepts it
   <!-- check: long (why) -->          not run: a long run, a root-only step,
                                       another host; the reason is shown
 A block whose lines start with "$ " is a transcript: those lines are run,
@@ -113,6 +119,12 @@ def parse_mark(text):
     if text.startswith("long"):
         opts["kind"] = "long"
         opts["why"] = text[4:].strip(" ()") or "long"
+        return opts
+    if text.startswith("set-config"):
+        opts["kind"] = "set-config"
+        return opts
+    if text.startswith("stand-config"):
+        opts["kind"] = "stand-config"
         return opts
     if text.startswith("synopsis"):
         opts["kind"] = "synopsis"
@@ -238,6 +250,43 @@ def run_block(block, opts, source, build, domain, env):
     return problems, seconds
 
 
+def check_stand_config(block, source, build, env):
+    """A robot config of the docs, written next to deploy/robots' files, stands 1 s."""
+    d = tempfile.mkdtemp(prefix="stance-docs-config-")
+    robots = os.path.join(source, "deploy", "robots")
+    for name in os.listdir(robots):
+        os.symlink(os.path.join(robots, name), os.path.join(d, name))
+    config = os.path.join(d, "doc-config.json")
+    with open(config, "w") as f:
+        f.write(block.text)
+    p = subprocess.run(["stance-stand", "--config", config, "--duration", "1", "--quiet"], cwd=d, env=env,
+                       capture_output=True, text=True, timeout=120)
+    if p.returncode != 0:
+        return ["stance-stand --config (the doc's JSON) --duration 1: exit %d: %s" % (
+            p.returncode, " | ".join(p.stderr.strip().splitlines()[-2:]))]
+    shutil.rmtree(d, ignore_errors=True)
+    return []
+
+
+def check_set_config(block, source, build, env):
+    """A set config of the docs, written in a sets/ folder beside deploy's robots/ and qos/,
+    passes stance-launch --dry-run."""
+    d = tempfile.mkdtemp(prefix="stance-docs-set-")
+    for name in ("robots", "qos"):
+        os.symlink(os.path.join(source, "deploy", name), os.path.join(d, name))
+    os.mkdir(os.path.join(d, "sets"))
+    config = os.path.join(d, "sets", "doc-set.json")
+    with open(config, "w") as f:
+        f.write(block.text)
+    p = subprocess.run(["stance-launch", config, "--dry-run", "--bin", os.path.join(os.path.abspath(build), "bin")],
+                       cwd=d, env=env, capture_output=True, text=True, timeout=60)
+    if p.returncode != 0:
+        return ["stance-launch (the doc's set) --dry-run: exit %d: %s" % (
+            p.returncode, " | ".join(p.stderr.strip().splitlines()[-2:]))]
+    shutil.rmtree(d, ignore_errors=True)
+    return []
+
+
 def check_synopsis(block, opts, source, build, env):
     first = block.first_command().split()
     program = first[1] if first[0] == "$" else first[0]
@@ -294,7 +343,7 @@ def main():
             print("check_docs: %s: no such file" % full, file=sys.stderr)
             return 2
     env = environment(source, a.build)
-    failures, counts = [], {"run": 0, "synopsis": 0, "long": 0}
+    failures, counts = [], {"run": 0, "synopsis": 0, "long": 0, "stand-config": 0, "set-config": 0}
     for rel in files:
         for b in blocks_of(os.path.join(source, rel), rel):
             if b.mark is None:
@@ -315,14 +364,21 @@ def main():
                 continue
             if opts["kind"] == "synopsis":
                 problems, seconds = check_synopsis(b, opts, source, a.build, env), 0.0
+            elif opts["kind"] in ("stand-config", "set-config"):
+                t0 = time.monotonic()
+                check = check_stand_config if opts["kind"] == "stand-config" else check_set_config
+                problems = check(b, source, a.build, env)
+                seconds = time.monotonic() - t0
             else:
                 problems, seconds = run_block(b, opts, source, a.build, a.domain, env)
             verdict = "ok  " if not problems else "FAIL"
             print("docs: %s %s (%.1f s): %s" % (verdict, b.where, seconds, b.first_command()[:80]))
             failures += ["%s: %s" % (b.where, p) for p in problems]
             sys.stdout.flush()
-    print("docs: %d blocks run, %d synopses checked, %d long ones marked and not run; %d failure(s)" % (
-        counts["run"], counts["synopsis"], counts["long"], len(failures)))
+    print("docs: %d blocks run, %d synopses checked, %d robot configs stood, %d set configs "
+          "dry-run, %d long ones marked and not run; %d failure(s)" % (
+              counts["run"], counts["synopsis"], counts["stand-config"], counts["set-config"],
+              counts["long"], len(failures)))
     for f in failures:
         print("docs: FAIL %s" % f)
     return 1 if failures else 0

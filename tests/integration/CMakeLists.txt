@@ -15,6 +15,10 @@ endif()
 add_test(NAME integration.launch_config_errors COMMAND bash ${IT}/launch_config_errors.sh)
 set_tests_properties(integration.launch_config_errors PROPERTIES TIMEOUT 60 LABELS "integration;launch")
 
+# stance-launch --emit-systemd: the units of a set, verified by systemd-analyze.
+add_test(NAME integration.emit_systemd COMMAND bash ${IT}/emit_systemd.sh ${STANCE_NODE_BIN})
+set_tests_properties(integration.emit_systemd PROPERTIES TIMEOUT 120 LABELS "integration;launch")
+
 function(stance_launch_test name offset timeout)
   add_test(NAME integration.${name} COMMAND bash ${ARGN} --bin ${STANCE_NODE_BIN} --domain ${offset})
   set_tests_properties(integration.${name} PROPERTIES
