@@ -16,7 +16,7 @@ packages=(
   gnuplot-nox iproute2 iptables procps psmisc python3
   clang-14 libfuzzer-14-dev
   libssl-dev openssl tshark
-  systemd
+  systemd openssh-client openssh-server
 )
 
 missing=()

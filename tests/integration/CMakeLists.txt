@@ -127,3 +127,6 @@ endforeach()
 stance_launch_test(netns_loss 24 300 ${IT}/netns_loss.sh)
 stance_launch_test(sim_restart 25 300 ${IT}/sim_restart.sh)
 stance_launch_test(logs_unwritable 26 300 ${IT}/logs_unwritable.sh)
+# A stage on a host reached by ssh (issue 22): sshd in a netns of the pair,
+# offset 9; root (skipped, 77, without).
+stance_launch_test(ssh_host 9 300 ${IT}/ssh_host.sh)

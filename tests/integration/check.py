@@ -15,6 +15,7 @@ Names available to EXPR:
   os, re, json
 """
 import csv
+import datetime
 import math
 import json
 import os

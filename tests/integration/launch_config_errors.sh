@@ -25,7 +25,12 @@ expect() {  # expect CODE STDERR_REGEX CONFIG_JSON [launcher args]
 }
 expect 2 "set\.json: unknown key 'dration'" '{"dration": 5, "stages": [{"name": "sim"}]}'
 expect 2 "set\.json: unknown key 'hots' in stages\[1\]" '{"stages": [{"name": "phase1"}, {"name": "sim", "hots": "a"}]}'
-expect 2 "set\.json: unknown key 'ssh' in hosts\.a" '{"hosts": {"a": {"ssh": "x"}}, "stages": [{"name": "sim", "host": "a"}]}'
+expect 2 "set\.json: unknown key 'sshh' in hosts\.a" '{"hosts": {"a": {"sshh": "x"}}, "stages": [{"name": "sim", "host": "a"}]}'
+expect 2 "set\.json: 'hosts\.a\.ssh' must be an ssh destination, user@address" '{"hosts": {"a": {"ssh": "root@bad host"}}, "stages": [{"name": "sim", "host": "a"}]}'
+expect 2 "set\.json: 'hosts\.a': both netns and ssh" '{"hosts": {"a": {"ssh": "root@h", "netns": "n"}}, "stages": [{"name": "sim", "host": "a"}]}'
+expect 2 "set\.json: 'hosts\.a\.bin' must be an absolute path on that host" '{"hosts": {"a": {"ssh": "root@h", "bin": "build/bin"}}, "stages": [{"name": "sim", "host": "a"}]}'
+expect 2 "set\.json: 'hosts\.a\.ssh_options': only for a host reached by ssh" '{"hosts": {"a": {"netns": "n", "ssh_options": ["-p", "22"]}}, "stages": [{"name": "sim", "host": "a"}]}'
+expect 2 "set\.json: 'hosts\.a\.ssh_options' must be a list of strings" '{"hosts": {"a": {"ssh": "root@h", "ssh_options": "-p 22"}}, "stages": [{"name": "sim", "host": "a"}]}'
 expect 2 "set\.json: stage 'sim': host 'b' is not in 'hosts'" '{"hosts": {"a": {}}, "stages": [{"name": "sim", "host": "b"}]}'
 expect 2 "set\.json: 'timing' must be lockstep or realtime" '{"timing": "fast", "stages": [{"name": "sim"}]}'
 expect 2 "set\.json: 'domain' must be an integer" '{"domain": "4", "stages": [{"name": "sim"}]}'
