@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fastdds/dds/log/Log.hpp>
+
 #include "stance/bus/convert.hpp"
 #include "stance/bus/motion_command_input.hpp"
 #include "stance/bus/node.hpp"
@@ -144,6 +146,20 @@ TEST(StageOutput, StampsWritesCountsAndTimesEachOutputAndResendsTheLast) {
   }
   EXPECT_EQ(report.counters().outputs.load(), 2u);
   EXPECT_NE(report.Json().find("\"window_ticks\":1"), std::string::npos) << report.Json();
+}
+
+TEST(Bus, FastDdsOwnLogGoesToStderrNotStdout) {
+  // stdout is the programs' data (stance-spy's JSON lines): a Fast DDS error
+  // line among them broke a reader of them (integration.security_capture).
+  Bus bus(Options("logger"));
+  ::testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStderr();
+  EPROSIMA_LOG_ERROR(SECURITY, "stance test: an error of Fast DDS");
+  eprosima::fastdds::dds::Log::Flush();
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(out.find("stance test"), std::string::npos) << out;
+  EXPECT_NE(err.find("stance test: an error of Fast DDS"), std::string::npos) << err;
 }
 
 TEST(MotionCommandInput, HandsTheTickTheNewestValidCommandAndCountsTheRest) {

@@ -9,6 +9,8 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -19,6 +21,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -336,8 +339,25 @@ struct Bus::Impl {
   }
 };
 
+namespace {
+// Fast DDS's own log (security errors, warnings) on stderr, all of it: its
+// default consumer writes to stdout, which is the programs' data (stance-spy's
+// JSON lines; a "[SECURITY Error] ..." line among them broke a reader of
+// them, integration.security_capture, 2026-12-24). The nodes' logs take both.
+void FastDdsLogToStderr() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    auto consumer = std::make_unique<dds::StdoutErrConsumer>();
+    consumer->stderr_threshold(dds::Log::Kind::Info);
+    dds::Log::ClearConsumers();
+    dds::Log::RegisterConsumer(std::move(consumer));
+  });
+}
+}  // namespace
+
 Bus::Bus(const BusOptions& options)
     : options_(options), qos_file_(ResolveQosFile(options.qos_file)), impl_(new Impl) {
+  FastDdsLogToStderr();
   LoadProfiles(qos_file_);
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos pqos;
