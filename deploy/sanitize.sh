@@ -54,7 +54,7 @@ run_mode() {
     tsan)
       sanitizers=thread
       build="${STANCE_TSAN_BUILD_DIR:-$here/build-tsan}"
-      targets=(stance_bus_convert_test stance_bus_dds_test stance_bus_failover_test stance_actuation_node_test stance_estimator_node_test)
+      targets=(stance_bus_convert_test stance_bus_dds_test stance_bus_failover_test stance_actuation_node_test stance_estimator_node_test stance_contact_nodes_test)
       # Only these binaries are built here: the other GoogleTest binaries show
       # up in ctest as <target>_NOT_BUILT and are left out by name, as are the
       # CLI, interop and integration tests.

@@ -9,6 +9,15 @@ add_library(stance_actuation_node src/actuation_node.cpp)
 stance_library(stance_actuation_node nodes)
 target_link_libraries(stance_actuation_node PUBLIC stance_bus stance_actuation Threads::Threads)
 
+# stance_phase1_node, stance_phase2_node: the contact solve's stages on the
+# bus (no robot: the bus and the contact library only).
+add_library(stance_phase1_node src/phase1_node.cpp)
+stance_library(stance_phase1_node nodes)
+target_link_libraries(stance_phase1_node PUBLIC stance_bus stance_contact)
+add_library(stance_phase2_node src/phase2_node.cpp)
+stance_library(stance_phase2_node nodes)
+target_link_libraries(stance_phase2_node PUBLIC stance_bus stance_contact)
+
 # stance_estimator_node: the estimator stage's tick on the bus (state in,
 # contact problem out, the motion commands), tested in-process (tests/nodes).
 add_library(stance_estimator_node src/estimator_node.cpp)
@@ -19,7 +28,7 @@ add_executable(stance-estimator src/estimator_main.cpp)
 target_link_libraries(stance-estimator PRIVATE stance_estimator_node)
 
 add_executable(stance-phase1 src/phase1_main.cpp)
-target_link_libraries(stance-phase1 PRIVATE stance_bus stance_contact)
+target_link_libraries(stance-phase1 PRIVATE stance_phase1_node)
 if(STANCE_WITH_REFERENCE)
   # --solver ipopt (the paper's Phase I by an interior-point method).
   target_link_libraries(stance-phase1 PRIVATE stance_reference)
@@ -27,7 +36,7 @@ if(STANCE_WITH_REFERENCE)
 endif()
 
 add_executable(stance-phase2 src/phase2_main.cpp)
-target_link_libraries(stance-phase2 PRIVATE stance_bus stance_contact)
+target_link_libraries(stance-phase2 PRIVATE stance_phase2_node)
 
 add_executable(stance-actuation src/actuation_main.cpp)
 target_link_libraries(stance-actuation PRIVATE stance_actuation_node stance_config)

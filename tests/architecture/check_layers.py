@@ -14,11 +14,12 @@ INCLUDE_RE = re.compile(r'^\s*#\s*include\s+"stance/([a-z_]+)/', re.M)
 # Header folder (stance/<x>/) -> the libraries its headers belong to, when
 # more than stance_<x> (one folder, several libraries) ...
 HEADER_OWNERS = {"lcp": {"lcp", "lcp_text"}, "contact": {"contact", "contact_json"},
-                 "sim": {"sim", "sim_node"}, "nodes": {"actuation_node", "estimator_node"}}
+                 "sim": {"sim", "sim_node"}, "nodes": {"actuation_node", "estimator_node", "phase1_node", "phase2_node"}}
 # ... and which of them each such header is (the rest: stance_<x>'s).
 HEADER_FILE_OWNER = {"lcp/lcp_text.hpp": "lcp_text", "contact/contact_json.hpp": "contact_json",
                      "sim/sim_node.hpp": "sim_node", "nodes/actuation_node.hpp": "actuation_node",
-                     "nodes/estimator_node.hpp": "estimator_node"}
+                     "nodes/estimator_node.hpp": "estimator_node", "nodes/phase1_node.hpp": "phase1_node",
+                     "nodes/phase2_node.hpp": "phase2_node"}
 
 
 def short(target):

@@ -1,0 +1,232 @@
+// Phase1Node and Phase2Node over real Fast DDS in one process (shared
+// memory, their own domain): a test participant plays the estimator (and
+// Phase I, for Phase II) and reads the solutions. Each answer is the one the
+// contact library computes in-process for the same inputs; bad inputs are
+// answered with status bad input; Phase II pairs its inputs by tick, in
+// either order, and counts the ones it could not pair.
+#include "stance/nodes/phase1_node.hpp"
+#include "stance/nodes/phase2_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <mutex>
+#include <random>
+#include <vector>
+
+#include "stance/bus/convert.hpp"
+#include "stance/bus/stamps.hpp"
+
+#include "clean_shm.hpp"
+#include "contact_fixtures.hpp"
+#include "test_domain.hpp"
+#include "wait_for.hpp"
+
+namespace stance::nodes {
+namespace {
+
+using stance::testing::WaitFor;
+
+const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
+const int kDomain = stance::testing::TestDomain(88);  // STANCE_TEST_DOMAIN_BASE shifts it
+constexpr std::uint32_t kUpstream = 10;  // the test's instance stamp of every producer
+
+bus::BusOptions On(const char* name) {
+  bus::BusOptions o;
+  o.domain = kDomain;
+  o.name = name;
+  return o;
+}
+bus::NodeOptions NodeOn(const char* name) {
+  bus::NodeOptions o;
+  o.bus = On(name);
+  return o;
+}
+void Stamp(msg::TickHeader& h, std::uint64_t tick, bus::Stage from) {
+  bus::BeginTick(h, tick, 1e-3 * static_cast<double>(tick));
+  h.instance()[static_cast<std::size_t>(from)] = kUpstream;
+  bus::StampPublished(h, from);
+}
+
+contact::ContactProblem Problem(unsigned seed) {
+  std::mt19937 rng(seed);
+  return stance::testing::RandomContactProblem(rng, 4, 12);
+}
+msg::ContactProblem ProblemMessage(const contact::ContactProblem& p, std::uint64_t tick) {
+  msg::ContactProblem m;
+  std::vector<Index> feet;
+  for (Index i = 0; i < p.contacts(); ++i) feet.push_back(i);
+  EXPECT_EQ(bus::ToMessage(p, feet, m), nullptr);
+  Stamp(m.header(), tick, bus::Stage::kEstimator);
+  m.status(0);
+  return m;
+}
+
+/// Solutions on one topic, as they come.
+class Solutions {
+ public:
+  Solutions(bus::Bus& bus, const std::string& topic)
+      : reader_(bus.MakeReader<msg::ContactSolution>(
+            [this](const msg::ContactSolution& s, std::int64_t) {
+              std::lock_guard<std::mutex> lock(mutex_);
+              got_.push_back(s);
+            },
+            topic)) {}
+  std::vector<msg::ContactSolution> Wait(std::size_t count, double seconds = 5.0) {
+    WaitFor([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return got_.size() >= count;
+    }, seconds);
+    std::lock_guard<std::mutex> lock(mutex_);
+    return got_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<msg::ContactSolution> got_;
+  bus::Reader<msg::ContactSolution> reader_;
+};
+
+contact::Phase1Parameters Phase1Cold() {
+  contact::Phase1Parameters p;
+  p.warm_start = false;  // each tick from scratch: the node's answer and ours are the same solve
+  return p;
+}
+contact::Phase2Parameters Phase2Cold() {
+  contact::Phase2Parameters p;
+  p.warm_start = false;
+  return p;
+}
+
+TEST(Phase1Node, AnswersEachProblemWithTheLibrarysSolution) {
+  bus::Bus node_bus(On("phase1")), peer(On("estimator"));
+  Phase1Node node(node_bus, NodeOn("phase1"), Phase1Cold());
+  auto problems = peer.MakeWriter<msg::ContactProblem>();
+  Solutions solutions(peer, bus::kPhase1Topic);
+  ASSERT_TRUE(WaitFor([&] { return problems.matched() >= 1 && node.out().downstream() >= 1; }, 10.0));
+  const contact::ContactProblem problem = Problem(3);
+  // Problem 0 again until answered: the node's reader matches in its own time.
+  for (int i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
+    ASSERT_TRUE(problems.Write(ProblemMessage(problem, 0)));
+  }
+  const std::size_t before = solutions.Wait(1).size();
+  ASSERT_GE(before, 1u);
+  ASSERT_TRUE(problems.Write(ProblemMessage(problem, 1)));
+  const auto got = solutions.Wait(before + 1);
+  ASSERT_EQ(got.size(), before + 1);
+  const msg::ContactSolution& s = got.back();
+  EXPECT_EQ(s.header().tick(), 1u);
+  EXPECT_EQ(s.header().instance()[static_cast<std::size_t>(bus::Stage::kEstimator)], kUpstream);
+
+  contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
+  contact::Phase1Result expected;
+  contact::Phase1Solver::Solve(problem, Phase1Cold(), workspace, expected);
+  ASSERT_EQ(expected.status, contact::PhaseStatus::kSolved);
+  EXPECT_EQ(s.status(), static_cast<std::uint32_t>(expected.status));
+  ASSERT_EQ(static_cast<Index>(s.nq()), expected.x.size());
+  for (Index j = 0; j < expected.x.size(); ++j) EXPECT_DOUBLE_EQ(s.x()[j], expected.x[j]) << j;
+  EXPECT_DOUBLE_EQ(s.objective(), expected.objective);
+}
+
+TEST(Phase1Node, ProblemTheEstimatorMarkedBadIsAnsweredAsBadInput) {
+  bus::Bus node_bus(On("phase1")), peer(On("estimator"));
+  Phase1Node node(node_bus, NodeOn("phase1"), Phase1Cold());
+  auto problems = peer.MakeWriter<msg::ContactProblem>();
+  Solutions solutions(peer, bus::kPhase1Topic);
+  ASSERT_TRUE(WaitFor([&] { return problems.matched() >= 1 && node.out().downstream() >= 1; }, 10.0));
+  msg::ContactProblem bad = ProblemMessage(Problem(4), 0);
+  bad.status(1);  // EstimateStatus::kBadState
+  for (int i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
+    Stamp(bad.header(), 0, bus::Stage::kEstimator);
+    ASSERT_TRUE(problems.Write(bad));
+  }
+  const auto got = solutions.Wait(1);
+  ASSERT_FALSE(got.empty());
+  EXPECT_EQ(got[0].status(), static_cast<std::uint32_t>(contact::PhaseStatus::kBadInput));
+  EXPECT_GE(node.report().counters().rejected.load(), 1u);
+  EXPECT_EQ(node.report().counters().failures.load(), 0u) << "the input's fault, not ours";
+}
+
+TEST(Phase2Node, PairsTheProblemAndPhaseOnesSolutionOfATickInEitherOrder) {
+  bus::Bus node_bus(On("phase2")), peer(On("chain"));
+  Phase2Node node(node_bus, NodeOn("phase2"), Phase2Cold());
+  auto problems = peer.MakeWriter<msg::ContactProblem>();
+  auto phase1 = peer.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic);
+  Solutions solutions(peer, bus::kPhase2Topic);
+  ASSERT_TRUE(WaitFor([&] {
+    return problems.matched() >= 1 && phase1.matched() >= 1 && node.out().downstream() >= 1;
+  }, 10.0));
+  const contact::ContactProblem problem = Problem(5);
+  contact::Phase1Workspace w1(msg::MAX_DOF, msg::MAX_CONTACTS);
+  contact::Phase1Result p1;
+  contact::Phase1Solver::Solve(problem, Phase1Cold(), w1, p1);
+  ASSERT_EQ(p1.status, contact::PhaseStatus::kSolved);
+  auto write_phase1 = [&](std::uint64_t tick) {
+    msg::ContactSolution m;
+    bus::ToMessage(p1, m);
+    Stamp(m.header(), tick, bus::Stage::kPhase1);
+    return phase1.Write(m);
+  };
+  // Tick 0 until answered (problem first), then tick 1 with Phase I's first.
+  for (std::uint64_t i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
+    ASSERT_TRUE(problems.Write(ProblemMessage(problem, 0)));
+    ASSERT_TRUE(write_phase1(0));
+  }
+  const std::size_t before = solutions.Wait(1).size();
+  ASSERT_GE(before, 1u);
+  const std::uint64_t inputs = node.report().counters().inputs.load();
+  ASSERT_TRUE(write_phase1(1));
+  ASSERT_TRUE(WaitFor([&] { return node.report().counters().inputs.load() > inputs; }, 5.0));
+  EXPECT_EQ(solutions.Wait(before + 1, 0.2).size(), before) << "solved with one input of two";
+  ASSERT_TRUE(problems.Write(ProblemMessage(problem, 1)));
+  const auto got = solutions.Wait(before + 1);
+  ASSERT_EQ(got.size(), before + 1);
+  const msg::ContactSolution& s = got.back();
+  EXPECT_EQ(s.header().tick(), 1u);
+
+  contact::Phase2Workspace w2(msg::MAX_DOF, msg::MAX_CONTACTS);
+  contact::Phase2Result expected;
+  contact::Phase2Solver::Solve(problem, p1, Phase2Cold(), w2, expected);
+  ASSERT_EQ(expected.status, contact::PhaseStatus::kSolved);
+  EXPECT_EQ(s.status(), static_cast<std::uint32_t>(expected.status));
+  for (Index j = 0; j < expected.x.size(); ++j) EXPECT_DOUBLE_EQ(s.x()[j], expected.x[j]) << j;
+}
+
+TEST(Phase2Node, InputsOfDifferentTicksAreNotMixedButCountedMismatched) {
+  bus::Bus node_bus(On("phase2")), peer(On("chain"));
+  Phase2Node node(node_bus, NodeOn("phase2"), Phase2Cold());
+  auto problems = peer.MakeWriter<msg::ContactProblem>();
+  auto phase1 = peer.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic);
+  Solutions solutions(peer, bus::kPhase2Topic);
+  ASSERT_TRUE(WaitFor([&] {
+    return problems.matched() >= 1 && phase1.matched() >= 1 && node.out().downstream() >= 1;
+  }, 10.0));
+  const contact::ContactProblem problem = Problem(6);
+  contact::Phase1Workspace w1(msg::MAX_DOF, msg::MAX_CONTACTS);
+  contact::Phase1Result p1;
+  contact::Phase1Solver::Solve(problem, Phase1Cold(), w1, p1);
+  auto write_phase1 = [&](std::uint64_t tick) {
+    msg::ContactSolution m;
+    bus::ToMessage(p1, m);
+    Stamp(m.header(), tick, bus::Stage::kPhase1);
+    return phase1.Write(m);
+  };
+  for (std::uint64_t i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
+    ASSERT_TRUE(problems.Write(ProblemMessage(problem, 0)));
+    ASSERT_TRUE(write_phase1(0));
+  }
+  const std::size_t before = solutions.Wait(1).size();
+  const std::uint64_t mismatched = node.report().counters().mismatched.load();
+  const std::uint64_t inputs = node.report().counters().inputs.load();
+  ASSERT_TRUE(problems.Write(ProblemMessage(problem, 2)));  // its Phase I solution never comes
+  ASSERT_TRUE(WaitFor([&] { return node.report().counters().inputs.load() > inputs; }, 5.0));
+  ASSERT_TRUE(write_phase1(3));  // overtakes problem 2
+  ASSERT_TRUE(WaitFor([&] { return node.report().counters().mismatched.load() > mismatched; }, 5.0))
+      << node.report().Json();
+  ASSERT_TRUE(problems.Write(ProblemMessage(problem, 3)));
+  const auto got = solutions.Wait(before + 1);
+  ASSERT_EQ(got.size(), before + 1);
+  EXPECT_EQ(got.back().header().tick(), 3u) << "tick 2's problem was solved with tick 3's Phase I";
+}
+
+}  // namespace
+}  // namespace stance::nodes
