@@ -41,5 +41,10 @@ target_link_libraries(stance-phase2 PRIVATE stance_phase2_node)
 add_executable(stance-actuation src/actuation_main.cpp)
 target_link_libraries(stance-actuation PRIVATE stance_actuation_node stance_config)
 
-install(TARGETS stance-estimator stance-phase1 stance-phase2 stance-actuation
+# stance-controller: the controller stages composed in one process.
+add_executable(stance-controller src/controller_main.cpp)
+target_link_libraries(stance-controller PRIVATE stance_estimator_node stance_phase1_node
+  stance_phase2_node stance_actuation_node stance_config)
+
+install(TARGETS stance-estimator stance-phase1 stance-phase2 stance-actuation stance-controller
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

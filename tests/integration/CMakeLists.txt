@@ -130,3 +130,6 @@ stance_launch_test(logs_unwritable 26 300 ${IT}/logs_unwritable.sh)
 # A stage on a host reached by ssh (issue 22): sshd in a netns of the pair,
 # offset 9; root (skipped, 77, without).
 stance_launch_test(ssh_host 9 300 ${IT}/ssh_host.sh)
+# The composed set (issue 21): stance-controller with the four controller
+# stages, offset 10.
+stance_launch_test(composed_set 10 120 ${IT}/composed_set.sh)
