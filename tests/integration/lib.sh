@@ -112,6 +112,25 @@ finish_set() {
     "$logs/launch.json" 2>/dev/null || echo 1)
 }
 
+# it_netns_up PREFIX: a deploy/netns.sh pair PREFIX-plant / PREFIX-ctrl for
+# this test, taken down at exit (after the hooks registered before it). Exits
+# 77 (skipped) without root or without the capabilities to make namespaces,
+# 1 when netns.sh fails otherwise.
+it_netns_up() {
+  local prefix=$1 up_rc=0
+  if [ "$(id -u)" -ne 0 ]; then
+    it_log "SKIP: needs root (network namespaces)"
+    exit 77
+  fi
+  "$REPO/deploy/netns.sh" up --prefix "$prefix" >/dev/null || up_rc=$?
+  it_cleanup_hooks+=("\"$REPO/deploy/netns.sh\" down --prefix $prefix >/dev/null")
+  if [ $up_rc -eq 3 ]; then
+    it_log "SKIP: cannot create network namespaces here (no CAP_NET_ADMIN/CAP_SYS_ADMIN)"
+    exit 77
+  fi
+  [ $up_rc -eq 0 ] || { it_log "FAIL: netns.sh up exited $up_rc"; exit 1; }
+}
+
 # check "what" 'python expression': passes when the expression (check.py lists
 # what it can use: L = launch.json, S = summary.json, stage(), counters(), ...)
 # is true; prints it, and why, when not.

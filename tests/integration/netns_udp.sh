@@ -10,18 +10,7 @@ it_init "$@"
 
 NETNS="$REPO/deploy/netns.sh"
 prefix="sit$$"
-if [ "$(id -u)" -ne 0 ]; then
-  it_log "SKIP: needs root (network namespaces)"
-  exit 77
-fi
-up_rc=0
-"$NETNS" up --prefix "$prefix" || up_rc=$?
-it_cleanup_hooks+=("\"$NETNS\" down --prefix $prefix >/dev/null")
-if [ $up_rc -eq 3 ]; then
-  it_log "SKIP: cannot create network namespaces here (no CAP_NET_ADMIN/CAP_SYS_ADMIN)"
-  exit 77
-fi
-[ $up_rc -eq 0 ] || { it_log "FAIL: netns.sh up exited $up_rc"; exit 1; }
+it_netns_up "$prefix"
 "$NETNS" check --prefix "$prefix" || { it_log "FAIL: UDP across the namespaces does not work"; exit 1; }
 
 run_set "$SETS/netns-udp.json" --timing lockstep --duration 5 \

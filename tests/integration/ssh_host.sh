@@ -13,22 +13,10 @@
 source "$(dirname "$0")/lib.sh"
 it_init "$@"
 
-NETNS="$REPO/deploy/netns.sh"
 prefix="ssh$$"
-if [ "$(id -u)" -ne 0 ]; then
-  it_log "SKIP: needs root (network namespaces, sshd)"
-  exit 77
-fi
 SSHD=/usr/sbin/sshd
+it_netns_up "$prefix"
 [ -x "$SSHD" ] || { it_log "FAIL: $SSHD missing (Debian's openssh-server: deploy/install-deps.sh)"; exit 1; }
-up_rc=0
-"$NETNS" up --prefix "$prefix" || up_rc=$?
-it_cleanup_hooks+=("\"$NETNS\" down --prefix $prefix >/dev/null")
-if [ $up_rc -eq 3 ]; then
-  it_log "SKIP: cannot create network namespaces here (no CAP_NET_ADMIN/CAP_SYS_ADMIN)"
-  exit 77
-fi
-[ $up_rc -eq 0 ] || { it_log "FAIL: netns.sh up exited $up_rc"; exit 1; }
 
 # The plant's sshd: its own host key, this run's client key, port 2222.
 k="$logs/ssh"

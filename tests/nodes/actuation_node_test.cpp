@@ -18,6 +18,7 @@
 #include "stance/bus/stamps.hpp"
 
 #include "clean_shm.hpp"
+#include "nodes_test_support.hpp"
 #include "test_domain.hpp"
 #include "wait_for.hpp"
 
@@ -36,12 +37,7 @@ constexpr double kKp = 60.0;
 constexpr double kPhase2WaitMs = 5.0, kDeadlineMs = 60.0;
 constexpr std::uint32_t kUpstream = 10;    // the test's instance stamp of every producer
 
-bus::BusOptions On(const char* name) {
-  bus::BusOptions o;
-  o.domain = kDomain;
-  o.name = name;
-  return o;
-}
+bus::BusOptions On(const char* name) { return testing::BusOn(kDomain, name); }
 
 actuation::Actuation TwoJoints() {
   actuation::ActuationParameters p;
@@ -134,9 +130,7 @@ class Rig {
     return t;
   }
   static void Stamp(msg::TickHeader& h, std::uint64_t tick, bus::Stage from) {
-    bus::BeginTick(h, tick, 1e-3 * static_cast<double>(tick));
-    h.instance()[static_cast<std::size_t>(from)] = kUpstream;
-    bus::StampPublished(h, from);
+    testing::StampFrom(h, tick, from, kUpstream);
   }
 
   bus::Bus node_bus_, peer_;

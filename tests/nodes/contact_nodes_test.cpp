@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <mutex>
 #include <random>
 #include <vector>
@@ -18,6 +19,7 @@
 
 #include "clean_shm.hpp"
 #include "contact_fixtures.hpp"
+#include "nodes_test_support.hpp"
 #include "test_domain.hpp"
 #include "wait_for.hpp"
 
@@ -30,21 +32,14 @@ const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing
 const int kDomain = stance::testing::TestDomain(88);  // STANCE_TEST_DOMAIN_BASE shifts it
 constexpr std::uint32_t kUpstream = 10;  // the test's instance stamp of every producer
 
-bus::BusOptions On(const char* name) {
-  bus::BusOptions o;
-  o.domain = kDomain;
-  o.name = name;
-  return o;
-}
+bus::BusOptions On(const char* name) { return testing::BusOn(kDomain, name); }
 bus::NodeOptions NodeOn(const char* name) {
   bus::NodeOptions o;
   o.bus = On(name);
   return o;
 }
 void Stamp(msg::TickHeader& h, std::uint64_t tick, bus::Stage from) {
-  bus::BeginTick(h, tick, 1e-3 * static_cast<double>(tick));
-  h.instance()[static_cast<std::size_t>(from)] = kUpstream;
-  bus::StampPublished(h, from);
+  testing::StampFrom(h, tick, from, kUpstream);
 }
 
 contact::ContactProblem Problem(unsigned seed) {
@@ -61,28 +56,33 @@ msg::ContactProblem ProblemMessage(const contact::ContactProblem& p, std::uint64
   return m;
 }
 
-/// Solutions on one topic, as they come.
+/// Solutions on one topic, as they come. The reader's callback shares the
+/// list, so a sample that arrives while a test ends writes into live memory.
 class Solutions {
  public:
   Solutions(bus::Bus& bus, const std::string& topic)
-      : reader_(bus.MakeReader<msg::ContactSolution>(
-            [this](const msg::ContactSolution& s, std::int64_t) {
-              std::lock_guard<std::mutex> lock(mutex_);
-              got_.push_back(s);
+      : got_(std::make_shared<Got>()),
+        reader_(bus.MakeReader<msg::ContactSolution>(
+            [got = got_](const msg::ContactSolution& s, std::int64_t) {
+              std::lock_guard<std::mutex> lock(got->mutex);
+              got->samples.push_back(s);
             },
             topic)) {}
   std::vector<msg::ContactSolution> Wait(std::size_t count, double seconds = 5.0) {
     WaitFor([&] {
-      std::lock_guard<std::mutex> lock(mutex_);
-      return got_.size() >= count;
+      std::lock_guard<std::mutex> lock(got_->mutex);
+      return got_->samples.size() >= count;
     }, seconds);
-    std::lock_guard<std::mutex> lock(mutex_);
-    return got_;
+    std::lock_guard<std::mutex> lock(got_->mutex);
+    return got_->samples;
   }
 
  private:
-  std::mutex mutex_;
-  std::vector<msg::ContactSolution> got_;
+  struct Got {
+    std::mutex mutex;
+    std::vector<msg::ContactSolution> samples;
+  };
+  std::shared_ptr<Got> got_;
   bus::Reader<msg::ContactSolution> reader_;
 };
 
@@ -146,26 +146,41 @@ TEST(Phase1Node, ProblemTheEstimatorMarkedBadIsAnsweredAsBadInput) {
   EXPECT_EQ(node.report().counters().failures.load(), 0u) << "the input's fault, not ours";
 }
 
+/// Phase II's node, and the test's participant as the estimator and Phase I.
+struct Phase2Rig {
+  bus::Bus node_bus{On("phase2")}, peer{On("chain")};
+  Phase2Node node{node_bus, NodeOn("phase2"), Phase2Cold()};
+  bus::Writer<msg::ContactProblem> problems = peer.MakeWriter<msg::ContactProblem>();
+  bus::Writer<msg::ContactSolution> phase1 = peer.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic);
+  Solutions solutions{peer, bus::kPhase2Topic};
+  ~Phase2Rig() { peer.Stop(); }
+
+  bool Matched() {
+    return WaitFor([&] {
+      return problems.matched() >= 1 && phase1.matched() >= 1 && node.out().downstream() >= 1;
+    }, 10.0);
+  }
+  /// Phase I's result `p1` as tick `tick`'s solution, written.
+  bool WritePhase1(const contact::Phase1Result& p1, std::uint64_t tick) {
+    msg::ContactSolution m;
+    bus::ToMessage(p1, m);
+    Stamp(m.header(), tick, bus::Stage::kPhase1);
+    return phase1.Write(m);
+  }
+};
+
 TEST(Phase2Node, PairsTheProblemAndPhaseOnesSolutionOfATickInEitherOrder) {
-  bus::Bus node_bus(On("phase2")), peer(On("chain"));
-  Phase2Node node(node_bus, NodeOn("phase2"), Phase2Cold());
-  auto problems = peer.MakeWriter<msg::ContactProblem>();
-  auto phase1 = peer.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic);
-  Solutions solutions(peer, bus::kPhase2Topic);
-  ASSERT_TRUE(WaitFor([&] {
-    return problems.matched() >= 1 && phase1.matched() >= 1 && node.out().downstream() >= 1;
-  }, 10.0));
+  Phase2Rig rig;
+  ASSERT_TRUE(rig.Matched());
+  Phase2Node& node = rig.node;
+  bus::Writer<msg::ContactProblem>& problems = rig.problems;
+  Solutions& solutions = rig.solutions;
   const contact::ContactProblem problem = Problem(5);
   contact::Phase1Workspace w1(msg::MAX_DOF, msg::MAX_CONTACTS);
   contact::Phase1Result p1;
   contact::Phase1Solver::Solve(problem, Phase1Cold(), w1, p1);
   ASSERT_EQ(p1.status, contact::PhaseStatus::kSolved);
-  auto write_phase1 = [&](std::uint64_t tick) {
-    msg::ContactSolution m;
-    bus::ToMessage(p1, m);
-    Stamp(m.header(), tick, bus::Stage::kPhase1);
-    return phase1.Write(m);
-  };
+  auto write_phase1 = [&](std::uint64_t tick) { return rig.WritePhase1(p1, tick); };
   // Tick 0 until answered (problem first), then tick 1 with Phase I's first.
   for (std::uint64_t i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
     ASSERT_TRUE(problems.Write(ProblemMessage(problem, 0)));
@@ -192,24 +207,16 @@ TEST(Phase2Node, PairsTheProblemAndPhaseOnesSolutionOfATickInEitherOrder) {
 }
 
 TEST(Phase2Node, InputsOfDifferentTicksAreNotMixedButCountedMismatched) {
-  bus::Bus node_bus(On("phase2")), peer(On("chain"));
-  Phase2Node node(node_bus, NodeOn("phase2"), Phase2Cold());
-  auto problems = peer.MakeWriter<msg::ContactProblem>();
-  auto phase1 = peer.MakeWriter<msg::ContactSolution>(bus::kPhase1Topic);
-  Solutions solutions(peer, bus::kPhase2Topic);
-  ASSERT_TRUE(WaitFor([&] {
-    return problems.matched() >= 1 && phase1.matched() >= 1 && node.out().downstream() >= 1;
-  }, 10.0));
+  Phase2Rig rig;
+  ASSERT_TRUE(rig.Matched());
+  Phase2Node& node = rig.node;
+  bus::Writer<msg::ContactProblem>& problems = rig.problems;
+  Solutions& solutions = rig.solutions;
   const contact::ContactProblem problem = Problem(6);
   contact::Phase1Workspace w1(msg::MAX_DOF, msg::MAX_CONTACTS);
   contact::Phase1Result p1;
   contact::Phase1Solver::Solve(problem, Phase1Cold(), w1, p1);
-  auto write_phase1 = [&](std::uint64_t tick) {
-    msg::ContactSolution m;
-    bus::ToMessage(p1, m);
-    Stamp(m.header(), tick, bus::Stage::kPhase1);
-    return phase1.Write(m);
-  };
+  auto write_phase1 = [&](std::uint64_t tick) { return rig.WritePhase1(p1, tick); };
   for (std::uint64_t i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
     ASSERT_TRUE(problems.Write(ProblemMessage(problem, 0)));
     ASSERT_TRUE(write_phase1(0));

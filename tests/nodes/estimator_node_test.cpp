@@ -20,6 +20,7 @@
 #include "stance/estimator/estimator.hpp"
 
 #include "clean_shm.hpp"
+#include "nodes_test_support.hpp"
 #include "test_domain.hpp"
 #include "wait_for.hpp"
 
@@ -33,12 +34,7 @@ const int kDomain = stance::testing::TestDomain(87);  // STANCE_TEST_DOMAIN_BASE
 const char* const kRobot = STANCE_SOURCE_DIR "/deploy/robots/quadruped.json";
 constexpr std::uint32_t kSimulator = 10;  // the test's instance stamp of the simulator
 
-bus::BusOptions On(const char* name) {
-  bus::BusOptions o;
-  o.domain = kDomain;
-  o.name = name;
-  return o;
-}
+bus::BusOptions On(const char* name) { return testing::BusOn(kDomain, name); }
 
 bus::NodeOptions NodeOn() {
   bus::NodeOptions o;
@@ -70,9 +66,8 @@ class Rig {
   bool Write(std::uint64_t tick, const RobotState& state) {
     msg::RobotState m;
     if (bus::ToMessage(state, m) != nullptr) return false;
-    bus::BeginTick(m.header(), tick, robot_.config.h * static_cast<double>(tick));
-    m.header().instance()[static_cast<std::size_t>(bus::Stage::kSimulator)] = kSimulator;
-    bus::StampPublished(m.header(), bus::Stage::kSimulator);
+    testing::StampFrom(m.header(), tick, bus::Stage::kSimulator, kSimulator);
+    m.header().sim_time(robot_.config.h * static_cast<double>(tick));
     return states_.Write(m);
   }
   /// Problems received so far, waiting up to `seconds` for `count` of them.
