@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The composed set (issue 21; deploy/sets/local-composed.json): the four
 # controller stages in one stance-controller process, the simulator in
-# another, lockstep, 6 s: the robot stands with 0 missed ticks; stance-spy
+# another, lockstep, 20 s: the robot stands with 0 missed ticks; stance-spy
 # sees each composed stage as its own participant on the usual topics; and a
 # stance-phase1 of its own process with a higher strength, started mid-run
 # (a composed stage swapped out into its own process), takes Phase I over
@@ -10,16 +10,19 @@
 source "$(dirname "$0")/lib.sh"
 it_init "$@"
 
-start_set "$SETS/local-composed.json" --duration 6
-timeout 20 "$BIN/stance-spy" --domain "$DOMAIN" topics --seconds 2 >"$logs/topics.json" 2>"$logs/topics.err" || true
+# Long enough in simulated time that the run outlasts the join on an idle
+# host too (lockstep runs at 2.5x real time there: 6 s ended before a
+# phase1 started after the spy had joined).
+start_set "$SETS/local-composed.json" --duration 20
 "$BIN/stance-phase1" --domain "$DOMAIN" --strength 20 --name phase1-own >"$logs/phase1-own.log" 2>&1 &
 own=$!
 it_cleanup_hooks+=("kill $own 2>/dev/null")
+timeout 20 "$BIN/stance-spy" --domain "$DOMAIN" topics --seconds 2 >"$logs/topics.json" 2>"$logs/topics.err" || true
 finish_set
 kill -TERM "$own" 2>/dev/null; wait "$own" 2>/dev/null || true
 show_results
-check "launcher exit 0, verdict stood, 6000 ticks, 0 missed" \
-  'rc == 0 and S.get("verdict") == "stood" and S.get("ticks") == 6000 and S.get("missed_ticks") == 0'
+check "launcher exit 0, verdict stood, 20000 ticks, 0 missed" \
+  'rc == 0 and S.get("verdict") == "stood" and S.get("ticks") == 20000 and S.get("missed_ticks") == 0'
 check "one controller process ran the four stages (its ready line names them)" \
   '"estimator, phase1, phase2, actuation in one process" in log("controller") and [s["name"] for s in L["stages"]] == ["controller", "sim"]'
 T='json.load(open(os.path.join(logs, "topics.json")))'
