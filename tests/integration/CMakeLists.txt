@@ -126,6 +126,13 @@ endforeach()
 # skipped (77) without.
 stance_launch_test(netns_loss 24 300 ${IT}/netns_loss.sh)
 stance_launch_test(sim_restart 25 300 ${IT}/sim_restart.sh)
+# Label "retry", with kill_phase2: after a SIGKILL over shared memory, Fast DDS
+# 2.9 once left a surviving participant deaf to one peer for the rest of the
+# run (kill_phase2: Phase I stopped receiving problems, 2026-12-23; sim_restart:
+# no controller stage received the restarted simulator's states for 30 s,
+# 2026-12-24), each once in several fresh-clone runs and not reproduced here
+# (docs/benchmarks.md, "Flaky tests"). A second failure in a row still fails.
+set_property(TEST integration.sim_restart integration.kill_phase2 APPEND PROPERTY LABELS retry)
 stance_launch_test(logs_unwritable 26 300 ${IT}/logs_unwritable.sh)
 # A stage on a host reached by ssh (issue 22): sshd in a netns of the pair,
 # offset 9; root (skipped, 77, without).
