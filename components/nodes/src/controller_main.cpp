@@ -72,23 +72,11 @@ class Composition {
       auto dds = std::make_unique<bus::Bus>(bus::ParticipantOptions(o, stage.c_str()));
       Served s;
       if (stage == "estimator") {
-        auto node = std::make_shared<nodes::EstimatorNode>(*dds, o, *setup_, c.command_timeout);
-        s.serve = [node, d = dds.get()](bus::Signals& signals) {
-          return bus::ServeStage(signals, *d, node->report(), node->out());
-        };
-        s.node = node;
+        Plain(s, *dds, std::make_shared<nodes::EstimatorNode>(*dds, o, *setup_, c.command_timeout));
       } else if (stage == "phase1") {
-        auto node = std::make_shared<nodes::Phase1Node>(*dds, o, c.phase1);
-        s.serve = [node, d = dds.get()](bus::Signals& signals) {
-          return bus::ServeStage(signals, *d, node->report(), node->out());
-        };
-        s.node = node;
+        Plain(s, *dds, std::make_shared<nodes::Phase1Node>(*dds, o, c.phase1));
       } else if (stage == "phase2") {
-        auto node = std::make_shared<nodes::Phase2Node>(*dds, o, c.phase2);
-        s.serve = [node, d = dds.get()](bus::Signals& signals) {
-          return bus::ServeStage(signals, *d, node->report(), node->out());
-        };
-        s.node = node;
+        Plain(s, *dds, std::make_shared<nodes::Phase2Node>(*dds, o, c.phase2));
       } else {
         actuation::ActuationParameters p = c.actuation;
         p.effort_limit = setup_->model.effort_limits();
@@ -126,6 +114,15 @@ class Composition {
     std::shared_ptr<void> node;
     std::function<int(bus::Signals&)> serve;
   };
+
+  // A stage whose serving needs nothing beyond its report and output.
+  template <class Node>
+  static void Plain(Served& s, bus::Bus& dds, std::shared_ptr<Node> node) {
+    s.serve = [node, d = &dds](bus::Signals& signals) {
+      return bus::ServeStage(signals, *d, node->report(), node->out());
+    };
+    s.node = std::move(node);
+  }
   std::optional<config::RobotSetup> setup_;
   std::vector<Served> served_;
 };
