@@ -2,6 +2,8 @@
 // measurements, telemetry and summary. See sim_node.hpp and docs/sim-node.md.
 #include "stance/sim/sim_node.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cerrno>
@@ -317,6 +319,27 @@ struct TickLoop {
 }  // namespace
 
 struct SimNode::Impl {
+  /// The run keeps one telemetry row and two step times per tick, reserved
+  /// at the start so the loop allocates nothing (about 1.3 GB an hour at
+  /// 1 kHz). A duration whose rows would take more than half of this host's
+  /// memory is refused here, naming the sizes, rather than failing to
+  /// allocate or being killed for want of memory later.
+  static void CheckRowsFitInMemory(const std::string& src, double duration, double h, long ticks) {
+    const double per_tick = sizeof(TelemetryRow) + 2.0 * sizeof(double);
+    const double pages = static_cast<double>(sysconf(_SC_PHYS_PAGES));
+    const double host = pages > 0 ? pages * static_cast<double>(sysconf(_SC_PAGESIZE)) : 0.0;
+    const double need = per_tick * static_cast<double>(ticks);
+    if (host > 0.0 && need > 0.5 * host) {
+      char text[400];
+      std::snprintf(text, sizeof text,
+                    "%s: duration: %g s at h = %g s is %ld ticks; the simulator keeps a telemetry "
+                    "row of %.0f bytes per tick (%.1f GB in all), more than half of this host's "
+                    "%.1f GB of memory; make the run shorter (--duration)",
+                    src.c_str(), duration, h, ticks, per_tick, need * 1e-9, host * 1e-9);
+      throw bus::InputError(text);
+    }
+  }
+
   Impl(const config::StandConfig& c, bus::Bus& b, const SimNodeOptions& o)
       : options(o),
         setup(MakeSetup(Adjusted(c, o))),
@@ -352,6 +375,7 @@ struct SimNode::Impl {
                             std::to_string(msg::MAX_FEET) + ")");
     }
     ticks = std::max<long>(1, static_cast<long>(std::llround(cfg.duration / cfg.h)));
+    CheckRowsFitInMemory(src, cfg.duration, cfg.h, ticks);
     h_ns = static_cast<std::int64_t>(std::llround(cfg.h * 1e9));
 
     RobotState initial = setup.nominal;

@@ -334,6 +334,15 @@ TEST(SimNode, BadOptionsAreInputErrors) {
   o = Options();
   o.duration = 0.0;
   EXPECT_THROW(SimNode(c, b, o), bus::InputError);
+  o = Options();
+  o.duration = 1e9;  // 10^12 ticks: petabytes of telemetry rows
+  try {
+    SimNode node(c, b, o);
+    FAIL() << "no InputError for a duration whose rows do not fit in memory";
+  } catch (const bus::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("telemetry row"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--duration"), std::string::npos) << e.what();
+  }
   config::StandConfig bad = c;
   bad.model_path = "/nonexistent.urdf";
   try {
