@@ -5,6 +5,7 @@
 #include "stance/core/data_files.hpp"
 
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -180,12 +181,27 @@ struct WatchRegistry {
 class WriterListener : public dds::DataWriterListener {
  public:
   explicit WriterListener(WatchRegistry* registry) : registry_(registry) {}
+  // Fast DDS hands the listener the status it reads, and reading the status
+  // resets current_count_change: a get_publication_matched_status() on
+  // another thread between the match and this call leaves the change 0 here
+  // (a TSan run missed a reader so for 10 s). So Bus::MatchedRaw() reads
+  // this listener's count instead, and a change of 0 is told by the count.
   void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
     GUID_t reader;
     eprosima::fastrtps::rtps::iHandle2GUID(reader, s.last_subscription_handle);
     std::lock_guard<std::mutex> lock(mutex_);
-    if (s.current_count_change > 0) matched_.insert(reader);
-    if (s.current_count_change < 0) matched_.erase(reader);
+    const auto known = static_cast<std::int32_t>(matched_.size());
+    if (s.current_count_change > 0 || (s.current_count_change == 0 && s.current_count > known)) {
+      matched_.insert(reader);
+    } else if (s.current_count_change < 0 ||
+               (s.current_count_change == 0 && s.current_count < known)) {
+      matched_.erase(reader);
+    }
+  }
+  /// Matched readers, watches included.
+  int Matched() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<int>(matched_.size());
   }
   /// Matched readers that are not watches.
   int Downstream() const {
@@ -491,6 +507,11 @@ void Bus::AssertRaw(dds::DataWriter* writer) {
 }
 
 int Bus::MatchedRaw(dds::DataWriter* writer) {
+  // Not get_publication_matched_status(): it would race with the listener
+  // (WriterListener, above). Every writer the bus makes has one.
+  if (const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener())) {
+    return listener->Matched();
+  }
   dds::PublicationMatchedStatus status;
   writer->get_publication_matched_status(status);
   return status.current_count;
