@@ -28,7 +28,7 @@ set datafile columnheaders  # the first line names the columns
 # 10 latency columns (9..18), then the nq tau_<joint> columns from column 19.
 # "every ::1" leaves out tick 0: its latency is the startup discovery.
 stats file using 2 nooutput
-ncol = STATS_columns  # the last two are base_x, base_y
+ncol = STATS_columns  # the last three are base_x, base_y, budget_us
 first_tau = 19
 t_end = STATS_max
 
@@ -40,7 +40,7 @@ set key outside right top noenhanced
 set title "Applied joint torques"
 set xlabel "simulated time [s]"
 set ylabel "tau [N m]"
-plot for [i=first_tau:ncol-2] file using 2:i every ::1 with lines lw 1 title columnhead(i)
+plot for [i=first_tau:ncol-3] file using 2:i every ::1 with lines lw 1 title columnhead(i)
 
 set title "Per-stage compute time and state-to-command latency (per tick)"
 set ylabel "[us]"

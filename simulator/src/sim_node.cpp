@@ -833,6 +833,10 @@ void SimNode::Impl::EndTick(long k, StepStatus status, std::int64_t step_start, 
       ++sum.overruns;
       loop.period_start = step_end + h_ns;  // restart the clock: no catch-up bursts
     }
+    if (k + 1 < ticks) {
+      inbox->rows[static_cast<std::size_t>(k + 1)].budget_us =
+          1e-3 * static_cast<double>(loop.period_start - step_end);
+    }
   }
 }
 
@@ -934,7 +938,8 @@ void SimNode::Impl::WriteCsv(const std::string& path) const {
   for (Index j = 0; j < nq; ++j) {
     std::fprintf(f, ",tau_%s", setup.model.joint_names()[static_cast<std::size_t>(j)].c_str());
   }
-  std::fprintf(f, ",base_x,base_y\n");  // last, so the plots' column numbers hold
+  // Last, so the plots' column numbers hold.
+  std::fprintf(f, ",base_x,base_y,budget_us\n");
   std::lock_guard<std::mutex> lock(inbox->mutex);
   for (long i = 0; i < rows_used; ++i) {
     const TelemetryRow& r = inbox->rows[static_cast<std::size_t>(i)];
@@ -950,7 +955,12 @@ void SimNode::Impl::WriteCsv(const std::string& path) const {
       }
     }
     for (Index j = 0; j < nq; ++j) std::fprintf(f, ",%.9g", r.tau[static_cast<std::size_t>(j)]);
-    std::fprintf(f, ",%.9g,%.9g\n", r.base_x, r.base_y);
+    std::fprintf(f, ",%.9g,%.9g", r.base_x, r.base_y);
+    if (std::isfinite(r.budget_us)) {
+      std::fprintf(f, ",%.3f\n", r.budget_us);
+    } else {
+      std::fprintf(f, ",nan\n");
+    }
   }
   // A full disk shows as a failed write (ENOSPC), here or at the close's flush:
   // the error names the file and the reason, it is never ignored.

@@ -381,7 +381,8 @@ TEST(SimNodeLockstep, TelemetryCsvAndSummaryJson) {
                          0),
             0u)
       << header;
-  EXPECT_NE(header.find(",tau_RH_KFE,base_x,base_y"), std::string::npos) << "joints by name";
+  EXPECT_NE(header.find(",tau_RH_KFE,base_x,base_y,budget_us"), std::string::npos)
+      << "joints by name, then the base and the answer budget";
   long lines = 0;
   std::string line, row10;
   while (std::getline(in, line)) {
@@ -389,7 +390,8 @@ TEST(SimNodeLockstep, TelemetryCsvAndSummaryJson) {
     ++lines;
     std::size_t commas = 0;
     for (char ch : line) commas += ch == ',' ? 1 : 0;
-    ASSERT_EQ(commas, 8u + kMetricCount + 12u + 2u - 1u) << line;
+    ASSERT_EQ(commas, 8u + kMetricCount + 12u + 3u - 1u) << line;
+    EXPECT_EQ(line.substr(line.size() - 4), ",nan") << "no answer budget in lockstep: " << line;
   }
   EXPECT_EQ(lines, 100);
   EXPECT_EQ(row10.rfind("10,0.010000,", 0), 0u) << row10;
@@ -479,6 +481,15 @@ TEST(SimNodeRealtime, StepsOnTheWallClockWithNoLateCommandsWhenTheControllerIsFa
   // builds): only a sanity bound here; the benchmark measures the real rate.
   EXPECT_LT(s.late_commands, s.ticks / 2);
   EXPECT_EQ(s.late_commands, s.late_arrivals + s.missed_ticks);
+  // The answer budget of each tick: the period left after the simulator's
+  // wake-up and step, so within [0, h]; h itself after an overrun (the clock
+  // restarts at the step's end). Tick 0 answers the start-up state: none.
+  const std::vector<TelemetryRow>& rows = run.node.telemetry();
+  EXPECT_TRUE(std::isnan(rows[0].budget_us));
+  for (long k = 1; k < s.ticks; ++k) {
+    const double b = rows[static_cast<std::size_t>(k)].budget_us;
+    ASSERT_TRUE(b >= 0.0 && b <= 1000.0 + 1e-6) << "tick " << k << ": budget " << b << " us";
+  }
   std::printf("realtime, PD fake: late %ld (%.2f%%), late arrivals %ld, overruns %ld, "
               "state-to-command median %.1f us p99 %.1f us max %.1f us, rtf %.4f\n",
               s.late_commands, 100.0 * static_cast<double>(s.late_commands) / s.ticks,

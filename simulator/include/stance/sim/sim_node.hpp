@@ -31,6 +31,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -130,6 +131,11 @@ struct TelemetryRow {
   /// or the command never came.
   double latency_us[kMetricCount] = {};
   std::array<double, msg::MAX_JOINTS> tau{};  ///< Applied torques (first nq) [N·m, N].
+  /// Realtime: from state k's publish to the start of the period that steps
+  /// tick k, the controller's time to answer it [µs] (the period minus the
+  /// simulator's own wake-up and step before); NaN in lockstep and for tick 0.
+  /// A late command with a short budget was late for the simulator's sake.
+  double budget_us = std::numeric_limits<double>::quiet_NaN();
 };
 
 
