@@ -84,7 +84,7 @@ class ActuationNode::Stage {
       report_.Rejected(bad, tick);
     }
     report_.counters().last_tick.store(tick, std::memory_order_relaxed);
-    wake_.notify_one();
+    if (!SendIfComplete()) wake_.notify_one();
   }
 
   void OnSolution(const msg::ContactSolution& in, std::int64_t taken_ns, std::size_t slot) {
@@ -106,7 +106,7 @@ class ActuationNode::Stage {
     }
     s.header = in.header();
     join_.Put(slot, in.header().tick(), taken_ns);  // one it replaces is no count (see skipped_)
-    wake_.notify_one();
+    if (!SendIfComplete()) wake_.notify_one();
   }
 
   /// The timing loop (its own thread) until `stop`.
@@ -144,6 +144,19 @@ class ActuationNode::Stage {
     double x[msg::MAX_JOINTS] = {};
     msg::TickHeader header;
   };
+
+  // Mutex held. Phase II's solution of the state's tick is here: nothing is
+  // left to wait for, so the command goes out at once on the thread that
+  // took the last input, as Loop() would send it. Waking Loop() for it was a
+  // second wake-up per tick: in the composed set (issue 21) the late ticks
+  // of 60 s realtime runs had waited 350-490 µs more in actuation, on
+  // average, for that thread to run. Loop() keeps the timed cases (Phase I
+  // alone after the wait, safe mode at the deadline).
+  bool SendIfComplete() {
+    if (!join_.has_tick() || join_.consumed() || !join_.Holds(kPhase2, join_.tick())) return false;
+    Send(join_.Holds(kPhase1, join_.tick()), true, bus::NowNs());
+    return true;
+  }
 
   // Mutex held.
   void Send(bool p1, bool p2, std::int64_t now) {
