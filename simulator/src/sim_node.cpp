@@ -929,6 +929,17 @@ void SimNode::Impl::Conclude(long k, const TickLoop& loop, const sim::StandMonit
   }
 }
 
+namespace {
+/// One CSV field of µs: ",12.345", or ",nan" when unknown (the plots' missing value).
+void PrintMicroseconds(FILE* f, double us) {
+  if (std::isfinite(us)) {
+    std::fprintf(f, ",%.3f", us);
+  } else {
+    std::fprintf(f, ",nan");
+  }
+}
+}  // namespace
+
 void SimNode::Impl::WriteCsv(const std::string& path) const {
   FILE* f = std::fopen(path.c_str(), "w");
   if (f == nullptr) throw std::runtime_error(path + ": cannot write the telemetry file");
@@ -946,21 +957,11 @@ void SimNode::Impl::WriteCsv(const std::string& path) const {
     std::fprintf(f, "%llu,%.6f,%.9g,%.9g,%.6g,%d,%d,%d", static_cast<unsigned long long>(r.tick),
                  r.t, r.base_z, r.height_error, r.tilt_deg, r.mode, r.reason,
                  static_cast<int>(r.use));
-    for (int m = 0; m < kMetricCount; ++m) {
-      const double v = r.latency_us[static_cast<std::size_t>(m)];
-      if (std::isfinite(v)) {
-        std::fprintf(f, ",%.3f", v);
-      } else {
-        std::fprintf(f, ",nan");
-      }
-    }
+    for (double v : r.latency_us) PrintMicroseconds(f, v);
     for (Index j = 0; j < nq; ++j) std::fprintf(f, ",%.9g", r.tau[static_cast<std::size_t>(j)]);
     std::fprintf(f, ",%.9g,%.9g", r.base_x, r.base_y);
-    if (std::isfinite(r.budget_us)) {
-      std::fprintf(f, ",%.3f\n", r.budget_us);
-    } else {
-      std::fprintf(f, ",nan\n");
-    }
+    PrintMicroseconds(f, r.budget_us);
+    std::fputc('\n', f);
   }
   // A full disk shows as a failed write (ENOSPC), here or at the close's flush:
   // the error names the file and the reason, it is never ignored.

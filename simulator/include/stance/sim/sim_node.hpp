@@ -31,10 +31,10 @@
 #pragma once
 
 #include <array>
-#include <limits>
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
