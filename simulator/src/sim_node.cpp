@@ -1056,9 +1056,34 @@ std::string ToJson(const SimSummary& s) {
     inst[bus::ToString(static_cast<bus::Stage>(st))] = per;
   }
   j["instances"] = inst;
+  // A stage's instance that changed and came back within kCoverWindowNs is
+  // a cover (bus::OwnerRule: a standby answered a late owner's ticks, the
+  // owner kept its input); covers are listed apart from the switches that
+  // stayed. Only a pair of consecutive listed switches of one stage counts.
+  constexpr std::int64_t kCoverWindowNs = 200'000'000;
+  std::vector<bool> in_cover(static_cast<std::size_t>(std::max(s.switch_count, 0)), false);
+  nlohmann::json covers = nlohmann::json::array();
+  for (int i = 0; i < s.switch_count; ++i) {
+    if (!s.IsSwitchKept(i) || in_cover[static_cast<std::size_t>(i)]) continue;
+    const InstanceSwitch& x = s.Switch(i);
+    for (int k = i + 1; k < s.switch_count && s.IsSwitchKept(k); ++k) {
+      const InstanceSwitch& y = s.Switch(k);
+      if (y.stage != x.stage) continue;
+      if (y.from == x.to && y.to == x.from && y.arrival_ns - x.arrival_ns <= kCoverWindowNs) {
+        in_cover[static_cast<std::size_t>(i)] = in_cover[static_cast<std::size_t>(k)] = true;
+        covers.push_back({{"stage", bus::ToString(static_cast<bus::Stage>(x.stage))},
+                          {"owner", x.from},
+                          {"by", x.to},
+                          {"tick", x.tick},
+                          {"ticks", y.tick - x.tick},
+                          {"ms", 1e-6 * static_cast<double>(y.arrival_ns - x.arrival_ns)}});
+      }
+      break;  // the stage's next switch: a cover's end or not
+    }
+  }
   nlohmann::json sw = nlohmann::json::array();
   for (int i = 0; i < s.switch_count; ++i) {
-    if (!s.IsSwitchKept(i)) continue;
+    if (!s.IsSwitchKept(i) || in_cover[static_cast<std::size_t>(i)]) continue;
     const InstanceSwitch& x = s.Switch(i);
     sw.push_back({{"stage", bus::ToString(static_cast<bus::Stage>(x.stage))},
                   {"from", x.from},
@@ -1070,8 +1095,10 @@ std::string ToJson(const SimSummary& s) {
                   {"dtau_dt_Nm_per_s", x.dtau_dt}});
   }
   j["instance_switches"] = sw;
+  j["instance_covers"] = covers;
   j["instance_switch_count"] = s.switch_count;
-  j["instance_switches_not_kept"] = s.switch_count - static_cast<int>(sw.size());
+  j["instance_switches_not_kept"] =
+      s.switch_count - static_cast<int>(sw.size()) - 2 * static_cast<int>(covers.size());
   return j.dump();
 }
 

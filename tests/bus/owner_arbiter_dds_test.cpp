@@ -3,7 +3,8 @@
 // process: a primary (strength 20) and a standby (10) write every tick; the
 // input takes the primary's, through gaps of the whole chain; when the
 // primary stops, the standby's tick in flight is taken after the takeover
-// time (20 ms here), and the primary, resumed, does not get the input back.
+// time (20 ms here), the standby owns the input 10 takeover times later, and
+// the primary, resumed after that, does not get the input back.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -155,18 +156,26 @@ TEST(StageInput, WithTheFailoverQosTakesThePrimaryThroughChainGapsAndTheStandbyF
               kTakeoverMs);
   EXPECT_GE(takeover_ms, kTakeoverMs);
   EXPECT_LT(takeover_ms, kTakeoverMs + 100.0);
-  // The primary resumes: its stale tick 201, then both write ticks 202..260,
+  // The primary still frozen, the standby alone for ticks 202..500 (at
+  // least 300 ms): it covers, then owns the input from the release time (10
+  // takeover times, 200 ms, after the cover began) on.
+  for (++tick; tick <= 500; ++tick) {
+    ASSERT_TRUE(rig.standby.Write(rig.Command(tick, kStandby)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(testing::WaitFor([&] { return rig.Tick() == 500; }, 2.0));
+  // The primary resumes: its stale tick 201, then both write ticks 501..550,
   // the primary first: the standby keeps the input.
-  ASSERT_TRUE(rig.primary.Write(rig.Command(tick, kPrimary)));
-  for (++tick; tick <= 260; ++tick) {
+  ASSERT_TRUE(rig.primary.Write(rig.Command(201, kPrimary)));
+  for (; tick <= 550; ++tick) {
     ASSERT_TRUE(rig.primary.Write(rig.Command(tick, kPrimary)));
     ASSERT_TRUE(rig.standby.Write(rig.Command(tick, kStandby)));
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  ASSERT_TRUE(testing::WaitFor([&] { return rig.Tick() == 260; }, 2.0));
+  ASSERT_TRUE(testing::WaitFor([&] { return rig.Tick() == 550; }, 2.0));
   std::lock_guard<std::mutex> lock(rig.mutex);
   EXPECT_EQ(rig.switches, 1);
-  EXPECT_EQ(rig.from_standby, 60);
+  EXPECT_EQ(rig.from_standby, 350);
   EXPECT_EQ(rig.last_instance, kStandby);
 }
 

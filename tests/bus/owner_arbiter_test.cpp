@@ -1,6 +1,7 @@
 // OwnerRule and OwnerArbiter (owner_arbiter.hpp): a stage's input changes
 // instance only when another instance sent a tick the owner did not send in
-// time; a late owner, a chain that stops, or the former owner coming back
+// time and kept silent after that tick was covered, or was late three times
+// in a row; a late owner, a chain that stops, or the former owner coming back
 // move nothing; a stronger new instance (a hot swap) takes over at once.
 #include "stance/bus/owner_arbiter.hpp"
 
@@ -68,26 +69,125 @@ TEST(OwnerRule, TheFirstInstanceOwnsAndTheStandbysSameTicksAreDropped) {
   EXPECT_EQ(rule.switches(), 0u);
 }
 
-TEST(OwnerRule, AnOwnerSilentForTheTakeoverTimeAfterTheStandbysTickLosesTheInputForGood) {
-  OwnerRule rule(3 * kMs);
+TEST(OwnerRule, AnOwnerSilentAfterACoverLosesTheInputForGoodAtTheReleaseTime) {
+  OwnerRule rule(3 * kMs);  // release: 10 takeover times, 30 ms
+  EXPECT_EQ(rule.release_ns(), 30 * kMs);
   StartWith(rule, kPrimary, 1);
   rule.OnSample(kStandby, 1, 3 * kMs);
-  // The primary dies: the standby's tick 2 is held for 3 ms, then taken.
+  // The primary dies: the standby's tick 2 is held for 3 ms, then taken as a
+  // cover; the primary still owns the input.
   EXPECT_EQ(rule.OnSample(kStandby, 2, 4 * kMs), Verdict::kHold);
   EXPECT_FALSE(rule.Expire(7 * kMs - 1));
   EXPECT_TRUE(rule.Expire(7 * kMs));
+  EXPECT_FALSE(rule.switched());
+  EXPECT_TRUE(rule.cover_started());
+  EXPECT_TRUE(rule.covering());
+  EXPECT_EQ(rule.last_cover().owner, kPrimary);
+  EXPECT_EQ(rule.last_cover().lender, kStandby);
+  EXPECT_EQ(rule.last_cover().tick, 2u);
+  EXPECT_EQ(rule.owner(), kPrimary);
+  // While it covers, the standby's ticks are taken as they come, no wait.
+  for (std::uint64_t tick = 3; tick <= 30; ++tick) {
+    EXPECT_EQ(rule.OnSample(kStandby, tick, (5 + static_cast<std::int64_t>(tick)) * kMs),
+              Verdict::kTake);
+    EXPECT_FALSE(rule.switched());
+  }
+  // 30 ms after the cover began, without a sample of the primary: for good.
+  EXPECT_EQ(rule.OnSample(kStandby, 31, 37 * kMs), Verdict::kTake);
   EXPECT_TRUE(rule.switched());
   EXPECT_EQ(rule.owner(), kStandby);
   EXPECT_EQ(rule.last_switch().from, kPrimary);
-  EXPECT_EQ(rule.last_switch().tick, 2u);
-  EXPECT_FALSE(rule.last_switch().by_strength);
+  EXPECT_EQ(rule.last_switch().tick, 31u);
+  EXPECT_EQ(rule.last_switch().cover_tick, 2u);
+  EXPECT_EQ(rule.last_switch().reason, OwnerRule::Switch::Reason::kSilent);
   EXPECT_TRUE(rule.IsDemoted(kPrimary));
-  // The frozen primary continued: its stale tick 2 and its later ticks are
+  EXPECT_FALSE(rule.covering());
+  // The frozen primary continued: its stale ticks and its later ticks are
   // not taken though it is stronger; the standby keeps the input.
-  EXPECT_EQ(rule.OnSample(kPrimary, 2, 20 * kMs), Verdict::kDrop);
-  EXPECT_EQ(rule.OnSample(kStandby, 3, 21 * kMs), Verdict::kTake);
-  EXPECT_EQ(rule.OnSample(kPrimary, 3, 21 * kMs), Verdict::kDrop);
+  EXPECT_EQ(rule.OnSample(kPrimary, 2, 520 * kMs), Verdict::kDrop);
+  EXPECT_EQ(rule.OnSample(kStandby, 32, 521 * kMs), Verdict::kTake);
+  EXPECT_EQ(rule.OnSample(kPrimary, 32, 521 * kMs), Verdict::kDrop);
   EXPECT_EQ(rule.switches(), 1u);
+  EXPECT_EQ(rule.covers(), 1u);
+  EXPECT_EQ(rule.covered_ticks(), 29u);  // ticks 2 to 30
+}
+
+TEST(OwnerRule, AnOwnerLateForOneTickHasItCoveredAndKeepsTheInput) {
+  // The primary is kept off its core 5 ms (a busy machine, or a continued
+  // process catching up beside it): its ticks 2 and 3 come from the standby,
+  // its own late ones are dropped, and it sends tick 4 first again.
+  OwnerRule rule(3 * kMs);
+  StartWith(rule, kPrimary, 1);
+  EXPECT_EQ(rule.OnSample(kStandby, 2, 4 * kMs), Verdict::kHold);
+  EXPECT_TRUE(rule.Expire(7 * kMs));
+  EXPECT_TRUE(rule.cover_started());
+  EXPECT_EQ(rule.OnSample(kStandby, 3, 8 * kMs), Verdict::kTake);
+  // Its own latest again (a re-send): the stage's RepeatFilter judges it.
+  EXPECT_EQ(rule.OnSample(kPrimary, 1, 8 * kMs + 500'000), Verdict::kTake);
+  EXPECT_FALSE(rule.covering());  // alive: the cover ends
+  EXPECT_EQ(rule.OnSample(kPrimary, 2, 9 * kMs), Verdict::kDrop);  // covered already
+  EXPECT_EQ(rule.OnSample(kPrimary, 3, 9 * kMs + 100'000), Verdict::kDrop);
+  EXPECT_EQ(rule.OnSample(kPrimary, 4, 10 * kMs), Verdict::kTake);
+  EXPECT_EQ(rule.OnSample(kStandby, 4, 10 * kMs + 200'000), Verdict::kDrop);
+  // Long after the release time the owner is still the primary.
+  EXPECT_EQ(rule.OnSample(kStandby, 5, 100 * kMs), Verdict::kHold);
+  EXPECT_EQ(rule.OnSample(kPrimary, 5, 101 * kMs), Verdict::kTake);
+  EXPECT_EQ(rule.owner(), kPrimary);
+  EXPECT_EQ(rule.switches(), 0u);
+  EXPECT_EQ(rule.covers(), 1u);
+  EXPECT_EQ(rule.covered_ticks(), 2u);
+  EXPECT_FALSE(rule.IsDemoted(kPrimary));
+}
+
+TEST(OwnerRule, AnOwnersNewTickSequenceIsTakenAndTheStandbyJudgedAgainstIt) {
+  // The simulator restarted: its ticks begin again at 0, less than
+  // TickGate's maximum jump below the last one (the stage's TickGate judges
+  // the new sequence, not this rule).
+  OwnerRule rule(3 * kMs);
+  StartWith(rule, kPrimary, 500);
+  for (std::uint64_t tick = 0; tick <= 5; ++tick) {
+    EXPECT_EQ(rule.OnSample(kPrimary, tick, (4 + static_cast<std::int64_t>(tick)) * kMs),
+              Verdict::kTake);
+  }
+  EXPECT_EQ(rule.OnSample(kStandby, 5, 10 * kMs), Verdict::kDrop);
+  EXPECT_EQ(rule.OnSample(kStandby, 6, 10 * kMs), Verdict::kHold);
+  EXPECT_EQ(rule.OnSample(kPrimary, 6, 11 * kMs), Verdict::kTake);
+  EXPECT_EQ(rule.due_ns(), OwnerRule::kNever);
+  EXPECT_EQ(rule.covers(), 0u);
+}
+
+TEST(OwnerRule, AnOwnerLateThreeTimesInARowLosesTheInputThoughAlive) {
+  OwnerRule rule(3 * kMs);
+  StartWith(rule, kPrimary, 1);
+  std::int64_t now = 10 * kMs;
+  std::uint64_t tick = 2;
+  // Late by 4 ms at every tick: covered, then its late sample ends the cover.
+  const auto late_tick = [&] {
+    EXPECT_EQ(rule.OnSample(kStandby, tick, now), Verdict::kHold);
+    EXPECT_TRUE(rule.Expire(now + 3 * kMs));
+    const bool switched = rule.switched();
+    EXPECT_EQ(rule.OnSample(kPrimary, tick, now + 4 * kMs), Verdict::kDrop);
+    now += 5 * kMs;
+    ++tick;
+    return switched;
+  };
+  EXPECT_FALSE(late_tick());
+  EXPECT_FALSE(late_tick());
+  EXPECT_EQ(rule.last_cover().in_a_row, 2);
+  // One tick sent first in between starts the count again.
+  EXPECT_EQ(rule.OnSample(kPrimary, tick, now), Verdict::kTake);
+  EXPECT_EQ(rule.OnSample(kStandby, tick, now + 100'000), Verdict::kDrop);
+  now += kMs;
+  ++tick;
+  EXPECT_FALSE(late_tick());
+  EXPECT_FALSE(late_tick());
+  EXPECT_EQ(rule.owner(), kPrimary);
+  EXPECT_TRUE(late_tick());  // the third in a row
+  EXPECT_EQ(rule.owner(), kStandby);
+  EXPECT_EQ(rule.last_switch().reason, OwnerRule::Switch::Reason::kLateInARow);
+  EXPECT_TRUE(rule.IsDemoted(kPrimary));
+  EXPECT_EQ(rule.switches(), 1u);
+  EXPECT_EQ(rule.covers(), 4u);
 }
 
 TEST(OwnerRule, AChainLateAsAWholeMovesNothing) {
@@ -117,16 +217,21 @@ TEST(OwnerRule, AStrongerNewInstanceTakesOverAtItsFirstSampleButNotADemotedOne) 
   StartWith(rule, kPrimary, 1);
   EXPECT_EQ(rule.OnSample(20, 2, 4 * kMs), Verdict::kTake);  // a hot swap's new instance
   EXPECT_TRUE(rule.switched());
-  EXPECT_TRUE(rule.last_switch().by_strength);
+  EXPECT_EQ(rule.last_switch().reason, OwnerRule::Switch::Reason::kStronger);
   EXPECT_EQ(rule.owner(), 20u);
-  // The swapped-in instance dies; the old one's output takes over after 3 ms.
+  // The swapped-in instance dies; the old one's output covers after 3 ms
+  // and owns the input 30 ms later.
   EXPECT_EQ(rule.OnSample(kPrimary, 3, 5 * kMs), Verdict::kHold);
   EXPECT_TRUE(rule.Expire(8 * kMs));
+  EXPECT_TRUE(rule.cover_started());
+  EXPECT_EQ(rule.owner(), 20u);
+  EXPECT_EQ(rule.OnSample(kPrimary, 4, 38 * kMs), Verdict::kTake);
+  EXPECT_TRUE(rule.switched());
   EXPECT_EQ(rule.owner(), kPrimary);
   EXPECT_TRUE(rule.IsDemoted(20));
   // Back (after a stall): stronger but demoted, so only by the same rule.
-  EXPECT_EQ(rule.OnSample(20, 4, 9 * kMs), Verdict::kHold);
-  EXPECT_EQ(rule.OnSample(kPrimary, 4, 10 * kMs), Verdict::kTake);
+  EXPECT_EQ(rule.OnSample(20, 5, 39 * kMs), Verdict::kHold);
+  EXPECT_EQ(rule.OnSample(kPrimary, 5, 40 * kMs), Verdict::kTake);
   EXPECT_EQ(rule.owner(), kPrimary);
 }
 
@@ -137,7 +242,9 @@ TEST(OwnerRule, AnOwnersFarFutureTickDoesNotShutTheOthersOut) {
   StartWith(rule, kPrimary, 500);
   EXPECT_EQ(rule.OnSample(1'000'000, 1'000'000'000'000ULL, 4 * kMs), Verdict::kTake);
   EXPECT_EQ(rule.OnSample(kPrimary, 501, 5 * kMs), Verdict::kHold);
-  EXPECT_TRUE(rule.Expire(8 * kMs));
+  EXPECT_TRUE(rule.Expire(8 * kMs));  // covered, then owned at the release time
+  EXPECT_EQ(rule.OnSample(kPrimary, 502, 9 * kMs), Verdict::kTake);
+  EXPECT_EQ(rule.OnSample(kPrimary, 532, 38 * kMs), Verdict::kTake);
   EXPECT_EQ(rule.owner(), kPrimary);
   // Slightly behind the owner's tick, within TickGate's jump: the owner's already.
   OwnerRule near(3 * kMs);
@@ -152,7 +259,7 @@ TEST(OwnerRule, TheNewestHeldTickIsHandedOverAndTheWaitCountsFromTheFirst) {
   EXPECT_EQ(rule.OnSample(kStandby, 3, 5 * kMs), Verdict::kHold);
   EXPECT_EQ(rule.due_ns(), 7 * kMs);  // the owner is silent since the first one held
   EXPECT_TRUE(rule.Expire(7 * kMs));
-  EXPECT_EQ(rule.last_switch().tick, 3u);
+  EXPECT_EQ(rule.last_cover().tick, 3u);
 }
 
 msg::JointCommand Command(std::uint64_t tick, std::uint32_t instance) {
@@ -165,7 +272,7 @@ msg::JointCommand Command(std::uint64_t tick, std::uint32_t instance) {
 TEST(OwnerArbiter, HandsTheStandbysHeldSampleOverFromItsThreadWhenTheOwnerStaysSilent) {
   std::mutex mutex;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> got;
-  std::atomic<int> switches{0};
+  std::atomic<int> switches{0}, covers{0};
   OwnerArbiter<msg::JointCommand> arbiter(
       Stage::kActuation, 2.0,
       [&](const msg::JointCommand& c, std::int64_t) {
@@ -173,7 +280,8 @@ TEST(OwnerArbiter, HandsTheStandbysHeldSampleOverFromItsThreadWhenTheOwnerStaysS
         got.emplace_back(c.header().tick(),
                          static_cast<std::uint32_t>(c.header().instance()[4]));
       },
-      [&](const OwnerRule::Switch&) { ++switches; });
+      [&](const OwnerRule::Switch&) { ++switches; }, [&](const OwnerRule::Cover&) { ++covers; },
+      20.0);
   arbiter.OnSample(Command(1, kPrimary), NowNs());  // held 2 ms: the first owner
   arbiter.OnSample(Command(1, kStandby), NowNs());  // weaker: dropped
   std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -188,26 +296,39 @@ TEST(OwnerArbiter, HandsTheStandbysHeldSampleOverFromItsThreadWhenTheOwnerStaysS
   }
   const double waited_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - held_at).count();
-  std::lock_guard<std::mutex> lock(mutex);
-  ASSERT_EQ(got.size(), 2u) << "the held sample was never handed over";
-  EXPECT_EQ(got[1], std::make_pair(std::uint64_t{2}, kStandby));
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_EQ(got.size(), 2u) << "the held sample was never handed over";
+    EXPECT_EQ(got[1], std::make_pair(std::uint64_t{2}, kStandby));
+  }
   EXPECT_GE(waited_ms, 2.0);
+  EXPECT_EQ(covers.load(), 1);  // a cover: the primary still owns the input
+  EXPECT_EQ(switches.load(), 0);
+  std::printf("held tick handed over after %.2f ms (takeover 2 ms)\n", waited_ms);
+  // The standby's next tick after the release time (20 ms): the input is its.
+  std::this_thread::sleep_for(std::chrono::milliseconds(25));
+  arbiter.OnSample(Command(3, kStandby), NowNs());
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[2], std::make_pair(std::uint64_t{3}, kStandby));
   EXPECT_EQ(switches.load(), 1);
   EXPECT_EQ(arbiter.switches(), 1u);
+  EXPECT_EQ(arbiter.covers(), 1u);
   EXPECT_EQ(arbiter.dropped(), 1u);
-  std::printf("held tick handed over after %.2f ms (takeover 2 ms)\n", waited_ms);
 }
 
 TEST(OwnerArbiter, DeliversNothingAfterStop) {
+  // A takeover time of 10 s, so that nothing held is due before Stop() even
+  // when this thread is kept off its core (1 ms failed so in a CI run).
   std::atomic<int> delivered{0};
-  OwnerArbiter<msg::JointCommand> arbiter(Stage::kActuation, 1.0,
+  OwnerArbiter<msg::JointCommand> arbiter(Stage::kActuation, 10'000.0,
                                           [&](const msg::JointCommand&, std::int64_t) { ++delivered; });
-  arbiter.OnSample(Command(1, kPrimary), NowNs());  // held 1 ms: the first owner
-  std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  arbiter.OnSample(Command(2, kStandby), NowNs());  // held
+  arbiter.OnSample(Command(1, kPrimary), NowNs());  // held
+  arbiter.OnSample(Command(2, kPrimary), NowNs());  // its next sample: the first owner, taken
+  arbiter.OnSample(Command(3, kStandby), NowNs());  // held
   arbiter.Stop();
   std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  arbiter.OnSample(Command(3, kPrimary), NowNs());
+  arbiter.OnSample(Command(4, kPrimary), NowNs());
   EXPECT_EQ(delivered.load(), 1);
 }
 

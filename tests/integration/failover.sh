@@ -22,6 +22,7 @@ it_init "$@"
 
 run_set "$SETS/local-failover.json" --timing lockstep --duration 3 --kill "$victim@1.5"
 show_results
+show_covers
 "$PY" - "$logs/summary.json" "$victim" "$logs/launch.json" <<'PYEOF' || true
 import json, sys
 s = json.load(open(sys.argv[1]))

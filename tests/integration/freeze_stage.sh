@@ -17,6 +17,7 @@ it_init "$@"
 
 run_set "$SETS/local-failover.json" --timing lockstep --duration 3 --freeze "$victim@1.5:0.5"
 show_results
+show_covers
 
 sw='switches("'$victim'")'
 check "launcher exit 0: nothing crashed" 'rc == 0'

@@ -157,6 +157,13 @@ show_results() {
   fi
 }
 
+# Prints summary.json's instance_covers: ticks a standby answered for a late
+# primary that kept its input (bus::OwnerRule).
+show_covers() {
+  [ -f "$logs/summary.json" ] || return 0
+  it_log "covers (stage, owner, by, tick, ticks, ms): $("$PY" -c 'import json, sys; print([(c["stage"], c["owner"], c["by"], c["tick"], c["ticks"], round(c["ms"], 1)) for c in json.load(open(sys.argv[1])).get("instance_covers", [])])' "$logs/summary.json")"
+}
+
 it_finish() {
   if [ $it_failures -eq 0 ]; then
     it_log "PASS ($it_checks checks)"

@@ -141,6 +141,43 @@ TEST(SimSummary, KeepsTheFirstAndTheLatestInstanceSwitches) {
   for (int i = 0; i < 10; ++i) EXPECT_TRUE(few.IsSwitchKept(i) && few.Switch(i).tick == i);
 }
 
+TEST(SimSummary, AnInstanceThatComesBackWithinTheWindowIsACoverNotASwitch) {
+  // Phase II's standby 5 answers ticks 100-101 for its late primary 10,
+  // which keeps its input (bus::OwnerRule's cover); then a kill of the
+  // estimator's primary moves the estimator to 5 for good. A stage whose
+  // instance comes back only after 200 ms switched twice.
+  SimSummary s;
+  const auto add = [&s](bus::Stage stage, std::uint32_t from, std::uint32_t to, long tick,
+                        double at_ms) {
+    InstanceSwitch& x = s.Switch(s.switch_count++);
+    x.stage = static_cast<int>(stage);
+    x.from = from;
+    x.to = to;
+    x.tick = tick;
+    x.arrival_ns = static_cast<std::int64_t>(at_ms * 1e6);
+  };
+  add(bus::Stage::kPhase2, 10, 5, 100, 100.0);
+  add(bus::Stage::kEstimator, 10, 5, 101, 101.0);  // another stage's switch between
+  add(bus::Stage::kPhase2, 5, 10, 102, 104.0);
+  add(bus::Stage::kActuation, 10, 5, 500, 500.0);
+  add(bus::Stage::kActuation, 5, 10, 900, 900.0);  // back after 400 ms: two switches
+  const nlohmann::json j = nlohmann::json::parse(ToJson(s));
+  ASSERT_EQ(j["instance_covers"].size(), 1u) << j.dump(1);
+  const nlohmann::json& c = j["instance_covers"][0];
+  EXPECT_EQ(c["stage"], "phase2");
+  EXPECT_EQ(c["owner"], 10);
+  EXPECT_EQ(c["by"], 5);
+  EXPECT_EQ(c["tick"], 100);
+  EXPECT_EQ(c["ticks"], 2);
+  EXPECT_NEAR(c["ms"].get<double>(), 4.0, 1e-9);
+  ASSERT_EQ(j["instance_switches"].size(), 3u);
+  EXPECT_EQ(j["instance_switches"][0]["stage"], "estimator");
+  EXPECT_EQ(j["instance_switches"][1]["tick"], 500);
+  EXPECT_EQ(j["instance_switches"][2]["tick"], 900);
+  EXPECT_EQ(j["instance_switch_count"], 5);
+  EXPECT_EQ(j["instance_switches_not_kept"], 0);
+}
+
 TEST(SimNodeLockstep, RtPauseStaysFivePointsUnderTheKernelsThrottlingLimit) {
   // The default limit, 950 of 1000 ms: RT share 0.90 → idle 1/0.9 − 1 of the busy time.
   EXPECT_NEAR(LockstepRtPauseFor(950000, 1000000), 1.0 / 0.9 - 1.0, 1e-12);

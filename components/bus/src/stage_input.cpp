@@ -49,6 +49,36 @@ void LogInputSwitch(const RepeatFilter& repeats, const msg::TickHeader& header,
       static_cast<unsigned long long>(header.tick()), static_cast<long long>(taken_ns));
 }
 
+void LogOwnerSwitch(const char* topic, const OwnerRule::Switch& s, double takeover_ms) {
+  const auto tick = static_cast<unsigned long long>(s.tick);
+  switch (s.reason) {
+    case OwnerRule::Switch::Reason::kStronger:
+      Log(LogLevel::kInfo, "owner of %s: instance %u -> %u at tick %llu (stronger)", topic, s.from,
+          s.to, tick);
+      break;
+    case OwnerRule::Switch::Reason::kSilent:
+      Log(LogLevel::kInfo,
+          "owner of %s: instance %u -> %u at tick %llu (silent for %.1f ms since its tick %llu "
+          "was covered)",
+          topic, s.from, s.to, tick, OwnerRule::kReleaseTakeovers * takeover_ms,
+          static_cast<unsigned long long>(s.cover_tick));
+      break;
+    case OwnerRule::Switch::Reason::kLateInARow:
+      Log(LogLevel::kInfo,
+          "owner of %s: instance %u -> %u at tick %llu (late by %.1f ms %d times in a row)", topic,
+          s.from, s.to, tick, takeover_ms, OwnerRule::kMaxCoversInARow);
+      break;
+  }
+}
+
+void LogOwnerCover(const char* topic, const OwnerRule::Cover& c, double takeover_ms) {
+  Log(LogLevel::kInfo,
+      "owner of %s: tick %llu taken from instance %u, %u had not sent it %.1f ms later (cover %d "
+      "in a row; %u keeps the input)",
+      topic, static_cast<unsigned long long>(c.tick), c.lender, c.owner, takeover_ms, c.in_a_row,
+      c.owner);
+}
+
 std::string InputCounts(std::initializer_list<NamedReader> inputs) {
   std::string text;
   for (const NamedReader& r : inputs) {

@@ -10,7 +10,11 @@
 // whichever instance answers first. That flapped 3205 times in a 6 s
 // failover run without a kill (docs/benchmarks.md, "Ownership"). The rule
 // here judges an owner only against another instance's output for the same
-// tick: a late owner alone, or a pipeline that stops, moves nothing.
+// tick: a late owner alone, or a pipeline that stops, moves nothing. And an
+// owner late by more than the takeover time for one tick (a process kept off
+// its core a few ms on a busy 2-core machine) has its tick covered by the
+// standby but keeps the input: ownership moves only when the owner stays
+// silent (dead or hung) or is late several times in a row.
 #pragma once
 
 #include <array>
@@ -36,33 +40,65 @@ namespace stance::bus {
 /// - the owner's samples are taken;
 /// - a stronger instance takes over at its first sample (a hot swap), unless
 ///   it lost the input before by falling behind (demoted);
-/// - a sample of another instance for a tick the owner has not delivered is
-///   held; it is taken, and its instance becomes the owner, when the owner
-///   has still not delivered that tick `takeover_ns` after it came. The
-///   former owner is demoted: resumed after a SIGSTOP, or back from a stall,
-///   it does not take the input back by its strength, only by this rule.
-/// - anything else (a tick the owner already delivered) is dropped.
-/// A tick more than TickGate's maximum jump below the owner's is another
+/// - a sample of another instance for a tick the input has not had is held.
+///   When the owner has still not sent that tick `takeover_ns` after it
+///   came, the held sample is taken and that instance **covers** for the
+///   owner: its samples are taken as they come, the owner's for the ticks
+///   it covered are dropped. The owner keeps the input when any sample of
+///   it comes within `release_ns` of the cover's start (it was late, not
+///   gone: a busy core). It loses the input for good, to the instance
+///   covering, at that instance's first sample after `release_ns` without
+///   one, or when it needed a cover `kMaxCoversInARow` times without
+///   sending a tick first in between (alive but always late). The former
+///   owner is demoted: resumed after a SIGSTOP, or back from a stall, it
+///   does not take the input back by its strength, only by this rule.
+/// - anything else (a tick the input already had) is dropped.
+/// So a late sample alone moves nothing; a dead or frozen owner's ticks are
+/// taken from its standby `takeover_ns` after the standby sent them, as
+/// before, and ownership follows `release_ns` later.
+/// A tick more than TickGate's maximum jump below the input's is another
 /// sequence (a restart, or a rogue's far-future tick): it counts as one the
-/// owner has not delivered.
+/// input has not had.
 class OwnerRule {
  public:
   enum class Verdict { kTake, kHold, kDrop };
   static constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
-  /// What the last switch was (Expire's or a stronger instance's).
+  /// Covers in a row (the owner sent no tick first between them) after
+  /// which the owner loses the input though it is alive.
+  static constexpr int kMaxCoversInARow = 3;
+  /// release_ns when the constructor is not given one: this many takeover times.
+  static constexpr int kReleaseTakeovers = 10;
+  /// What the last switch was.
   struct Switch {
+    enum class Reason {
+      kStronger,   ///< a stronger instance's first sample (a hot swap)
+      kSilent,     ///< the owner sent nothing for release_ns of a cover
+      kLateInARow  ///< the owner needed kMaxCoversInARow covers in a row
+    };
     std::uint32_t from = 0, to = 0;
     std::uint64_t tick = 0;
-    bool by_strength = false;  ///< a stronger instance's first sample, not a takeover
+    Reason reason = Reason::kStronger;
+    /// kSilent, kLateInARow: the tick the cover that ended in the switch started at.
+    std::uint64_t cover_tick = 0;
+  };
+  /// What the last cover was: `lender`'s tick `tick` taken for the late `owner`.
+  struct Cover {
+    std::uint32_t owner = 0, lender = 0;
+    std::uint64_t tick = 0;
+    int in_a_row = 0;  ///< covers in a row, this one included
   };
 
-  explicit OwnerRule(std::int64_t takeover_ns) : takeover_ns_(takeover_ns) {}
+  /// release_ns < 0: kReleaseTakeovers × takeover_ns.
+  explicit OwnerRule(std::int64_t takeover_ns, std::int64_t release_ns = -1)
+      : takeover_ns_(takeover_ns),
+        release_ns_(release_ns >= 0 ? release_ns : kReleaseTakeovers * takeover_ns) {}
 
   /// A sample of `instance` for `tick` came at `now_ns`. kTake: hand it to
   /// the stage now (switched() says whether the owner changed). kHold: keep
   /// it; Expire() at due_ns() says whether to hand it over. kDrop: discard.
   Verdict OnSample(std::uint32_t instance, std::uint64_t tick, std::int64_t now_ns) {
     switched_ = false;
+    cover_started_ = false;
     if (!have_owner_) {
       if (held_ && instance < held_instance_) return Verdict::kDrop;
       if (held_) {  // the stronger of the first two, or the same one again: it owns
@@ -75,17 +111,20 @@ class OwnerRule {
       held_tick_ = tick;
       return Verdict::kHold;
     }
-    if (instance == owner_) {
-      owner_tick_ = tick;
-      if (held_ && !OwnerLacks(held_tick_)) ClearHeld();
-      return Verdict::kTake;
-    }
+    if (instance == owner_) return OnOwnerSample(tick);
     if (instance > owner_ && !IsDemoted(instance)) {
-      SwitchTo(instance, tick, true);
-      ClearHeld();
+      SwitchTo(instance, tick, Switch::Reason::kStronger);
       return Verdict::kTake;
     }
-    if (!OwnerLacks(tick)) return Verdict::kDrop;
+    if (!InputLacks(tick)) return Verdict::kDrop;
+    if (covering_ && instance == lender_) {
+      if (now_ns - cover_start_ns_ >= release_ns_) {
+        SwitchTo(instance, tick, Switch::Reason::kSilent);
+      } else {
+        Covered(tick);
+      }
+      return Verdict::kTake;
+    }
     if (held_ && tick < held_tick_) return Verdict::kDrop;  // an older one is held already
     if (!held_) due_ns_ = now_ns + takeover_ns_;  // the owner is silent since the first one held
     held_ = true;
@@ -97,27 +136,46 @@ class OwnerRule {
   /// When a held sample is due (kNever: none held).
   std::int64_t due_ns() const { return held_ ? due_ns_ : kNever; }
   /// At or after due_ns(): true when the held sample is to be handed over
-  /// now, its instance owning the input from here on (switched() is true,
-  /// unless it is the first owner).
+  /// now: its instance owns the input (the first owner; or switched() true,
+  /// by kLateInARow), or covers for the owner (cover_started() true).
   bool Expire(std::int64_t now_ns) {
     switched_ = false;
+    cover_started_ = false;
     if (!held_ || now_ns < due_ns_) return false;
     if (!have_owner_) {  // the first owner: no switch
       FirstOwner(held_instance_, held_tick_);
       return true;
     }
-    Demote(owner_);
-    Undemote(held_instance_);
-    SwitchTo(held_instance_, held_tick_, false);
-    ClearHeld();
+    if (covers_in_a_row_ + 1 >= kMaxCoversInARow) {
+      cover_ = Cover{owner_, held_instance_, held_tick_, covers_in_a_row_ + 1};
+      SwitchTo(held_instance_, held_tick_, Switch::Reason::kLateInARow);
+      return true;
+    }
+    covering_ = true;
+    lender_ = held_instance_;
+    cover_start_ns_ = now_ns;
+    ++covers_in_a_row_;
+    ++covers_;
+    cover_ = Cover{owner_, lender_, held_tick_, covers_in_a_row_};
+    cover_started_ = true;
+    Covered(held_tick_);
     return true;
   }
 
   bool switched() const { return switched_; }
+  /// The last OnSample() or Expire() started a cover (last_cover()).
+  bool cover_started() const { return cover_started_; }
   const Switch& last_switch() const { return last_switch_; }
+  const Cover& last_cover() const { return cover_; }
   std::uint32_t owner() const { return owner_; }
   bool has_owner() const { return have_owner_; }
+  /// An instance is covering for the owner now.
+  bool covering() const { return covering_; }
   std::uint64_t switches() const { return switches_; }
+  /// Covers started, and ticks taken from an instance covering, so far.
+  std::uint64_t covers() const { return covers_; }
+  std::uint64_t covered_ticks() const { return covered_ticks_; }
+  std::int64_t release_ns() const { return release_ns_; }
   bool IsDemoted(std::uint32_t instance) const {
     for (std::size_t k = 0; k < demoted_count_; ++k) {
       if (demoted_[k] == instance) return true;
@@ -126,22 +184,53 @@ class OwnerRule {
   }
 
  private:
-  /// True when the owner has not delivered `tick` (nor a later one of the same sequence).
-  bool OwnerLacks(std::uint64_t tick) const {
-    return tick > owner_tick_ || owner_tick_ - tick > TickGate::kDefaultMaxJump;
+  Verdict OnOwnerSample(std::uint64_t tick) {
+    covering_ = false;  // alive: it keeps the input
+    if (covered_ahead_ && !InputLacks(tick)) {
+      // The input is ahead of the owner by covered ticks: one of those is
+      // dropped; its own latest again (a re-send) is the stage's to judge.
+      return tick > owner_tick_ ? Verdict::kDrop : Verdict::kTake;
+    }
+    if (InputLacks(tick)) covers_in_a_row_ = 0;  // it sent a tick first
+    // Any other tick of the owner's sets the input's (a restart's new sequence too).
+    owner_tick_ = input_tick_ = tick;
+    covered_ahead_ = false;
+    if (held_ && !InputLacks(held_tick_)) ClearHeld();
+    return Verdict::kTake;
+  }
+  /// `tick` of the instance covering is handed to the stage.
+  void Covered(std::uint64_t tick) {
+    input_tick_ = tick;
+    covered_ahead_ = true;
+    ++covered_ticks_;
+    ClearHeld();
+  }
+  /// True when the input has not had `tick` (nor a later one of the same sequence).
+  bool InputLacks(std::uint64_t tick) const {
+    return tick > input_tick_ || input_tick_ - tick > TickGate::kDefaultMaxJump;
   }
   void FirstOwner(std::uint32_t instance, std::uint64_t tick) {
     ClearHeld();
     have_owner_ = true;
     owner_ = instance;
-    owner_tick_ = tick;
+    owner_tick_ = input_tick_ = tick;
   }
-  void SwitchTo(std::uint32_t instance, std::uint64_t tick, bool by_strength) {
-    last_switch_ = Switch{owner_, instance, tick, by_strength};
+  /// The input goes to `instance` for good from `tick` on; the owner is
+  /// demoted unless a stronger one replaces it.
+  void SwitchTo(std::uint32_t instance, std::uint64_t tick, Switch::Reason reason) {
+    if (reason != Switch::Reason::kStronger) {
+      Demote(owner_);
+      Undemote(instance);
+    }
+    last_switch_ = Switch{owner_, instance, tick, reason, cover_.tick};
     owner_ = instance;
-    owner_tick_ = tick;
+    owner_tick_ = input_tick_ = tick;
+    covered_ahead_ = false;
+    covering_ = false;
+    covers_in_a_row_ = 0;
     switched_ = true;
     ++switches_;
+    ClearHeld();
   }
   void ClearHeld() {
     held_ = false;
@@ -166,16 +255,25 @@ class OwnerRule {
   }
 
   std::int64_t takeover_ns_;
+  std::int64_t release_ns_;
   bool have_owner_ = false;
   std::uint32_t owner_ = 0;
-  std::uint64_t owner_tick_ = 0;
+  std::uint64_t owner_tick_ = 0;  ///< the owner's latest tick
+  std::uint64_t input_tick_ = 0;  ///< the input's latest tick (the owner's or a cover's)
+  bool covered_ahead_ = false;    ///< input_tick_ is a cover's, ahead of owner_tick_
   bool held_ = false;
   std::uint32_t held_instance_ = 0;
   std::uint64_t held_tick_ = 0;
   std::int64_t due_ns_ = kNever;
+  bool covering_ = false;
+  std::uint32_t lender_ = 0;
+  std::int64_t cover_start_ns_ = 0;
+  int covers_in_a_row_ = 0;
   bool switched_ = false;
+  bool cover_started_ = false;
   Switch last_switch_;
-  std::uint64_t switches_ = 0;
+  Cover cover_;
+  std::uint64_t switches_ = 0, covers_ = 0, covered_ticks_ = 0;
   std::array<std::uint32_t, 8> demoted_{};
   std::size_t demoted_count_ = 0;
 };
@@ -194,12 +292,18 @@ class OwnerArbiter {
   using Deliver = std::function<void(const Msg&, std::int64_t taken_ns)>;
   /// Called (under the lock) at every change of owner, for a log line.
   using OnSwitch = std::function<void(const OwnerRule::Switch&)>;
+  /// Called (under the lock) when an instance starts covering for a late owner.
+  using OnCover = std::function<void(const OwnerRule::Cover&)>;
 
-  OwnerArbiter(Stage producer, double takeover_ms, Deliver deliver, OnSwitch on_switch = {})
+  /// release_ms < 0: OwnerRule's default (kReleaseTakeovers × takeover_ms).
+  OwnerArbiter(Stage producer, double takeover_ms, Deliver deliver, OnSwitch on_switch = {},
+               OnCover on_cover = {}, double release_ms = -1.0)
       : index_(static_cast<std::size_t>(producer)),
-        rule_(static_cast<std::int64_t>(takeover_ms * 1e6)),
+        rule_(static_cast<std::int64_t>(takeover_ms * 1e6),
+              release_ms < 0 ? -1 : static_cast<std::int64_t>(release_ms * 1e6)),
         deliver_(std::move(deliver)),
         on_switch_(std::move(on_switch)),
+        on_cover_(std::move(on_cover)),
         thread_([this] { Loop(); }) {}
   ~OwnerArbiter() { Stop(); }
   OwnerArbiter(const OwnerArbiter&) = delete;
@@ -236,10 +340,12 @@ class OwnerArbiter {
     if (thread_.joinable()) thread_.join();
   }
 
-  /// Samples of other instances dropped, held, and changes of owner so far.
+  /// Samples of other instances dropped, held, changes of owner and covers
+  /// for a late owner so far.
   std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
   std::uint64_t held() const { return held_count_.load(std::memory_order_relaxed); }
   std::uint64_t switches() const { return switches_.load(std::memory_order_relaxed); }
+  std::uint64_t covers() const { return covers_.load(std::memory_order_relaxed); }
 
  private:
   void Loop() {
@@ -257,12 +363,17 @@ class OwnerArbiter {
       }
       if (!rule_.Expire(now)) continue;
       if (rule_.switched()) Switched();
+      if (rule_.cover_started()) Covered();
       deliver_(held_, now);
     }
   }
   void Switched() {  // under the lock
     switches_.fetch_add(1, std::memory_order_relaxed);
     if (on_switch_) on_switch_(rule_.last_switch());
+  }
+  void Covered() {  // under the lock
+    covers_.fetch_add(1, std::memory_order_relaxed);
+    if (on_cover_) on_cover_(rule_.last_cover());
   }
 
   const std::size_t index_;
@@ -271,9 +382,10 @@ class OwnerArbiter {
   OwnerRule rule_;
   Deliver deliver_;
   OnSwitch on_switch_;
+  OnCover on_cover_;
   Msg held_;
   bool stopped_ = false;
-  std::atomic<std::uint64_t> dropped_{0}, held_count_{0}, switches_{0};
+  std::atomic<std::uint64_t> dropped_{0}, held_count_{0}, switches_{0}, covers_{0};
   std::thread thread_;  // last: started once everything above exists
 };
 

@@ -86,26 +86,30 @@ class StageInput {
   TickGate gate_;
 };
 
+/// One INFO line for a change of owner of `topic`'s input, with its reason:
+/// "owner of T: instance 10 -> 5 at tick 1630 (silent for 30.0 ms since
+/// its tick 1627 was covered)".
+void LogOwnerSwitch(const char* topic, const OwnerRule::Switch& s, double takeover_ms);
+/// One INFO line when an instance starts covering for a late owner: "owner
+/// of T: tick 1627 taken from instance 5, 10 had not sent it 3.0 ms later
+/// (cover 1 in a row; 10 keeps the input)".
+void LogOwnerCover(const char* topic, const OwnerRule::Cover& c, double takeover_ms);
+
 /// A reader of a control topic written by `producer`, its samples chosen by
 /// an OwnerArbiter (options.takeover_ms) before `callback` sees them: when a
 /// standby or a hot swap's old and new instance write the topic too, the
 /// stage takes one instance's output and changes instance only at a real
-/// failure. Each change of owner is logged with its reason.
+/// failure. Each change of owner and each cover is logged.
 template <class Msg>
 Reader<Msg> MakeStageInput(Bus& bus, typename Reader<Msg>::Callback callback,
                            const std::string& topic, Stage producer, const NodeOptions& options) {
   auto arbiter = std::make_shared<OwnerArbiter<Msg>>(
       producer, options.takeover_ms, std::move(callback),
       [topic, takeover_ms = options.takeover_ms](const OwnerRule::Switch& s) {
-        if (s.by_strength) {
-          Log(LogLevel::kInfo, "owner of %s: instance %u -> %u at tick %llu (stronger)",
-              topic.c_str(), s.from, s.to, static_cast<unsigned long long>(s.tick));
-        } else {
-          Log(LogLevel::kInfo,
-              "owner of %s: instance %u -> %u at tick %llu (no sample of it from %u within %.1f ms)",
-              topic.c_str(), s.from, s.to, static_cast<unsigned long long>(s.tick), s.from,
-              takeover_ms);
-        }
+        LogOwnerSwitch(topic.c_str(), s, takeover_ms);
+      },
+      [topic, takeover_ms = options.takeover_ms](const OwnerRule::Cover& c) {
+        LogOwnerCover(topic.c_str(), c, takeover_ms);
       });
   bus.OnStop([arbiter] { arbiter->Stop(); });
   return bus.MakeReader<Msg>(
