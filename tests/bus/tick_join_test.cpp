@@ -219,6 +219,39 @@ TEST(TickJoin, FollowersPairWithTheLeadersTickAndAreStaleAfterItsOutput) {
   EXPECT_TRUE(join.consumed());
 }
 
+TEST(TickJoin, ReopenedFollowersOfAConsumedTickAreHeldForItsLeaderAgain) {
+  // Actuation's safe command for tick 0 went out without any solution; the
+  // chain's answer to the simulator's re-send of state 0 comes before the
+  // re-sent state: held, and paired with it.
+  TickJoin<3> join(kStateLeads);
+  Feed<3> feed{join};
+  ASSERT_TRUE(feed(kState, 0, 1000));
+  join.Consume();
+  join.ReopenFollowers();
+  EXPECT_TRUE(join.consumed());
+  ASSERT_TRUE(feed(kPhase1, 0, 2000));
+  ASSERT_TRUE(feed(kPhase2, 0, 2100));
+  EXPECT_FALSE(join.Complete()) << "consumed: not before its state comes again";
+  ASSERT_TRUE(feed(kState, 0, 2200));
+  EXPECT_TRUE(join.Complete());
+  EXPECT_EQ(join.LatestTaken(), 2200);
+  EXPECT_EQ(feed.stale, 0);
+  // Consumed again (not reopened): a follower of it is stale, as usual.
+  join.Consume();
+  EXPECT_FALSE(feed(kPhase2, 0));
+  // Reopening needs a consumed tick, and a leader's input closes it.
+  TickJoin<3> open(kStateLeads);
+  Feed<3> other{open};
+  ASSERT_TRUE(other(kState, 5));
+  open.ReopenFollowers();  // not consumed: nothing to reopen
+  open.Consume();
+  EXPECT_FALSE(other(kPhase1, 5));
+  open.ReopenFollowers();
+  ASSERT_TRUE(other(kState, 5));
+  open.Consume();
+  EXPECT_FALSE(other(kPhase1, 5)) << "the leader's input put since closed it";
+}
+
 TEST(TickJoin, AFollowerMayComeBeforeItsLeaderOrAheadOfItsTick) {
   TickJoin<3> join(kStateLeads);
   Feed<3> feed{join};

@@ -273,5 +273,32 @@ TEST(ActuationNode, StateRepeatedAfterASafeCommandWithoutSolutionsWaitsForThemAg
   EXPECT_EQ(got[2].command.tau()[1], kOne[1]);
 }
 
+TEST(ActuationNode, SolutionsOfAReSentStateThatComeBeforeItAreUsedWhenItComes) {
+  // The chain's answer to the simulator's re-send of a state answered in
+  // safe mode can reach actuation before the re-sent state does (the
+  // composed controller on one CPU: every time). Those solutions are held,
+  // and the re-sent state is answered with them at once.
+  Rig rig;
+  WarmUp(rig);
+  ASSERT_TRUE(rig.State(2, kAtPosture));
+  auto got = rig.Commands(2);
+  ASSERT_EQ(got.size(), 2u);
+  ASSERT_EQ(got[1].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kSafe));
+  const std::uint64_t stale = rig.node().report().counters().stale.load();
+  ASSERT_TRUE(rig.Solution(1, 2, PhaseStatus::kSolved, kTwo));
+  ASSERT_TRUE(rig.Solution(2, 2, PhaseStatus::kSolved, kOne));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(rig.Commands(2).size(), 2u) << "a command without its state";
+  const std::int64_t sent = bus::NowNs();
+  ASSERT_TRUE(rig.State(2, kAtPosture));
+  got = rig.Commands(3);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[2].command.header().tick(), 2u);
+  EXPECT_EQ(got[2].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kNormal));
+  EXPECT_EQ(got[2].command.tau()[1], kOne[1]);
+  EXPECT_LT(got[2].at_ns - sent, Ms(kDeadlineMs)) << "waited for the deadline";
+  EXPECT_EQ(rig.node().report().counters().stale.load(), stale) << "the solutions were refused";
+}
+
 }  // namespace
 }  // namespace stance::nodes

@@ -51,9 +51,14 @@ class ActuationNode::Stage {
         // start-up the chain's readers match one by one, and the estimator may
         // have got only this re-send (integration.set_stands_lockstep: tick 0
         // in safe mode, 2026-12-23). Answered again as a state not answered
-        // yet, with a fresh deadline, so the chain's solutions can still come.
+        // yet, with a fresh deadline, so the chain's solutions can still come;
+        // at once when they came first (ReopenFollowers() in Send(): in the
+        // composed controller on one CPU, the chain's answer to the re-send
+        // reached actuation before the re-sent state did, every time, and the
+        // set never started, 2026-12-24).
         join_.Put(kState, tick, taken_ns);
-        wake_.notify_one();
+        state_header_ = in.header();
+        if (!SendIfComplete()) wake_.notify_one();
         return;
       }
       if (++resent_ == 1 || resent_ % 1000 == 0) {
@@ -190,6 +195,7 @@ class ActuationNode::Stage {
     out_.Publish();
     join_.Consume();
     sent_without_solutions_ = !p1 && !p2;
+    if (sent_without_solutions_) join_.ReopenFollowers();
     if (mode == actuation::Mode::kFallback) n.fallbacks.fetch_add(1);
     if (mode == actuation::Mode::kSafe) n.safe.fetch_add(1);
     if (mode == last_mode_ && command_.reason == last_reason_) return;

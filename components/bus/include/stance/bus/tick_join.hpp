@@ -22,7 +22,8 @@ namespace stance::bus {
 /// - Admit(): a leader's input is stale when older than the newest tick a
 ///   leader took, a jump when far ahead of it (TickGate, with its
 ///   resynchronization). A follower's is stale when older than the join's
-///   tick, or of that tick once its output went out (Consume()).
+///   tick, or of that tick once its output went out (Consume()), unless the
+///   stage reopened it (ReopenFollowers()).
 /// - Put(): the slot now holds the input. Its own input of another tick,
 ///   never paired, is replaced; a leader's newer tick overtakes the inputs of
 ///   older ticks held on the other slots, which are dropped. Put() says how
@@ -67,7 +68,9 @@ class TickJoin {
       resynchronized_ = gate_.resynchronized();
       return v;
     }
-    if (have_tick_ && (tick < tick_ || (tick == tick_ && consumed_))) return Verdict::kStale;
+    if (have_tick_ && (tick < tick_ || (tick == tick_ && consumed_ && !reopened_))) {
+      return Verdict::kStale;
+    }
     return Verdict::kTake;
   }
   /// The last Admit() of a leader took its tick by following a new sequence.
@@ -91,6 +94,7 @@ class TickJoin {
     have_tick_ = true;
     tick_ = tick;
     consumed_ = false;
+    reopened_ = false;
     for (std::size_t k = 0; k < N; ++k) {
       if (k != slot && slots_[k].held && slots_[k].tick < tick) {
         slots_[k].held = false;
@@ -143,6 +147,16 @@ class TickJoin {
       if (s.held && s.tick == tick_) s.held = false;
     }
     consumed_ = true;
+    reopened_ = false;
+  }
+  /// After Consume(): the followers' inputs of tick() are admitted and held
+  /// again, until a leader's input is put. For an output made without any
+  /// follower's input (actuation's safe command for want of both solutions)
+  /// whose leader may come again: the simulator re-sends the state of tick 0
+  /// until it gets a command not in safe mode, and the chain's solutions of
+  /// that re-send can come before the re-sent state itself.
+  void ReopenFollowers() {
+    if (consumed_) reopened_ = true;
   }
 
  private:
@@ -154,7 +168,7 @@ class TickJoin {
   std::uint32_t leaders_;
   TickGate gate_;
   std::array<Slot, N> slots_{};
-  bool have_tick_ = false, consumed_ = false, resynchronized_ = false;
+  bool have_tick_ = false, consumed_ = false, reopened_ = false, resynchronized_ = false;
   std::uint64_t tick_ = 0;
 };
 
