@@ -134,6 +134,9 @@ stance_launch_test(sim_restart 25 300 ${IT}/sim_restart.sh)
 # (docs/benchmarks.md, "Flaky tests"). A second failure in a row still fails.
 set_property(TEST integration.sim_restart integration.kill_phase2 APPEND PROPERTY LABELS retry)
 stance_launch_test(logs_unwritable 26 300 ${IT}/logs_unwritable.sh)
+# A simulator alive long after its start timeout without the controller
+# (starved): the launcher stops the set itself (issue 19), offset 36.
+stance_launch_test(sim_start_stuck 36 150 ${IT}/sim_start_stuck.sh)
 # A stage on a host reached by ssh (issue 22): sshd in a netns of the pair,
 # offset 9; root (skipped, 77, without).
 stance_launch_test(ssh_host 9 300 ${IT}/ssh_host.sh)
