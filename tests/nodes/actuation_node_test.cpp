@@ -254,23 +254,32 @@ TEST(ActuationNode, StateRepeatedAfterItsCommandIsAnsweredWithThatCommandAgain) 
       << "a fresh publish stamp";
 }
 
+// After WarmUp (tick 1): tick 2's state, no solution: a safe command at the deadline.
+void AnswerTickTwoInSafeMode(Rig& rig) {
+  ASSERT_TRUE(rig.State(2, kAtPosture));
+  const auto got = rig.Commands(2);
+  ASSERT_EQ(got.size(), 2u);
+  ASSERT_EQ(got[1].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kSafe));
+}
+
+// The third command: tick 2 again, in normal mode, Phase II's torques kOne.
+void ExpectTickTwoAgainWithPhaseTwo(const std::vector<Received>& got) {
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[2].command.header().tick(), 2u);
+  EXPECT_EQ(got[2].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kNormal));
+  EXPECT_EQ(got[2].command.tau()[1], kOne[1]);
+}
+
 TEST(ActuationNode, StateRepeatedAfterASafeCommandWithoutSolutionsWaitsForThemAgain) {
   // At start-up the chain's readers match one by one: the first answer may
   // be safe for want of any solution, and the simulator's re-send of that
   // state is then answered afresh, by the solutions that came since.
   Rig rig;
   WarmUp(rig);
-  ASSERT_TRUE(rig.State(2, kAtPosture));
-  auto got = rig.Commands(2);
-  ASSERT_EQ(got.size(), 2u);
-  ASSERT_EQ(got[1].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kSafe));
+  AnswerTickTwoInSafeMode(rig);
   ASSERT_TRUE(rig.State(2, kAtPosture));
   ASSERT_TRUE(rig.Solution(2, 2, PhaseStatus::kSolved, kOne));
-  got = rig.Commands(3);
-  ASSERT_EQ(got.size(), 3u);
-  EXPECT_EQ(got[2].command.header().tick(), 2u);
-  EXPECT_EQ(got[2].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kNormal));
-  EXPECT_EQ(got[2].command.tau()[1], kOne[1]);
+  ExpectTickTwoAgainWithPhaseTwo(rig.Commands(3));
 }
 
 TEST(ActuationNode, SolutionsOfAReSentStateThatComeBeforeItAreUsedWhenItComes) {
@@ -280,10 +289,7 @@ TEST(ActuationNode, SolutionsOfAReSentStateThatComeBeforeItAreUsedWhenItComes) {
   // and the re-sent state is answered with them at once.
   Rig rig;
   WarmUp(rig);
-  ASSERT_TRUE(rig.State(2, kAtPosture));
-  auto got = rig.Commands(2);
-  ASSERT_EQ(got.size(), 2u);
-  ASSERT_EQ(got[1].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kSafe));
+  AnswerTickTwoInSafeMode(rig);
   const std::uint64_t stale = rig.node().report().counters().stale.load();
   ASSERT_TRUE(rig.Solution(1, 2, PhaseStatus::kSolved, kTwo));
   ASSERT_TRUE(rig.Solution(2, 2, PhaseStatus::kSolved, kOne));
@@ -291,11 +297,9 @@ TEST(ActuationNode, SolutionsOfAReSentStateThatComeBeforeItAreUsedWhenItComes) {
   EXPECT_EQ(rig.Commands(2).size(), 2u) << "a command without its state";
   const std::int64_t sent = bus::NowNs();
   ASSERT_TRUE(rig.State(2, kAtPosture));
-  got = rig.Commands(3);
+  const auto got = rig.Commands(3);
+  ExpectTickTwoAgainWithPhaseTwo(got);
   ASSERT_EQ(got.size(), 3u);
-  EXPECT_EQ(got[2].command.header().tick(), 2u);
-  EXPECT_EQ(got[2].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kNormal));
-  EXPECT_EQ(got[2].command.tau()[1], kOne[1]);
   EXPECT_LT(got[2].at_ns - sent, Ms(kDeadlineMs)) << "waited for the deadline";
   EXPECT_EQ(rig.node().report().counters().stale.load(), stale) << "the solutions were refused";
 }
