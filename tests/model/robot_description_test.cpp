@@ -240,9 +240,18 @@ TEST(RobotDescriptionErrors, AbsurdInertiaAndOffsetsNameTheLink) {
       TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="far"/></joint>
   <link name="far"><inertial><origin xyz="0 1e5 0"/><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)"),
       {"link 'far' <inertial>", "1000 m"});
-  // Far through a fixed joint: the centre of mass is far from its body's frame.
+  // A joint's origin far away (a damaged file's 1.8e308 gave Simbody a NaN
+  // inertia, "internal error", in deploy/fuzz-programs 2026-12-24).
   ExpectError(
-      TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="away"/><origin xyz="1e6 0 0"/></joint>
+      TinyUrdf(R"(<joint name="f" type="fixed"><parent link="base"/><child link="away"/><origin xyz="1.7976931348623157e308 0 0"/></joint>
+  <link name="away"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)"),
+      {"joint 'f' <origin>", "1000 m"});
+  // Far through two fixed joints of 900 m each: the centre of mass is far
+  // from its body's frame.
+  ExpectError(
+      TinyUrdf(R"(<joint name="f1" type="fixed"><parent link="base"/><child link="mid"/><origin xyz="900 0 0"/></joint>
+  <link name="mid"/>
+  <joint name="f2" type="fixed"><parent link="mid"/><child link="away"/><origin xyz="900 0 0"/></joint>
   <link name="away"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>)"),
       {"link 'away' <inertial>", "centre of mass"});
   ExpectError(

@@ -104,6 +104,11 @@ class Builder {
         !std::isfinite(r.w)) {
       Fail(element, "origin is not finite");
     }
+    // Finite but absurd (1.8e308 from a damaged file): summing and shifting
+    // the links through it overflows, and Simbody then throws on a NaN inertia.
+    if (std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > kMaxOffset) {
+      Fail(element, "origin is more than " + Num(kMaxOffset) + " m from its parent");
+    }
     Eigen::Quaterniond quat(r.w, r.x, r.y, r.z);
     if (quat.norm() < 1e-12) Fail(element, "origin rotation is degenerate");
     quat.normalize();
