@@ -260,6 +260,21 @@ TEST(RobotDescriptionErrors, AbsurdInertiaAndOffsetsNameTheLink) {
       {"link 'dense'", "mass"});
 }
 
+TEST(RobotDescriptionErrors, ANameThatIsNotUtf8IsRefusedWithItsOffset) {
+  // A damaged robot name (deploy/fuzz-programs 2026-12-24): stance-stand
+  // printed it and its result JSON threw, "terminate called".
+  std::string urdf = TinyUrdf("");
+  const std::size_t at = urdf.find("name=\"") + 6;
+  urdf.insert(at, "\xff");
+  ExpectError(urdf, {"not UTF-8 text: byte 0xff at offset " + std::to_string(at)});
+  std::string overlong = TinyUrdf("");
+  overlong.insert(at, "\xc0\xaf");  // '/' in two bytes: not UTF-8 either
+  ExpectError(overlong, {"not UTF-8 text: byte 0xc0"});
+  std::string accented = TinyUrdf("");
+  accented.insert(at, "\xc3\xa9");  // 'é': fine
+  EXPECT_NO_THROW(ParseUrdfString(accented, "a.urdf"));
+}
+
 TEST(RobotDescriptionErrors, PlanarJointIsUnsupported) {
   ExpectError(TinyUrdf("", "planar"), {"joint 'j1'", "planar"});
 }

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -25,6 +26,43 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxLinkMass = 1e6;
 constexpr double kMaxLinkInertia = 1e7;
 constexpr double kMaxOffset = 1e3;
+
+/// The offset of the first byte of `text` that does not belong to a valid
+/// UTF-8 sequence (overlong forms, surrogates and code points above U+10FFFF
+/// included), or npos. XML is UTF-8 here; urdfdom does not check, and a name
+/// that is not UTF-8 made the JSON of every report that prints it throw.
+std::size_t FirstNonUtf8(const std::string& text) {
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  std::size_t i = 0;
+  while (i < n) {
+    const unsigned c = b[i];
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // the second byte's range
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    if (i + len > n || b[i + 1] < lo || b[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < len; ++k) {
+      if (b[i + k] < 0x80 || b[i + k] > 0xBF) return i;
+    }
+    i += len;
+  }
+  return std::string::npos;
+}
 
 std::string Compose(const std::string& source, const std::string& element,
                     const std::string& message) {
@@ -588,6 +626,12 @@ RobotDescription ParseUrdfString(const std::string& xml, const std::string& sour
     throw ModelError(source, "",
                      "LoadOptions: point_mass_fraction must be in [0, 1) and "
                      "max_repair_change >= 0");
+  }
+  if (const std::size_t at = FirstNonUtf8(xml); at != std::string::npos) {
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02x", static_cast<unsigned char>(xml[at]));
+    throw ModelError(source, "",
+                     std::string("not UTF-8 text: byte ") + byte + " at offset " + std::to_string(at));
   }
   urdf::ModelInterfaceSharedPtr urdf;
   CaptureOutput capture;
