@@ -100,6 +100,7 @@ TEST(OwnerRule, AnOwnerSilentAfterACoverLosesTheInputForGoodAtTheReleaseTime) {
   EXPECT_EQ(rule.last_switch().tick, 31u);
   EXPECT_EQ(rule.last_switch().cover_tick, 2u);
   EXPECT_EQ(rule.last_switch().reason, OwnerRule::Switch::Reason::kSilent);
+  EXPECT_EQ(rule.last_switch().silent_ns, 30 * kMs);  // from the cover's start at 7 ms
   EXPECT_TRUE(rule.IsDemoted(kPrimary));
   EXPECT_FALSE(rule.covering());
   // The frozen primary continued: its stale ticks and its later ticks are

@@ -60,7 +60,7 @@ void LogOwnerSwitch(const char* topic, const OwnerRule::Switch& s, double takeov
       Log(LogLevel::kInfo,
           "owner of %s: instance %u -> %u at tick %llu (silent for %.1f ms since its tick %llu "
           "was covered)",
-          topic, s.from, s.to, tick, OwnerRule::kReleaseTakeovers * takeover_ms,
+          topic, s.from, s.to, tick, 1e-6 * static_cast<double>(s.silent_ns),
           static_cast<unsigned long long>(s.cover_tick));
       break;
     case OwnerRule::Switch::Reason::kLateInARow:

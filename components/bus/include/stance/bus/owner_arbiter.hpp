@@ -80,6 +80,8 @@ class OwnerRule {
     Reason reason = Reason::kStronger;
     /// kSilent, kLateInARow: the tick the cover that ended in the switch started at.
     std::uint64_t cover_tick = 0;
+    /// kSilent: how long the owner had been silent since that cover began [ns].
+    std::int64_t silent_ns = 0;
   };
   /// What the last cover was: `lender`'s tick `tick` taken for the late `owner`.
   struct Cover {
@@ -120,6 +122,7 @@ class OwnerRule {
     if (covering_ && instance == lender_) {
       if (now_ns - cover_start_ns_ >= release_ns_) {
         SwitchTo(instance, tick, Switch::Reason::kSilent);
+        last_switch_.silent_ns = now_ns - cover_start_ns_;
       } else {
         Covered(tick);
       }
