@@ -22,6 +22,7 @@
 #include <limits>
 #include <mutex>
 #include <string>
+#include <cstdio>
 #include <cstdlib>
 #include <thread>
 #include <vector>
@@ -160,6 +161,55 @@ TEST(Bus, FastDdsOwnLogGoesToStderrNotStdout) {
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(out.find("stance test"), std::string::npos) << out;
   EXPECT_NE(err.find("stance test: an error of Fast DDS"), std::string::npos) << err;
+}
+
+TEST(Bus, ANewParticipantSkipsTheSharedMemoryPortsADeadOneLeft) {
+  // A killed participant's port files stay in /dev/shm; taking its id would
+  // make Fast DDS 2.9.1 reset those ports under live writers that still use
+  // them. Here ids 0 and 1 of the test domain look dead: their files exist.
+  std::vector<std::string> dead;
+  for (int id : {0, 1}) {
+    for (int offset : {10, 11}) {
+      const int port = 7400 + 250 * testing::kTestDomain + offset + 2 * id;
+      dead.push_back("/dev/shm/fastrtps_port" + std::to_string(port));
+      std::FILE* f = std::fopen(dead.back().c_str(), "w");
+      ASSERT_NE(f, nullptr) << dead.back();
+      std::fclose(f);
+    }
+  }
+  {
+    Bus first(Options("first"));
+    Bus second(Options("second"));
+    EXPECT_GE(first.participant_id(), 2) << "not a dead participant's id";
+    EXPECT_GT(second.participant_id(), first.participant_id()) << "nor the first's";
+  }
+  for (const std::string& file : dead) std::remove(file.c_str());
+}
+
+TEST(Bus, FastDdsWarningsAreLoggedAsPlainText) {
+  // A shared-memory port found broken is a warning in Fast DDS 2.9.1, hidden
+  // at its default verbosity; the stages' logs are grepped, so no colours.
+  Bus bus(Options("logger"));
+  ::testing::internal::CaptureStderr();
+  EPROSIMA_LOG_WARNING(RTPS_TRANSPORT_SHM, "stance test: a warning of Fast DDS");
+  eprosima::fastdds::dds::Log::Flush();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("[RTPS_TRANSPORT_SHM Warning] stance test: a warning of Fast DDS"),
+            std::string::npos) << err;
+  EXPECT_EQ(err.find('\033'), std::string::npos) << "an ANSI escape: " << err;
+}
+
+TEST(Bus, FastDdsWarningAtTheTicksRateIsLeftOut) {
+  Bus bus(Options("logger"));
+  ::testing::internal::CaptureStderr();
+  EPROSIMA_LOG_WARNING(SECURITY_CRYPTO, "No key material yet");
+  EPROSIMA_LOG_WARNING(SECURITY_CRYPTO, "stance test: after it");
+  EPROSIMA_LOG_ERROR(SECURITY_CRYPTO, "stance test: an error");
+  eprosima::fastdds::dds::Log::Flush();
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(err.find("No key material yet"), std::string::npos) << err;
+  EXPECT_NE(err.find("stance test: after it"), std::string::npos) << err;
+  EXPECT_NE(err.find("stance test: an error"), std::string::npos) << err;
 }
 
 TEST(MotionCommandInput, HandsTheTickTheNewestValidCommandAndCountsTheRest) {

@@ -4,6 +4,7 @@
 #include "stance/bus/security.hpp"
 #include "stance/core/data_files.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <cstdlib>
@@ -11,7 +12,6 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/log/Log.hpp>
-#include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -21,9 +21,12 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <iostream>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <regex>
 #include <set>
 #include <thread>
 #include <sys/stat.h>
@@ -360,14 +363,92 @@ namespace {
 // default consumer writes to stdout, which is the programs' data (stance-spy's
 // JSON lines; a "[SECURITY Error] ..." line among them broke a reader of
 // them, integration.security_capture, 2026-12-24). The nodes' logs take both.
+// Warnings too, not only errors (Fast DDS's default): a shared-memory port
+// found broken or reset ("SHM Listener on port N failure", "Zombie. Reset the
+// port", "Buffer is being invalidated"), a receive error, are warnings in
+// 2.9.1, and each is a reader silently deaf to a peer unless it is shown
+// (the unexplained kill_phase2 / sim_restart failures, docs/benchmarks.md).
+//
+// Plain text: Fast DDS's own consumers colour every line with ANSI escapes,
+// which the stages' log files and a grep of them do not want.
+class PlainStderrConsumer : public dds::LogConsumer {
+ public:
+  void Consume(const dds::Log::Entry& entry) override {
+    print_timestamp(std::cerr, entry, false);
+    print_header(std::cerr, entry, false);
+    print_message(std::cerr, entry, false);
+    print_context(std::cerr, entry, false);
+    print_new_line(std::cerr, false);
+  }
+};
+
 void FastDdsLogToStderr() {
   static std::once_flag once;
   std::call_once(once, [] {
-    auto consumer = std::make_unique<dds::StdoutErrConsumer>();
-    consumer->stderr_threshold(dds::Log::Kind::Info);
     dds::Log::ClearConsumers();
-    dds::Log::RegisterConsumer(std::move(consumer));
+    dds::Log::RegisterConsumer(std::make_unique<PlainStderrConsumer>());
+    dds::Log::SetVerbosity(dds::Log::Kind::Warning);
+    // But not the one warning that comes at the tick's rate: DDS Security's
+    // "No key material yet" for each sample to or from a participant whose
+    // handshake has not finished (17 000 lines in 30 s of a pair that never
+    // authenticated, docs/security.md); the stages log that pair themselves.
+    dds::Log::SetErrorStringFilter(std::regex("^(?!No key material yet)"));
   });
+}
+
+// Whether a participant of these QoS has a shared-memory transport: only
+// those leave port files in /dev/shm (UnusedParticipantId would give every
+// other one id 0).
+bool UsesSharedMemory(const dds::DomainParticipantQos& qos) {
+  if (qos.transport().use_builtin_transports) return true;  // UDPv4 + SHM
+  for (const auto& t : qos.transport().user_transports) {
+    if (dynamic_cast<const eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(t.get())) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// The participant id (which fixes the participant's unicast ports) of a new
+// participant on `domain`: the lowest that this process has not given before,
+// on any domain (Fast DDS refuses a second participant of an id in a process,
+// whatever its domain), and whose shared-memory port files are not in
+// /dev/shm; -1 (Fast DDS's own choice) when none up to 119 (62 on domain
+// 232) is left.
+//
+// Why not Fast DDS's choice: it takes the lowest port that it can open, which
+// after a SIGKILL is the dead participant's. Fast DDS 2.9.1 then finds that
+// port a zombie and recreates it, while a live writer that sent to the dead
+// participant may keep its mapping of the old, unlinked port and push into a
+// ring nobody reads (fixed upstream by eProsima/Fast-DDS#3642, in 2.9.2;
+// Debian 12 has 2.9.1). A simulator restarted after a SIGKILL was then deaf
+// to the controller (integration.sim_restart, 2026-12-24; docs/topics.md,
+// "Participant ids after a crash"). Ports: Fast DDS's defaults, 7400 + 250 ·
+// domain + 10 (discovery) or 11 (user data) + 2 · id; files
+// /dev/shm/fastrtps_port<N>. A live participant's files are there too, so its
+// id is skipped as Fast DDS would skip it; a participant that ends cleanly
+// removes its files, a killed one leaves them until deploy/clean-shm.sh.
+int UnusedParticipantId(int domain) {
+  // The user-data port must stay a port: id ≤ 62 on domain 232.
+  const int max_id = std::min(119, (65535 - 7400 - 250 * domain - 11) / 2);
+  static std::mutex mutex;
+  static std::set<int> given;  // by this process, on any domain: Fast DDS's ids are per process
+  std::lock_guard<std::mutex> lock(mutex);
+  for (int id = 0; id <= max_id; ++id) {
+    if (given.count(id) != 0) continue;
+    const int meta = 7400 + 250 * domain + 10 + 2 * id;
+    bool used = false;
+    for (int port : {meta, meta + 1}) {
+      struct stat st {};
+      const std::string file = "/dev/shm/fastrtps_port" + std::to_string(port);
+      if (::stat(file.c_str(), &st) == 0) used = true;
+    }
+    if (!used) {
+      given.insert(id);
+      return id;
+    }
+  }
+  return -1;
 }
 }  // namespace
 
@@ -387,6 +468,11 @@ Bus::Bus(const BusOptions& options)
   if (options.domain < 0 || options.domain > 232) {
     throw BusError("DDS domain " + std::to_string(options.domain) + " is outside 0..232");
   }
+  bool chose_id = false;
+  if (pqos.wire_protocol().participant_id < 0 && UsesSharedMemory(pqos)) {
+    pqos.wire_protocol().participant_id = UnusedParticipantId(options.domain);
+    chose_id = pqos.wire_protocol().participant_id >= 0;
+  }
   if (!options.security_dir.empty()) {
     // Checked here, so a bad file is named; Fast DDS would only fail to create the participant.
     impl_->security =
@@ -403,6 +489,13 @@ Bus::Bus(const BusOptions& options)
   const dds::StatusMask mask = dds::StatusMask::none();
   impl_->participant = factory->create_participant(static_cast<dds::DomainId_t>(options.domain),
                                                    pqos, impl_->discovery.get(), mask);
+  if (impl_->participant == nullptr && chose_id) {
+    // The id is another participant's of this process that Fast DDS numbered
+    // itself (one without shared memory): Fast DDS's own choice then.
+    pqos.wire_protocol().participant_id = -1;
+    impl_->participant = factory->create_participant(static_cast<dds::DomainId_t>(options.domain),
+                                                     pqos, impl_->discovery.get(), mask);
+  }
   if (impl_->participant == nullptr && impl_->security) {
     const SecurityFiles& f = *impl_->security;
     throw BusError("could not create a secure DDS participant on domain " +
@@ -432,6 +525,10 @@ Bus::~Bus() {
 
 std::string Bus::guid_prefix() const {
   return impl_->participant ? GuidPrefix(impl_->participant->guid().guidPrefix) : "";
+}
+
+int Bus::participant_id() const {
+  return impl_->participant ? impl_->participant->get_qos().wire_protocol().participant_id : -1;
 }
 
 void Bus::OnStop(std::function<void()> hook) {

@@ -206,6 +206,9 @@ class Bus {
   /// This participant's GUID prefix, hex (as in DiscoveryEvent::participant:
   /// Fast DDS reports a participant's own writers and readers too).
   std::string guid_prefix() const;
+  /// This participant's id (its unicast ports: docs/topics.md, "Participant
+  /// ids after a crash"); −1 when Fast DDS chose it.
+  int participant_id() const;
   /// The profiles file actually loaded.
   const std::string& qos_file() const { return qos_file_; }
 
