@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -79,6 +80,23 @@ class Rig {
     std::lock_guard<std::mutex> lock(mutex_);
     return got_;
   }
+  /// The first problem of tick `tick`, waiting up to `seconds` for it (an
+  /// answer to a re-sent state 0 of WarmUp may still come after it returned,
+  /// so the count of problems does not tell which tick came). nullopt: none.
+  std::optional<msg::ContactProblem> ProblemOf(std::uint64_t tick, double seconds = 5.0) {
+    std::optional<msg::ContactProblem> found;
+    WaitFor([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const msg::ContactProblem& p : got_) {
+        if (p.header().tick() == tick) {
+          found = p;
+          return true;
+        }
+      }
+      return false;
+    }, seconds);
+    return found;
+  }
   const config::RobotSetup& robot() const { return robot_; }
   EstimatorNode& node() { return node_; }
 
@@ -106,12 +124,10 @@ void WarmUp(Rig& rig) {
 TEST(EstimatorNode, StandingStateIsAnsweredWithTheLibrarysContactProblem) {
   Rig rig;
   WarmUp(rig);
-  const std::size_t before = rig.Problems(1).size();
   ASSERT_TRUE(rig.Write(1, rig.robot().nominal));
-  const auto got = rig.Problems(before + 1);
-  ASSERT_EQ(got.size(), before + 1);
-  const msg::ContactProblem& m = got.back();
-  EXPECT_EQ(m.header().tick(), 1u);
+  const std::optional<msg::ContactProblem> got = rig.ProblemOf(1);
+  ASSERT_TRUE(got.has_value()) << "no answer to state 1";
+  const msg::ContactProblem& m = *got;
   ASSERT_EQ(m.status(), static_cast<std::uint32_t>(estimator::EstimateStatus::kOk));
   EXPECT_EQ(m.header().instance()[static_cast<std::size_t>(bus::Stage::kSimulator)], kSimulator);
   EXPECT_EQ(m.header().instance()[static_cast<std::size_t>(bus::Stage::kEstimator)], 10u);
@@ -141,15 +157,13 @@ TEST(EstimatorNode, StandingStateIsAnsweredWithTheLibrarysContactProblem) {
 TEST(EstimatorNode, NonFiniteStateIsAnsweredWithABadStateProblem) {
   Rig rig;
   WarmUp(rig);
-  const std::size_t before = rig.Problems(1).size();
   const std::uint64_t rejected = rig.node().report().counters().rejected.load();
   RobotState bad = rig.robot().nominal;
   bad.q[0] = std::numeric_limits<double>::quiet_NaN();
   ASSERT_TRUE(rig.Write(1, bad));
-  const auto got = rig.Problems(before + 1);
-  ASSERT_EQ(got.size(), before + 1);
-  EXPECT_EQ(got.back().header().tick(), 1u);
-  EXPECT_EQ(got.back().status(), static_cast<std::uint32_t>(estimator::EstimateStatus::kBadState));
+  const std::optional<msg::ContactProblem> got = rig.ProblemOf(1);
+  ASSERT_TRUE(got.has_value()) << "no answer to state 1";
+  EXPECT_EQ(got->status(), static_cast<std::uint32_t>(estimator::EstimateStatus::kBadState));
   EXPECT_EQ(rig.node().report().counters().rejected.load(), rejected + 1);
   EXPECT_EQ(rig.node().report().counters().failures.load(), 0u) << "the input's fault, not ours";
 }
