@@ -304,7 +304,8 @@ if os.path.isfile(tel):
 keys = ("verdict", "reason", "ticks", "simulated_s", "wall_s", "real_time_factor", "late_commands",
         "late_arrivals", "late_applied", "missed_ticks", "max_consecutive_missed", "overruns",
         "solver_failures", "safe_ticks", "fallback_ticks", "stale_commands", "rejected_commands",
-        "base_height_error_m", "max_dtau_dt_Nm_per_s")
+        "base_height_error_m", "tilt_deg", "foot_slip_m", "foot_slip_window_s",
+        "foot_slip_stance_m", "foot_slide_m", "max_dtau_dt_Nm_per_s")
 memory_flat = bool(procs) and all(p.get("verdict") == "flat" for p in procs.values())
 try:
     load_avg = os.getloadavg()
@@ -389,6 +390,10 @@ md += ["", "Simulator: verdict %s, %s ticks, real-time factor %s, late commands 
            sm.get(k, "-") for k in ("verdict", "ticks", "real_time_factor", "late_commands",
                                     "missed_ticks", "max_consecutive_missed", "overruns",
                                     "solver_failures", "safe_ticks", "fallback_ticks"))]
+md += ["", "Stand: base height error %s m, tilt %s deg, foot slip %s m over the last %s s of a stance "
+       "(%s m over a whole stance), foot slide %s m." % tuple(
+           sm.get(k, "-") for k in ("base_height_error_m", "tilt_deg", "foot_slip_m",
+                                    "foot_slip_window_s", "foot_slip_stance_m", "foot_slide_m"))]
 if per_min:
     md += ["", "Late commands / missed ticks per minute: " +
            ", ".join("%d/%d" % (m["late"], m["missed"]) for m in per_min)]

@@ -879,6 +879,8 @@ void SimNode::Impl::SummarizeRun(std::int64_t t_started, std::int64_t t_end, con
   sum.base_height_error_m = monitor.max_height_error();
   sum.tilt_deg = monitor.max_tilt_deg();
   sum.foot_slip_m = monitor.max_foot_slip();
+  sum.foot_slip_window_s = monitor.slip_window();
+  sum.foot_slip_stance_m = monitor.max_foot_slip_stance();
   sum.foot_slide_m = monitor.max_foot_slide();
   BaseTravel(p_start, rows, rows_used, setup.config.h, sum);
   if (sum.max_dtau_joint >= 0) {
@@ -1008,6 +1010,8 @@ std::string ToJson(const SimSummary& s) {
   j["base_height_error_m"] = s.base_height_error_m;
   j["tilt_deg"] = s.tilt_deg;
   j["foot_slip_m"] = s.foot_slip_m;
+  j["foot_slip_window_s"] = s.foot_slip_window_s;
+  j["foot_slip_stance_m"] = s.foot_slip_stance_m;
   j["foot_slide_m"] = s.foot_slide_m;
   j["base_start_p_W_m"] = {s.base_start_p_W[0], s.base_start_p_W[1], s.base_start_p_W[2]};
   j["base_end_p_W_m"] = {s.base_end_p_W[0], s.base_end_p_W[1], s.base_end_p_W[2]};

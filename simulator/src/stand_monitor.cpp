@@ -31,9 +31,39 @@ double TiltDeg(const Eigen::Quaterniond& q) {
 StandMonitor::StandMonitor(const config::Criteria& criteria, double nominal_height, Index num_feet)
     : criteria_(criteria),
       nominal_height_(nominal_height),
+      anchors_(static_cast<std::size_t>(num_feet) * kAnchorsPerWindow),
+      anchor_count_(static_cast<std::size_t>(num_feet), 0),
+      anchor_next_(static_cast<std::size_t>(num_feet), 0),
+      anchor_due_(static_cast<std::size_t>(num_feet), 0.0),
       p0_(static_cast<std::size_t>(num_feet), Vector3::Zero()),
       slide0_(static_cast<std::size_t>(num_feet), 0.0),
       was_touching_(static_cast<std::size_t>(num_feet), false) {}
+
+void StandMonitor::ResetAnchors(std::size_t f, double t, const Vector3& p) {
+  anchors_[f * kAnchorsPerWindow] = Anchor{t, p};
+  anchor_count_[f] = 1;
+  anchor_next_[f] = 1 % kAnchorsPerWindow;
+  anchor_due_[f] = t + criteria_.slip_window / kAnchorsPerWindow;
+}
+
+double StandMonitor::SlipOverWindow(std::size_t f, double t, const Vector3& p) {
+  Anchor* ring = &anchors_[f * kAnchorsPerWindow];
+  // Due anchors are kept on the schedule set by the stance's first one, so
+  // the oldest kept is never more than one window (plus a tick) old.
+  if (criteria_.slip_window > 0.0 && t >= anchor_due_[f] - 1e-12) {
+    ring[anchor_next_[f]] = Anchor{t, p};
+    anchor_next_[f] = (anchor_next_[f] + 1) % kAnchorsPerWindow;
+    anchor_count_[f] = std::min(anchor_count_[f] + 1, kAnchorsPerWindow);
+    anchor_due_[f] += criteria_.slip_window / kAnchorsPerWindow;
+  }
+  // From the oldest anchor kept: the stance's first while the stance is
+  // younger than a window (so a short run is judged as before), else the one
+  // 0.9 to 1.0 windows old. Not the largest distance to any anchor kept:
+  // that would judge a short run by its peak-to-peak motion instead of its
+  // distance from touchdown, stricter than before for the same run.
+  const int oldest = anchor_count_[f] < kAnchorsPerWindow ? 0 : anchor_next_[f];
+  return (p - ring[oldest].p).head<2>().norm();
+}
 
 bool StandMonitor::Update(const RobotState& now,
                           const std::vector<sim::FootContact>& truth) {
@@ -58,6 +88,7 @@ bool StandMonitor::Update(const RobotState& now,
     for (std::size_t f = 0; f < feet; ++f) {
       p0_[f] = truth[f].p_WP;
       slide0_[f] = truth[f].slide;
+      ResetAnchors(f, now.time, truth[f].p_WP);
     }
   }
   if (window_) {
@@ -68,9 +99,12 @@ bool StandMonitor::Update(const RobotState& now,
       if (!was_touching_[f]) {  // a new stance: slip is measured from its touchdown
         p0_[f] = truth[f].p_WP;
         slide0_[f] = truth[f].slide;
+        ResetAnchors(f, now.time, truth[f].p_WP);
         ++stances_;
       }
-      max_foot_slip_ = std::max(max_foot_slip_, (truth[f].p_WP - p0_[f]).head<2>().norm());
+      max_foot_slip_stance_ =
+          std::max(max_foot_slip_stance_, (truth[f].p_WP - p0_[f]).head<2>().norm());
+      max_foot_slip_ = std::max(max_foot_slip_, SlipOverWindow(f, now.time, truth[f].p_WP));
       max_foot_slide_ = std::max(max_foot_slide_, truth[f].slide - slide0_[f]);
     }
   }

@@ -84,5 +84,74 @@ TEST(StandMonitor, NeverLandedIsAFall) {
   EXPECT_EQ(reason, "the feet never all touched the ground");
 }
 
+/// Runs a stand of `seconds` at 1 kHz in which foot 0 creeps along x at
+/// `speed` [m/s] and, at `jump_at` [s], moves `jump` [m] in one tick.
+StandMonitor Creep(const Criteria& c, double seconds, double speed, double jump_at = -1.0,
+                   double jump = 0.0) {
+  StandMonitor m(c, 0.3, 4);
+  World w;
+  const long ticks = std::lround(seconds * 1000.0);
+  double x = 0.0;
+  for (long k = 1; k <= ticks; ++k) {
+    w.state.time = 1e-3 * static_cast<double>(k);
+    x += speed * 1e-3;
+    if (jump_at >= 0.0 && k == std::lround(jump_at * 1000.0)) x += jump;
+    w.feet[0].p_WP = Vector3(x, 0, 0);
+    EXPECT_TRUE(m.Update(w.state, w.feet));
+  }
+  return m;
+}
+
+TEST(StandMonitor, SlipIsBoundedOverTheSlipWindowNotSummedOverALongStand) {
+  Criteria c;
+  c.settle = 0.0;
+  // 2 mm of creep over 30 s, as the 30-minute soak had over its whole run:
+  // 0.6-0.67 mm over the last 9-10 s, within the 1 mm criterion; the stance's total is
+  // reported apart.
+  const StandMonitor m = Creep(c, 30.0, 2e-3 / 30.0);
+  EXPECT_NEAR(m.max_foot_slip_stance(), 2e-3, 1e-6);
+  EXPECT_GE(m.max_foot_slip(), 0.9 * 2e-3 / 3.0);
+  EXPECT_LE(m.max_foot_slip(), 2e-3 / 3.0 + 1e-6);
+  EXPECT_DOUBLE_EQ(m.slip_window(), 10.0);
+  std::string reason;
+  EXPECT_EQ(m.Finish("", &reason), Verdict::kStood) << reason;
+
+  c.slip_window = 0.0;  // the whole stance, as before
+  const StandMonitor whole = Creep(c, 30.0, 2e-3 / 30.0);
+  EXPECT_NEAR(whole.max_foot_slip(), 2e-3, 1e-6);
+  EXPECT_EQ(whole.Finish("", &reason), Verdict::kOutOfBounds);
+  EXPECT_EQ(reason, "foot slip");
+}
+
+TEST(StandMonitor, ASlipWithinOneWindowLateInALongStandIsOutOfBounds) {
+  Criteria c;
+  c.settle = 0.0;
+  const StandMonitor m = Creep(c, 30.0, 0.0, 25.0, 1.5e-3);
+  EXPECT_NEAR(m.max_foot_slip(), 1.5e-3, 1e-12);
+  std::string reason;
+  EXPECT_EQ(m.Finish("", &reason), Verdict::kOutOfBounds);
+  EXPECT_EQ(reason, "foot slip");
+}
+
+TEST(StandMonitor, ANewStanceRestartsTheSlipWindow) {
+  Criteria c;
+  c.settle = 0.0;
+  c.slip_window = 1.0;
+  StandMonitor m(c, 0.3, 4);
+  World w;
+  w.state.time = 0.001;
+  ASSERT_TRUE(m.Update(w.state, w.feet));
+  w.feet[0].touching = false;  // lifted and put down 5 cm on
+  w.state.time = 0.002;
+  ASSERT_TRUE(m.Update(w.state, w.feet));
+  w.feet[0].touching = true;
+  w.feet[0].p_WP = Vector3(0.05, 0, 0);
+  w.state.time = 0.003;
+  ASSERT_TRUE(m.Update(w.state, w.feet));
+  EXPECT_EQ(m.stances(), 5) << "4 at the window's first tick, then foot 0's touchdown";
+  EXPECT_DOUBLE_EQ(m.max_foot_slip(), 0.0);
+  EXPECT_DOUBLE_EQ(m.max_foot_slip_stance(), 0.0);
+}
+
 }  // namespace
 }  // namespace stance::sim

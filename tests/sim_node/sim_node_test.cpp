@@ -438,6 +438,7 @@ TEST(SimNodeLockstep, TelemetryCsvAndSummaryJson) {
   for (const char* key :
        {"verdict", "reason", "robot", "timing", "ticks", "simulated_s", "wall_s",
         "real_time_factor", "base_height_error_m", "tilt_deg", "foot_slip_m",
+        "foot_slip_window_s", "foot_slip_stance_m",
         "max_dtau_dt_Nm_per_s", "max_dtau_dt_joint", "max_dtau_dt_t_s", "latency", "missed_ticks",
         "late_commands", "stale_commands", "rejected_commands", "overruns", "modes",
         "solver_failures", "safe_ticks", "fallback_ticks"}) {

@@ -225,6 +225,7 @@ void ReadCriteria(Reader r, StandConfig& c) {
   k.height = r.Number("height", k.height, 0.0);
   k.tilt_deg = r.Number("tilt_deg", k.tilt_deg, 0.0, 180.0);
   k.slip = r.Number("slip", k.slip, 0.0);
+  k.slip_window = r.Number("slip_window", k.slip_window, 0.0);
   k.settle = r.Number("settle", k.settle, 0.0);
   k.fall_height = r.Number("fall_height", k.fall_height, 0.0);
   k.fall_tilt_deg = r.Number("fall_tilt_deg", k.fall_tilt_deg, 0.0, 180.0);

@@ -396,6 +396,8 @@ StandReport StandRun::Finish(const Stopwatch& wall) {
   rep.max_height_error = monitor.max_height_error();
   rep.max_tilt_deg = monitor.max_tilt_deg();
   rep.max_foot_slip = monitor.max_foot_slip();
+  rep.max_foot_slip_stance = monitor.max_foot_slip_stance();
+  rep.slip_window = monitor.slip_window();
   rep.max_foot_slide = monitor.max_foot_slide();
   rep.stances = monitor.stances();
   if (rep.walking) {
@@ -462,6 +464,8 @@ std::string ToJson(const StandReport& r) {
   j["base_height_error_m"] = r.max_height_error;
   j["tilt_deg"] = r.max_tilt_deg;
   j["foot_slip_m"] = r.max_foot_slip;
+  j["foot_slip_window_s"] = r.slip_window;
+  j["foot_slip_stance_m"] = r.max_foot_slip_stance;
   j["foot_slide_m"] = r.max_foot_slide;
   j["base_path_error_m"] = r.max_base_offset;
   j["base_path_amplitude_m"] = r.max_reference_offset;

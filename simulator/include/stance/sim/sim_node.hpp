@@ -178,7 +178,9 @@ struct SimSummary {
   double window_start_s = 0.0;
   double base_height_error_m = 0.0;
   double tilt_deg = 0.0;
-  double foot_slip_m = 0.0;
+  double foot_slip_m = 0.0;         ///< Over one slip window of a stance.
+  double foot_slip_window_s = 0.0;  ///< criteria.slip_window.
+  double foot_slip_stance_m = 0.0;  ///< Over a whole stance.
   double foot_slide_m = 0.0;
   // Where the base went (walking), world frame:
   std::array<double, 3> base_start_p_W{};  ///< Base origin before tick 0 [m].

@@ -7,9 +7,18 @@
 //   window      from `criteria.settle` seconds after landing to the end: the
 //               largest base height error |z − z_nominal|, tilt (angle of the
 //               base z axis from the vertical), horizontal motion of each
-//               touching foot's contact point within one stance (slip: since
-//               the window began, or since the foot last touched down in it)
-//               and friction-anchor drag (slide) are kept;
+//               touching foot's contact point within one stance (since the
+//               window began, or since the foot last touched down in it) and
+//               friction-anchor drag (slide) are kept;
+//   slip        the criterion is the contact point's motion over any
+//               `criteria.slip_window` seconds of one stance, so that a run
+//               of half an hour is judged as a run of ten seconds is, not by
+//               the creep it sums over the whole time: the distance from where
+//               the contact point was one window earlier, or at the stance's
+//               start when that is later (so within a window's time it is the
+//               whole-stance slip, as before). "One window earlier" is an
+//               anchor kept every tenth of a window (a preallocated ring per
+//               foot), 0.9 to 1.0 windows old. slip_window 0: the whole stance;
 //   fall        height error beyond criteria.fall_height or tilt beyond
 //               criteria.fall_tilt_deg at any tick: the run should stop.
 //
@@ -62,8 +71,14 @@ class StandMonitor {
   // Over the window:
   double max_height_error() const { return max_height_error_; }
   double max_tilt_deg() const { return max_tilt_deg_; }
+  /// Largest horizontal motion of a foot's contact point over the last slip
+  /// window of its stance: what criteria.slip bounds [m].
   double max_foot_slip() const { return max_foot_slip_; }
+  /// The same over a whole stance (or since the window began) [m]: the
+  /// creep of a long stand.
+  double max_foot_slip_stance() const { return max_foot_slip_stance_; }
   double max_foot_slide() const { return max_foot_slide_; }
+  double slip_window() const { return criteria_.slip_window; }  ///< [s]
   /// Touchdowns within the window (a walking robot's stances).
   long stances() const { return stances_; }
 
@@ -75,8 +90,24 @@ class StandMonitor {
   Verdict Finish(const std::string& extra_violations, std::string* reason) const;
 
  private:
+  /// Where a foot's contact point was at time t, for the slip window.
+  struct Anchor {
+    double t = 0.0;
+    Vector3 p = Vector3::Zero();
+  };
+  static constexpr int kAnchorsPerWindow = 10;
+  /// Restarts foot f's anchors at its contact point p at time t.
+  void ResetAnchors(std::size_t f, double t, const Vector3& p);
+  /// Keeps an anchor when one is due; returns the horizontal distance from
+  /// p to foot f's oldest kept anchor [m].
+  double SlipOverWindow(std::size_t f, double t, const Vector3& p);
+
   config::Criteria criteria_;
   double nominal_height_;
+  std::vector<Anchor> anchors_;     ///< kAnchorsPerWindow per foot, a ring each.
+  std::vector<int> anchor_count_;   ///< Anchors kept per foot (≤ kAnchorsPerWindow).
+  std::vector<int> anchor_next_;    ///< Ring slot the next anchor overwrites.
+  std::vector<double> anchor_due_;  ///< When the next anchor is kept [s].
   std::vector<Vector3> p0_;
   std::vector<double> slide0_;
   std::vector<bool> was_touching_;
@@ -89,7 +120,7 @@ class StandMonitor {
   double height_error_ = 0.0, tilt_deg_ = 0.0;
   int touching_ = 0;
   double max_height_error_ = 0.0, max_tilt_deg_ = 0.0, max_foot_slip_ = 0.0,
-         max_foot_slide_ = 0.0;
+         max_foot_slip_stance_ = 0.0, max_foot_slide_ = 0.0;
 };
 
 }  // namespace stance::sim

@@ -35,7 +35,13 @@ const std::map<std::string, MotionType>& MotionTypeNames();
 struct Criteria {
   double height = 0.01;   ///< |base z − nominal| ≤ height [m]
   double tilt_deg = 1.0;  ///< angle between the base z axis and the vertical [deg]
-  double slip = 0.001;    ///< horizontal motion of each foot's contact point [m]
+  /// Horizontal motion of each foot's contact point from where it was
+  /// slip_window earlier in its stance (or from touchdown, when later) [m].
+  double slip = 0.001;
+  /// The time over which slip is bounded [s]; 0: a whole stance. A long stand
+  /// creeps (about 2 mm in 30 min under 1 % late commands) while holding
+  /// still over any few seconds, which is what standing means to a user.
+  double slip_window = 10.0;
   double settle = 0.25;   ///< [s]
   /// Beyond these the robot has fallen and the run stops early.
   double fall_height = 0.05;    ///< [m]

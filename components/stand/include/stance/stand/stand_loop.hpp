@@ -89,7 +89,10 @@ struct StandReport {
   // Over the evaluation window:
   double max_height_error = 0.0;  ///< [m]
   double max_tilt_deg = 0.0;
-  double max_foot_slip = 0.0;         ///< Horizontal contact-point motion [m].
+  /// Horizontal contact-point motion over one slip window of a stance [m].
+  double max_foot_slip = 0.0;
+  double max_foot_slip_stance = 0.0;  ///< The same over a whole stance [m].
+  double slip_window = 0.0;           ///< criteria.slip_window [s].
   double max_foot_slide = 0.0;        ///< Friction-anchor drag, i.e. true sliding [m].
   double max_base_offset = 0.0;       ///< Largest |p_WB − p_ref| (the desired base path) [m].
   double max_reference_offset = 0.0;  ///< Largest |p_ref − nominal| (the sway asked for) [m].
