@@ -42,6 +42,8 @@ check "it stopped the set itself, 30 s after the 2 s start timeout, and said why
 check "the message is on the launcher's stderr" \
   '"neither found the controller nor gave up" in open(logs + "/launcher.err").read()'
 check "it took about 32 s, not the stand-in's hour (${took} s)" "25 <= $took <= 90"
+check "before stopping, it wrote every live stage's threads with class and priority (ps -L)" \
+  'all(any(l.split()[0] == n and l.split()[4] in ("TS", "FF", "RR", "B", "IDL") for l in open(logs + "/threads-start-stuck.txt").read().splitlines()[1:]) for n in ("sim", "estimator", "phase1", "phase2", "actuation"))'
 check "every controller stage stopped cleanly" \
   'all(stage(n)["exit_code"] == 0 for n in ("estimator", "phase1", "phase2", "actuation"))'
 it_finish
