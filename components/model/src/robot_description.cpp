@@ -26,6 +26,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxLinkMass = 1e6;
 constexpr double kMaxLinkInertia = 1e7;
 constexpr double kMaxOffset = 1e3;
+// The smallest non-zero link mass taken as a mass [kg]; below it a mass is
+// taken as 0, with a warning. A damaged file's 4.9e-324 kg (a denormal)
+// summed to a body whose inertia Simbody found NaN; no link of a real robot
+// is lighter than a microgram, and dummy links use 0 or about 1e-5.
+constexpr double kMinLinkMass = 1e-12;
 
 /// The offset of the first byte of `text` that does not belong to a valid
 /// UTF-8 sequence (overlong forms, surrogates and code points above U+10FFFF
@@ -211,8 +216,12 @@ class Builder {
     if (std::max({std::abs(o.x), std::abs(o.y), std::abs(o.z)}) > kMaxOffset) {
       Fail(element + " <inertial>", "origin is more than " + Num(kMaxOffset) + " m from the link");
     }
-    if (in.mass == 0.0) {
-      if (I.norm() > 0.0) {
+    if (in.mass > 0.0 && in.mass < kMinLinkMass) {
+      out_.warnings.push_back(element + ": mass " + Num(in.mass) + " kg is below " +
+                              Num(kMinLinkMass) + " kg; taken as 0 (massless)");
+    }
+    if (in.mass < kMinLinkMass) {
+      if (in.mass == 0.0 && I.norm() > 0.0) {
         out_.warnings.push_back(element + ": mass 0 with a non-zero inertia; inertia ignored");
       }
       return;
