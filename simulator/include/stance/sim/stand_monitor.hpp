@@ -10,8 +10,8 @@
 //               touching foot's contact point within one stance (since the
 //               window began, or since the foot last touched down in it) and
 //               friction-anchor drag (slide) are kept;
-//   slip        the criterion is the contact point's motion over any
-//               `criteria.slip_window` seconds of one stance, so that a run
+//   slip        the criterion is the contact point's motion over the last
+//               `criteria.slip_window` seconds of its stance, so that a run
 //               of half an hour is judged as a run of ten seconds is, not by
 //               the creep it sums over the whole time: the distance from where
 //               the contact point was one window earlier, or at the stance's
