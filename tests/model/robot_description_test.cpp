@@ -225,7 +225,7 @@ TEST(RobotDescriptionErrors, NegativeMassNamesTheLink) {
 // find the body's inertia NaN, an "internal error" of stance-stand
 // (deploy/fuzz-programs --program stand-urdf --seed 3, 2026-12-24): such a
 // mass is taken as 0, as a massless link is, and said so.
-TEST(RobotDescription, AMassBelowAMicrogramIsTakenAsMasslessWithAWarning) {
+TEST(RobotDescription, AMassBelowANanogramIsTakenAsMasslessWithAWarning) {
   const RobotDescription d = ParseUrdfString(
       TinyUrdf(R"(<joint name="f" type="revolute"><parent link="base"/><child link="dust"/><axis xyz="0 0 1"/><limit effort="1" velocity="1" lower="-1" upper="1"/></joint>
   <link name="dust"><inertial><mass value="4.9e-324"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial></link>)"),

@@ -26,10 +26,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMaxLinkMass = 1e6;
 constexpr double kMaxLinkInertia = 1e7;
 constexpr double kMaxOffset = 1e3;
-// The smallest non-zero link mass taken as a mass [kg]; below it a mass is
-// taken as 0, with a warning. A damaged file's 4.9e-324 kg (a denormal)
-// summed to a body whose inertia Simbody found NaN; no link of a real robot
-// is lighter than a microgram, and dummy links use 0 or about 1e-5.
+// The smallest non-zero link mass taken as a mass [kg], a nanogram; below it
+// a mass is taken as 0, with a warning. A damaged file's 4.9e-324 kg (a
+// denormal) summed to a body whose inertia Simbody found NaN; no link of a
+// real robot is that light, and dummy links use 0 or about 1e-5 kg.
 constexpr double kMinLinkMass = 1e-12;
 
 /// The offset of the first byte of `text` that does not belong to a valid
