@@ -31,7 +31,7 @@ double TiltDeg(const Eigen::Quaterniond& q) {
 StandMonitor::StandMonitor(const config::Criteria& criteria, double nominal_height, Index num_feet)
     : criteria_(criteria),
       nominal_height_(nominal_height),
-      anchors_(static_cast<std::size_t>(num_feet) * kAnchorsPerWindow),
+      anchors_(static_cast<std::size_t>(num_feet) * kAnchorsPerWindow, Vector3::Zero()),
       anchor_count_(static_cast<std::size_t>(num_feet), 0),
       anchor_next_(static_cast<std::size_t>(num_feet), 0),
       anchor_due_(static_cast<std::size_t>(num_feet), 0.0),
@@ -40,18 +40,18 @@ StandMonitor::StandMonitor(const config::Criteria& criteria, double nominal_heig
       was_touching_(static_cast<std::size_t>(num_feet), false) {}
 
 void StandMonitor::ResetAnchors(std::size_t f, double t, const Vector3& p) {
-  anchors_[f * kAnchorsPerWindow] = Anchor{t, p};
+  anchors_[f * kAnchorsPerWindow] = p;
   anchor_count_[f] = 1;
   anchor_next_[f] = 1 % kAnchorsPerWindow;
   anchor_due_[f] = t + criteria_.slip_window / kAnchorsPerWindow;
 }
 
 double StandMonitor::SlipOverWindow(std::size_t f, double t, const Vector3& p) {
-  Anchor* ring = &anchors_[f * kAnchorsPerWindow];
+  Vector3* ring = &anchors_[f * kAnchorsPerWindow];
   // Due anchors are kept on the schedule set by the stance's first one, so
   // the oldest kept is never more than one window (plus a tick) old.
   if (criteria_.slip_window > 0.0 && t >= anchor_due_[f] - 1e-12) {
-    ring[anchor_next_[f]] = Anchor{t, p};
+    ring[anchor_next_[f]] = p;
     anchor_next_[f] = (anchor_next_[f] + 1) % kAnchorsPerWindow;
     anchor_count_[f] = std::min(anchor_count_[f] + 1, kAnchorsPerWindow);
     anchor_due_[f] += criteria_.slip_window / kAnchorsPerWindow;
@@ -62,7 +62,7 @@ double StandMonitor::SlipOverWindow(std::size_t f, double t, const Vector3& p) {
   // that would judge a short run by its peak-to-peak motion instead of its
   // distance from touchdown, stricter than before for the same run.
   const int oldest = anchor_count_[f] < kAnchorsPerWindow ? 0 : anchor_next_[f];
-  return (p - ring[oldest].p).head<2>().norm();
+  return (p - ring[oldest]).head<2>().norm();
 }
 
 bool StandMonitor::Update(const RobotState& now,

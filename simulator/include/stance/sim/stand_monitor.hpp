@@ -90,11 +90,6 @@ class StandMonitor {
   Verdict Finish(const std::string& extra_violations, std::string* reason) const;
 
  private:
-  /// Where a foot's contact point was at time t, for the slip window.
-  struct Anchor {
-    double t = 0.0;
-    Vector3 p = Vector3::Zero();
-  };
   static constexpr int kAnchorsPerWindow = 10;
   /// Restarts foot f's anchors at its contact point p at time t.
   void ResetAnchors(std::size_t f, double t, const Vector3& p);
@@ -104,7 +99,9 @@ class StandMonitor {
 
   config::Criteria criteria_;
   double nominal_height_;
-  std::vector<Anchor> anchors_;     ///< kAnchorsPerWindow per foot, a ring each.
+  /// Where each foot's contact point was, kAnchorsPerWindow a tenth of a
+  /// window apart per foot, a ring each.
+  std::vector<Vector3> anchors_;
   std::vector<int> anchor_count_;   ///< Anchors kept per foot (≤ kAnchorsPerWindow).
   std::vector<int> anchor_next_;    ///< Ring slot the next anchor overwrites.
   std::vector<double> anchor_due_;  ///< When the next anchor is kept [s].
