@@ -88,6 +88,53 @@ TEST_F(ActuationTest, NothingArrivedIsSafeDampingTowardThePosture) {
   EXPECT_NEAR(out_.tau[2], -1.0, 1e-12);
 }
 
+TEST_F(ActuationTest, SafeModeKeepsTheLastSolutionsTorquesAsFeedForward) {
+  TickInputs in;
+  in.q = q_;
+  in.qd = qd_;
+  double hold[3] = {-1.0, 2.0, 1.5};  // what held the robot before the outage
+  in.hold_tau = hold;
+  actuation_.Decide(in, out_);
+  EXPECT_EQ(out_.mode, Mode::kSafe);
+  // τ = τ_hold + kp (q_posture − q) − kd q̇
+  EXPECT_NEAR(out_.tau[0], -1.0 + 100.0 * 0.1, 1e-12);
+  EXPECT_NEAR(out_.tau[1], 2.0 - 4.0 * 0.5, 1e-12);
+  EXPECT_NEAR(out_.tau[2], 1.5 - 1.0, 1e-12);
+  EXPECT_EQ(out_.saturated, 0);
+}
+
+TEST_F(ActuationTest, SafeFeedForwardOffIsThePdAlone) {
+  ActuationParameters p = Parameters();
+  p.safe_feedforward = false;
+  const Actuation pd_only(p);
+  TickInputs in;
+  in.q = q_;
+  in.qd = qd_;
+  in.hold_tau = x1_;
+  pd_only.Decide(in, out_);
+  EXPECT_NEAR(out_.tau[0], 100.0 * 0.1, 1e-12);
+  EXPECT_NEAR(out_.tau[1], -4.0 * 0.5, 1e-12);
+}
+
+TEST_F(ActuationTest, ANonFiniteHeldTorqueIsLeftOutOfSafeMode) {
+  double bad[3] = {1.0, std::numeric_limits<double>::infinity(), 1.0};
+  TickInputs in;
+  in.q = q_;
+  in.qd = qd_;
+  in.hold_tau = bad;
+  actuation_.Decide(in, out_);
+  EXPECT_TRUE(out_.tau.allFinite());
+  EXPECT_NEAR(out_.tau[0], 100.0 * 0.1, 1e-12) << "the whole feed-forward is left out";
+}
+
+TEST_F(ActuationTest, SafeWithoutAStateSendsZeroEvenWithAHeldTorque) {
+  TickInputs in;
+  in.hold_tau = x1_;  // no state: nothing to damp from, nothing sent
+  actuation_.Decide(in, out_);
+  EXPECT_EQ(out_.mode, Mode::kSafe);
+  EXPECT_EQ(out_.tau, Vector3::Zero());
+}
+
 TEST_F(ActuationTest, PhaseOneFailureIsSafe) {
   TickInputs in;
   in.phase1 = {true, PhaseStatus::kSolverFailure, x1_};

@@ -65,6 +65,25 @@ TEST(ConvertContactProblem, RejectsNonFiniteAndOversizedFieldsByName) {
   EXPECT_FALSE(Ok(ToMessage(stance::testing::RandomContactProblem(rng, 17, 12), {}, *m)));
 }
 
+TEST(ConvertContactProblem, RejectsAFiniteEntryBeyondAnyRobotsMagnitudeByName) {
+  // A rogue's f = 1e300 is finite; Phase I solved it into a command at every
+  // joint's effort limit.
+  std::mt19937 rng(13);
+  auto m = std::make_unique<msg::ContactProblem>();
+  ASSERT_TRUE(Ok(ToMessage(stance::testing::RandomContactProblem(rng, 4, 12), {}, *m)));
+  contact::ContactProblem q;
+  m->f()[2] = 1e300;
+  ConvertError e = FromMessage(*m, q);
+  ASSERT_FALSE(Ok(e));
+  EXPECT_EQ(std::string(e), "f: entry not finite or beyond 1e10");
+  m->f()[2] = -1e10;  // the bound itself is taken
+  EXPECT_TRUE(Ok(FromMessage(*m, q))) << FromMessage(*m, q);
+  m->N()[0] = 2e10;
+  e = FromMessage(*m, q);
+  ASSERT_FALSE(Ok(e));
+  EXPECT_EQ(std::string(e).rfind("N/S/T:", 0), 0u) << e;
+}
+
 TEST(ConvertContactProblem, RejectsAnAsymmetricMassMatrixAndANegativeFriction) {
   // Well-formed bytes, impossible physics (a hostile or broken writer).
   std::mt19937 rng(11);

@@ -205,7 +205,7 @@ TEST(ActuationNode, PhaseOneAloneFallsBackAfterThePhaseTwoWait) {
 
 TEST(ActuationNode, NoSolutionIsSafeDampingTowardThePostureAtTheDeadline) {
   Rig rig;
-  WarmUp(rig);
+  WarmUp(rig);  // one command from a solution: no steady run yet, so no feed-forward
   const std::uint64_t safe = rig.node().report().counters().safe.load();
   const double off[kNq] = {kPosture[0] + 0.1, kPosture[1] - 0.2};
   const std::int64_t sent = bus::NowNs();
@@ -220,6 +220,51 @@ TEST(ActuationNode, NoSolutionIsSafeDampingTowardThePostureAtTheDeadline) {
   EXPECT_NEAR(c.tau()[1], kKp * 0.2, 1e-9);
   EXPECT_GE(got[1].at_ns - sent, Ms(kDeadlineMs)) << "safe before the deadline";
   EXPECT_EQ(rig.node().report().counters().safe.load(), safe + 1);
+}
+
+// After WarmUp (tick 1): ticks 2..11 answered by Phase II with `tau`, so 11
+// commands from a solution in a row.
+void SteadyRun(Rig& rig, const double (&tau)[kNq]) {
+  for (std::uint64_t k = 2; k <= 11; ++k) {
+    ASSERT_TRUE(rig.State(k, kAtPosture));
+    ASSERT_TRUE(rig.Solution(2, k, PhaseStatus::kSolved, tau));
+    ASSERT_EQ(rig.Commands(k).size(), k);
+  }
+}
+
+TEST(ActuationNode, SafeModeAfterASteadyRunKeepsItsLastTorquesAsFeedForward) {
+  Rig rig;
+  WarmUp(rig);
+  SteadyRun(rig, kOne);
+  const double off[kNq] = {kPosture[0] + 0.1, kPosture[1] - 0.2};
+  ASSERT_TRUE(rig.State(12, off));
+  const auto got = rig.Commands(12);
+  ASSERT_EQ(got.size(), 12u);
+  const msg::JointCommand& c = got[11].command;
+  EXPECT_EQ(c.header().tick(), 12u);
+  EXPECT_EQ(c.mode(), static_cast<std::uint32_t>(actuation::Mode::kSafe));
+  // τ = τ_hold + kp (q_posture − q): τ_hold is tick 11's command (kOne)
+  EXPECT_NEAR(c.tau()[0], kOne[0] - kKp * 0.1, 1e-9);
+  EXPECT_NEAR(c.tau()[1], kOne[1] + kKp * 0.2, 1e-9);
+}
+
+TEST(ActuationNode, AClampedCommandIsNeverSafeModesFeedForward) {
+  // A rogue's 10⁶ N·m, clamped, held through the safe ticks after it would
+  // push the robot for as long as they last.
+  Rig rig;
+  WarmUp(rig);
+  SteadyRun(rig, kOne);
+  ASSERT_TRUE(rig.State(12, kAtPosture));
+  ASSERT_TRUE(rig.Solution(2, 12, PhaseStatus::kSolved, kTwo));  // joint 1 clamped to 100
+  ASSERT_EQ(rig.Commands(12).size(), 12u);
+  ASSERT_TRUE(rig.State(13, kAtPosture));
+  const auto got = rig.Commands(13);
+  ASSERT_EQ(got.size(), 13u);
+  EXPECT_EQ(got[11].command.saturated(), 1u);
+  const msg::JointCommand& c = got[12].command;
+  EXPECT_EQ(c.mode(), static_cast<std::uint32_t>(actuation::Mode::kSafe));
+  EXPECT_NEAR(c.tau()[0], kOne[0], 1e-9) << "tick 11's torques, not tick 12's";
+  EXPECT_NEAR(c.tau()[1], kOne[1], 1e-9);
 }
 
 TEST(ActuationNode, SolutionOfAnOlderTickIsStaleAndNeverSent) {

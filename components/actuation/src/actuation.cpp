@@ -96,6 +96,8 @@ void Actuation::Decide(const TickInputs& in, Command& out) const {
   for (Index j = 0; state_ok && j < n; ++j) {
     state_ok = std::isfinite(in.q[j]) && std::isfinite(in.qd[j]);
   }
+  bool hold_ok = params_.safe_feedforward && in.hold_tau != nullptr;
+  for (Index j = 0; hold_ok && j < n; ++j) hold_ok = std::isfinite(in.hold_tau[j]);
   out.saturated = 0;
   for (Index j = 0; j < n; ++j) {
     double t = 0.0;
@@ -103,6 +105,7 @@ void Actuation::Decide(const TickInputs& in, Command& out) const {
       t = source[j];
     } else if (state_ok) {
       t = params_.safe_kp * (params_.posture[j] - in.q[j]) - params_.safe_kd * in.qd[j];
+      if (hold_ok) t += in.hold_tau[j];
     }
     const double limit = params_.effort_limit[j];
     if (std::abs(t) > limit) {

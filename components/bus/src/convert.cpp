@@ -17,6 +17,21 @@ bool AllFinite(const Array& a, std::size_t n) {
   return true;
 }
 
+/// The largest magnitude a contact problem's entry may have. Beyond it a
+/// value is no robot's: MuJoCo takes the same bound (mjMAXVAL, 1e10) as a
+/// diverged simulation. A finite 1e300 in f was solved into a command at
+/// every joint's effort limit, one tick in ten while a rogue owned the topic
+/// (docs/robustness.md, "Hostile samples on the bus").
+constexpr double kMaxMagnitude = 1e10;
+
+template <class Array>
+bool AllBounded(const Array& a, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(std::abs(a[i]) <= kMaxMagnitude)) return false;  // NaN fails too
+  }
+  return true;
+}
+
 /// Resizes only when the size differs (the tick's path allocates nothing).
 void Fit(VectorX& v, Index n) {
   if (v.size() != n) v.resize(n);
@@ -115,7 +130,7 @@ ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem&
   const Index nq = nv - 6;
   const std::size_t unv = static_cast<std::size_t>(nv), un = static_cast<std::size_t>(n);
   if (!std::isfinite(in.h()) || in.h() <= 0.0) return "h: not a positive number";
-  if (!AllFinite(in.M(), unv * unv)) return "M: non-finite entry";
+  if (!AllBounded(in.M(), unv * unv)) return "M: entry not finite or beyond 1e10";
   {
     // A mass matrix is symmetric; an asymmetric one is not a robot's (the
     // solvers read one triangle of some blocks and all of others).
@@ -133,14 +148,14 @@ ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem&
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
     if (!(in.mu()[i] >= 0.0)) return "mu: negative or not a number";
   }
-  if (!AllFinite(in.f(), unv)) return "f: non-finite entry";
-  if (!AllFinite(in.v(), unv)) return "v: non-finite entry";
-  if (!AllFinite(in.qdd_des(), unv - 6)) return "qdd_des: non-finite entry";
-  if (!AllFinite(in.N(), unv * un) || !AllFinite(in.S(), unv * un) ||
-      !AllFinite(in.T(), unv * un)) {
-    return "N/S/T: non-finite entry";
+  if (!AllBounded(in.f(), unv)) return "f: entry not finite or beyond 1e10";
+  if (!AllBounded(in.v(), unv)) return "v: entry not finite or beyond 1e10";
+  if (!AllBounded(in.qdd_des(), unv - 6)) return "qdd_des: entry not finite or beyond 1e10";
+  if (!AllBounded(in.N(), unv * un) || !AllBounded(in.S(), unv * un) ||
+      !AllBounded(in.T(), unv * un)) {
+    return "N/S/T: entry not finite or beyond 1e10";
   }
-  if (!AllFinite(in.mu(), un)) return "mu: non-finite entry";
+  if (!AllBounded(in.mu(), un)) return "mu: entry not finite or beyond 1e10";
   p.h = in.h();
   Fit(p.M, nv, nv);
   for (Index r = 0; r < nv; ++r) {
@@ -175,7 +190,7 @@ ConvertError FromMessage(const msg::ContactProblem& in, contact::ContactProblem&
     Fit(p.effort_limit, 0);
   }
   if (in.has_base_velocity_des() != 0) {
-    if (!AllFinite(in.base_velocity_des(), 6)) return "base_velocity_des: non-finite entry";
+    if (!AllBounded(in.base_velocity_des(), 6)) return "base_velocity_des: entry not finite or beyond 1e10";
     Fit(p.base_velocity_des, 6);
     for (Index r = 0; r < 6; ++r) p.base_velocity_des[r] = in.base_velocity_des()[static_cast<std::size_t>(r)];
   } else {

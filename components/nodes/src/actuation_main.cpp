@@ -67,5 +67,9 @@ int main(int argc, char** argv) {
   app.add_option("--safe-kd", ao.params.safe_kd, "Safe-mode damping [N*m*s/rad]")
       ->check(stance::cli::NonNegative())
       ->capture_default_str();
+  app.add_option("--safe-feedforward", ao.params.safe_feedforward,
+                 "Safe mode adds the torques of the last command from a solution to its PD "
+                 "(false: the PD toward the posture alone)")
+      ->capture_default_str();
   return bus::RunNode(app, argc, argv, opt, "actuation", [&] { return Run(opt, ao, signals); });
 }

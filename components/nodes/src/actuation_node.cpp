@@ -174,7 +174,18 @@ class ActuationNode::Stage {
       in.q = q_;
       in.qd = qd_;
     }
+    if (have_hold_) in.hold_tau = hold_tau_;
     actuation_.Decide(in, command_);
+    // Safe mode's feed-forward from now on: a command from a solution, only
+    // in a steady run of them (kSteadyTicks in a row, none clamped). While
+    // a rogue owns an input, commands from its samples come between safe
+    // ticks; holding those through the safe ticks after them tilted the
+    // robot 3.6° where the PD alone tilted it 1.1° (docs/robustness.md).
+    steady_ = command_.mode != actuation::Mode::kSafe && command_.saturated == 0 ? steady_ + 1 : 0;
+    if (steady_ >= kSteadyTicks) {
+      for (Index j = 0; j < nq_; ++j) hold_tau_[j] = command_.tau[j];
+      have_hold_ = true;
+    }
     // Stamps: the header of the input the torques came from.
     const actuation::Mode mode = command_.mode;
     const bool from_phase2 = mode == actuation::Mode::kNormal ||
@@ -223,6 +234,10 @@ class ActuationNode::Stage {
   double wait_ms_ = 0.0, deadline_ms_ = 0.0;  // of the state's timing mode
   msg::TickHeader state_header_;
   double q_[msg::MAX_JOINTS] = {}, qd_[msg::MAX_JOINTS] = {};
+  static constexpr int kSteadyTicks = 10;
+  double hold_tau_[msg::MAX_JOINTS] = {};  // the last steady command from a solution
+  bool have_hold_ = false;
+  int steady_ = 0;  // commands from a solution in a row, none clamped
   actuation::Command command_;
   actuation::Mode last_mode_ = actuation::Mode::kNormal;
   actuation::Reason last_reason_ = actuation::Reason::kNone;

@@ -173,5 +173,9 @@ int main(int argc, char** argv) {
                  "Actuation: safe mode when no usable solution came this long after the state "
                  "(default by timing)")
       ->check(stance::cli::NonNegative());
+  app.add_option("--safe-feedforward", c.actuation.safe_feedforward,
+                 "Actuation: safe mode adds the torques of the last command from a solution to "
+                 "its PD (false: the PD toward the posture alone)")
+      ->capture_default_str();
   return bus::RunNode(app, argc, argv, opt, "controller", [&] { return Run(opt, c, signals); });
 }

@@ -9,11 +9,16 @@
 //   Phase II failed/non-finite, Phase I ok    → fallback (reason: phase II failed / non-finite)
 //   Phase I failed, or nothing arrived        → safe     (reason: phase I failed / inputs stale)
 //
-// Safe mode damps the joints toward the standing posture,
-//     τ = kp (q_posture − q) − kd q̇,
-// from the robot state of the same tick. Every command is clamped to the
-// effort limits and is finite by construction (a non-finite input is never
-// passed through; without a usable state the safe torque is zero).
+// Safe mode damps the joints toward the standing posture and keeps the
+// torques that held the robot a moment ago (TickInputs::hold_tau),
+//     τ = τ_hold + kp (q_posture − q) − kd q̇,
+// from the robot state of the same tick. For a stand τ_hold carries the
+// robot's weight through the feet; the PD alone sags it (Phase I killed:
+// 20.9 mm and 1.27° with the PD alone, 0.0 mm with τ_hold,
+// docs/robustness.md). τ_hold is zero when there is none, or with
+// `safe_feedforward` off. Every command is clamped to the effort limits and
+// is finite by construction (a non-finite input is never passed through;
+// without a usable state the safe torque is zero).
 #pragma once
 
 #include <cstdint>
@@ -42,6 +47,8 @@ struct ActuationParameters {
   VectorX posture;       ///< (nq) standing joint angles for safe mode [rad, m].
   double safe_kp = 60.0;  ///< Safe-mode stiffness [N·m/rad].
   double safe_kd = 3.0;   ///< Safe-mode damping [N·m·s/rad].
+  /// Safe mode adds TickInputs::hold_tau; false: the PD alone.
+  bool safe_feedforward = true;
 };
 
 /// One phase's solution as received (a view: `x` points at nq torques).
@@ -58,6 +65,10 @@ struct TickInputs {
   /// The robot state of this tick (for safe mode); null when not usable.
   const double* q = nullptr;   ///< (nq)
   const double* qd = nullptr;  ///< (nq) joint velocities
+  /// (nq) Safe mode's feed-forward [N·m, N]: the torques of a recent command
+  /// from a solution that held the robot (ActuationNode: the last of a
+  /// steady run, none clamped); null when there is none.
+  const double* hold_tau = nullptr;
 };
 
 struct Command {
