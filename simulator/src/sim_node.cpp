@@ -298,7 +298,8 @@ struct TickLoop {
         state_resend_ns(static_cast<std::int64_t>(o.state_resend_ms * 1e6)),
         progress_every(std::max<long>(1, std::lround(1.0 / h_s))),
         tick_start(t_started),
-        period_start(t_started) {}
+        period_start(t_started),
+        pace_start(t_started) {}
 
   const bool realtime;
   const double h;                       ///< The control period [s].
@@ -307,6 +308,7 @@ struct TickLoop {
   const long progress_every;            ///< Ticks between progress lines (one simulated second).
   std::int64_t tick_start;              ///< Lockstep: when state k was published.
   std::int64_t period_start;            ///< Realtime: start of the period that steps tick k.
+  std::int64_t pace_start;              ///< Lockstep with a maximum RTF: when tick 0 began.
   bool have_held = false;
   bool late_fresh = false;              ///< Realtime: a late command newer than the held one.
   long consecutive = 0;                 ///< Ticks in a row without a command in time.
@@ -357,6 +359,9 @@ struct SimNode::Impl {
       throw bus::InputError("--command-timeout-ms: must be positive");
     }
     if (o.max_missed < 1) throw bus::InputError("--max-missed: must be at least 1");
+    if (!(o.lockstep_max_rtf >= 0.0) || !std::isfinite(o.lockstep_max_rtf)) {
+      throw bus::InputError("--lockstep-max-rtf: must be 0 (unpaced) or positive");
+    }
     if (!(o.start_timeout > 0.0)) throw bus::InputError("--start-timeout: must be positive");
     if (!(o.start_resend_ms > 0.0)) throw bus::InputError("start_resend_ms: must be positive");
     if (!(o.state_resend_ms >= 0.0)) {
@@ -617,6 +622,10 @@ void SimNode::Impl::ChooseLockstepPause(SimSummary& sum) const {
   const bool realtime = options.timing == Timing::kRealtime;
   sum.lockstep_rt_pause =
       realtime ? 0.0 : (options.lockstep_rt_pause >= 0.0 ? options.lockstep_rt_pause : LockstepRtPause());
+  sum.lockstep_max_rtf = realtime ? 0.0 : options.lockstep_max_rtf;
+  if (sum.lockstep_max_rtf > 0.0) {
+    bus::Log(bus::LogLevel::kInfo, "lockstep: at most %g times real time", sum.lockstep_max_rtf);
+  }
   if (sum.lockstep_rt_pause > 0.0) {
     bus::Log(bus::LogLevel::kInfo,
              "lockstep: idling %.1f %% of each tick's time before the next state (under an RT "
@@ -821,6 +830,17 @@ void SimNode::Impl::EndTick(long k, StepStatus status, std::int64_t step_start, 
                                                   static_cast<double>(now_ns - loop.tick_start)));
     loop.tick_start = bus::NowNs();
     paused_ns = loop.tick_start - now_ns;
+  }
+  if (sum.lockstep_max_rtf > 0.0) {  // not before tick k + 1's wall time at that rate
+    const std::int64_t now_ns = bus::NowNs();
+    const std::int64_t due =
+        loop.pace_start + static_cast<std::int64_t>(static_cast<double>((k + 1) * h_ns) /
+                                                     sum.lockstep_max_rtf);
+    if (due > now_ns) {
+      SleepUntil(due);
+      loop.tick_start = bus::NowNs();
+      paused_ns += loop.tick_start - now_ns;
+    }
   }
   if (k + 1 < ticks) Publish(static_cast<std::uint64_t>(k + 1), status);
   const std::int64_t step_end = bus::NowNs();
@@ -1050,6 +1070,7 @@ std::string ToJson(const SimSummary& s) {
   j["step_us"] = {{"median", s.step_median_us}, {"max", s.step_max_us}};
   j["max_command_gap_ms"] = s.max_gap_ms;
   j["lockstep_rt_pause"] = s.lockstep_rt_pause;
+  j["lockstep_max_rtf"] = s.lockstep_max_rtf;
   j["max_dtau_dt_without_switch_Nm_per_s"] = s.max_dtau_dt_without_switch;
   nlohmann::json inst = nlohmann::json::object();
   for (std::size_t st = kEst; st <= kAct; ++st) {

@@ -128,6 +128,12 @@ void AddSimOptions(CLI::App& app, SimCommandLine& c) {
                  "throttling limit (sched_rt_runtime_us), which otherwise stalls it ~50 ms a second")
       ->check(CLI::Range(-1.0, 10.0))
       ->capture_default_str();
+  app.add_option("--lockstep-max-rtf", c.options.lockstep_max_rtf,
+                 "Lockstep: never faster than this many times real time (0: as fast as the "
+                 "controller answers); stance-launch sets 1 for runs with --kill, --freeze, "
+                 "--swap or --restart")
+      ->check(stance::cli::NonNegative())
+      ->capture_default_str();
   app.add_option("--state-resend-ms", c.options.state_resend_ms,
                  "Lockstep: re-publish state k this often while command k has not come (0: "
                  "off), for a lossy link; counted in the summary (state_resends, resent_ticks)")

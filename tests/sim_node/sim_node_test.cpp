@@ -211,6 +211,20 @@ TEST(SimNodeLockstep, RtPauseIdlesThatFractionOfEveryTick) {
   EXPECT_EQ(plain.Go().lockstep_rt_pause, 0.0);
 }
 
+TEST(SimNodeLockstep, MaxRtfKeepsTheRunNoFasterThanThatOnTheWallClock) {
+  // The in-process controller answers in microseconds: unpaced, 0.3 s pass
+  // in about 0.1 s. At most 0.75 times real time: at least 0.4 s of wall clock.
+  SimNodeOptions o = Options();
+  o.lockstep_max_rtf = 0.75;
+  Rig run(75, 0.3, o, Torques::kController);
+  const SimSummary s = run.Go();
+  ASSERT_EQ(s.verdict, RunVerdict::kStood) << s.reason;
+  EXPECT_EQ(s.lockstep_max_rtf, 0.75);
+  EXPECT_GE(s.wall_s, 0.4 - 0.002);
+  EXPECT_LE(s.real_time_factor, 0.75 + 0.01);
+  EXPECT_EQ(s.missed_ticks, 0);
+}
+
 TEST(SimNodeLockstep, MissingCommandIsCountedAndZeroTorqueApplied) {
   SimNodeOptions o = Options();
   o.command_timeout_ms = 30;
@@ -370,6 +384,9 @@ TEST(SimNode, BadOptionsAreInputErrors) {
   EXPECT_THROW(SimNode(c, b, o), bus::InputError);
   o = Options();
   o.duration = 0.0;
+  EXPECT_THROW(SimNode(c, b, o), bus::InputError);
+  o = Options();
+  o.lockstep_max_rtf = -1.0;
   EXPECT_THROW(SimNode(c, b, o), bus::InputError);
   o = Options();
   o.duration = 1e9;  // 10^12 ticks: petabytes of telemetry rows

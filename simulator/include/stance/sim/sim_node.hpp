@@ -114,6 +114,11 @@ struct SimNodeOptions {
   /// the next state; < 0: automatic (enough to stay under the kernel's RT
   /// throttling limit when the simulator runs under SCHED_FIFO/RR, else 0).
   double lockstep_rt_pause = -1.0;
+  /// Lockstep: never faster than this many times real time (0: as fast as
+  /// the controller answers). A run that a stage is killed, frozen or swapped
+  /// in at a wall-clock time needs it: on an idle host the 3 s runs of those
+  /// tests ended in 1.1 s, before the kill.
+  double lockstep_max_rtf = 0.0;
 };
 
 /// One tick k: the command used over [t, t + h] and the state at t + h.
@@ -238,6 +243,7 @@ struct SimSummary {
   /// Lockstep under SCHED_FIFO/RR: the fraction of each tick's wall time the
   /// simulator idled to keep the set under the kernel's RT throttling limit.
   double lockstep_rt_pause = 0.0;
+  double lockstep_max_rtf = 0.0;  ///< SimNodeOptions::lockstep_max_rtf (0 in realtime)
   double max_gap_ms = 0.0;  ///< Longest wall time between two commands applied in time.
   /// Largest |τ_k − τ_{k−1}|∞ / h over the window's ticks at which no
   /// instance switched: what a switch's dtau_dt compares with [N·m/s].
