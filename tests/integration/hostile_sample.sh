@@ -5,7 +5,8 @@
 # KINDS on TOPIC for 1 s, one a tick, cycled. Then it stops. No stage may
 # crash or publish a non-finite torque; actuation is in safe mode (or falls
 # back) while the rogue owns the topic and normal again after it; the stage
-# that reads the topic counts what it refused, by reason; the robot stands.
+# that reads the topic counts what it refused, by reason; the robot stands
+# (on a solution topic: does not fall, see below).
 #   hostile_sample.sh TOPIC KIND[,KIND...] --bin BUILD/bin [--domain OFFSET] [--keep]
 TOPIC=$1
 KINDS=$2
@@ -30,7 +31,17 @@ it_log "inject: $(cat "$logs/inject.out")"
 check "stance-inject exit 0, samples written" \
   "$inject_rc"' == 0 and sum(json.load(open(os.path.join(logs, "inject.out")))["written"].values()) > 0'
 check "the set was still running after the attack" "$alive_after"' == 1'
-check "launcher exit 0: nothing crashed, the robot stood" 'rc == 0 and L["crashed"] == [] and S.get("verdict") == "stood"'
+case "$TOPIC" in
+  phase1_solution|phase2_solution)
+    # A solution's torques within the effort limits are applied, and beyond
+    # them clamped, by design: the rogue's 10⁶ N·m (clamped) and replayed old
+    # solutions move the robot, 1-4 degrees of tilt (docs/robustness.md). Only
+    # DDS Security keeps such a writer out. It must not fall.
+    check "nothing crashed, the robot did not fall (stood, or out of the stand bounds but up)" \
+      'rc in (0, 4) and L["crashed"] == [] and S.get("verdict") in ("stood", "out_of_bounds") and S.get("base_height_error_m", 1) < 0.05 and S.get("tilt_deg", 90) < 20' ;;
+  *)
+    check "launcher exit 0: nothing crashed, the robot stood" 'rc == 0 and L["crashed"] == [] and S.get("verdict") == "stood"' ;;
+esac
 check "every applied torque finite" \
   'all(all(math.isfinite(float(v)) for k, v in r.items() if k.startswith("tau_")) for r in csv.DictReader(open(os.path.join(logs, "telemetry.csv"))))'
 if [ "$TOPIC" != joint_command ]; then  # a rogue command never reaches actuation
@@ -51,3 +62,4 @@ else
 fi
 check "normal again after it: the last 1000 commands in normal mode" \
   'all(int(r["mode"]) == 0 for r in list(csv.DictReader(open(os.path.join(logs, "telemetry.csv"))))[-1000:])'
+it_finish

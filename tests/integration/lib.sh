@@ -34,6 +34,12 @@ it_cleanup_hooks=()
 it_on_exit() {
   local rc=$?
   local h
+  # A failed check fails the test even when the script forgot it_finish
+  # (hostile_sample.sh did, and passed with a failed check).
+  if [ "$rc" -eq 0 ] && [ "${it_failures:-0}" -ne 0 ]; then
+    it_log "FAILED: $it_failures of $it_checks checks (the script exited 0 without it_finish)"
+    rc=1
+  fi
   for h in "${it_cleanup_hooks[@]+"${it_cleanup_hooks[@]}"}"; do eval "$h" || true; done
   clean_shm
   if [ -n "${logs:-}" ] && [ -d "$logs" ]; then
@@ -93,9 +99,14 @@ run_set() {
 # start_set CONFIG [launcher args]: run_set in the background, returning once
 # the simulator's log says it found the controller (plus a moment for
 # discovery), so the test can act on the running set; finish_set waits for the
-# launcher and sets $launch_rc from its launch.json.
+# launcher and sets $launch_rc from its launch.json. A lockstep run is paced
+# at real time (--lockstep-max-rtf 1): the test acts by the wall clock, and on
+# an idle host a lockstep set runs about 3 times faster (spy_record_replay's
+# 20 s run ended before its last spy; docs/benchmarks.md, "Flaky tests").
 start_set() {
-  run_set "$@" &
+  local config=$1
+  shift
+  run_set "$config" --lockstep-max-rtf 1 "$@" &
   set_pid=$!
   for _ in $(seq 1 300); do
     grep -q "controller found" "$logs/sim.log" 2>/dev/null && break
