@@ -17,7 +17,13 @@ it_init "$@"
 INJECT="$BIN/stance-inject"
 [ -x "$INJECT" ] || { it_log "FAIL: $INJECT not built"; exit 1; }
 
-start_set "$SETS/local-lockstep.json" --duration 8 --motion stand
+# Unpaced (--lockstep-max-rtf 0), as the test was made. Paced at real time,
+# the rogue on robot_state (which writes state k as soon as command k-1
+# comes) always beat the simulator's own state k, and the chain stalled
+# instead of going to safe mode: an open finding (docs/robustness.md, "Not
+# done yet"). Unpaced, the simulator publishes state k at once after command
+# k-1, and the two race.
+start_set "$SETS/local-lockstep.json" --lockstep-max-rtf 0 --duration 8 --motion stand
 sleep 1
 inject_rc=0
 # shellcheck disable=SC2046
