@@ -41,7 +41,7 @@ case "$TOPIC" in
   phase1_solution|phase2_solution)
     # A solution's torques within the effort limits are applied, and beyond
     # them clamped, by design: the rogue's 10⁶ N·m (clamped) and replayed old
-    # solutions move the robot, 1-4 degrees of tilt (docs/robustness.md). Only
+    # solutions move the robot, 1-5 degrees of tilt (docs/robustness.md). Only
     # DDS Security keeps such a writer out. It must not fall.
     check "nothing crashed, the robot did not fall (stood, or out of the stand bounds but up)" \
       'rc in (0, 4) and L["crashed"] == [] and S.get("verdict") in ("stood", "out_of_bounds") and S.get("base_height_error_m", 1) < 0.05 and S.get("tilt_deg", 90) < 20' ;;
