@@ -83,7 +83,9 @@ mkdir -p "$logs"
   date +%s.%N >"$keep_dir/filled_at"
 ) &
 filler=$!
-launch_into "$logs" --duration 3
+# Paced at real time: the filler comes 1 s after the start by the wall clock,
+# and on an idle host the unpaced 3 s run had ended by then (2026-12-24).
+launch_into "$logs" --duration 3 --lockstep-max-rtf 1
 wait "$filler" || true
 it_log "tmpfs after the run: $(df -k "$mnt" | tail -1)"
 show_results
