@@ -203,12 +203,14 @@ class ActuationNode::Stage {
     m.phase1_status(p1 ? static_cast<std::uint32_t>(phase1.status) : 99u);
     m.phase2_status(p2 ? static_cast<std::uint32_t>(phase2.status) : 99u);
     bus::CopyOut(command_.tau, m.tau());
+    // Counted before it goes out: a reader of the command that then reads the
+    // counters sees it counted (ActuationNode's safe-mode test under TSan did not).
+    if (mode == actuation::Mode::kFallback) n.fallbacks.fetch_add(1);
+    if (mode == actuation::Mode::kSafe) n.safe.fetch_add(1);
     out_.Publish();
     join_.Consume();
     sent_without_solutions_ = !p1 && !p2;
     if (sent_without_solutions_) join_.ReopenFollowers();
-    if (mode == actuation::Mode::kFallback) n.fallbacks.fetch_add(1);
-    if (mode == actuation::Mode::kSafe) n.safe.fetch_add(1);
     if (mode == last_mode_ && command_.reason == last_reason_) return;
     bus::Log(mode == actuation::Mode::kNormal ? bus::LogLevel::kInfo : bus::LogLevel::kWarn,
              "tick %llu: mode %s (%s)", static_cast<unsigned long long>(join_.tick()),
