@@ -167,6 +167,14 @@ struct Inbox {
   std::uint64_t awaited = 0;  ///< The tick whose command the sim waits for.
   bool have = false;          ///< slot holds command `awaited`.
   msg::JointCommand slot;
+  /// A command for tick awaited + 1, which came before that tick was
+  /// awaited; taken when it is (Await()). An honest chain cannot send it:
+  /// its state is published only then. A rogue's state of that tick can
+  /// be ahead of ours, and the chain answers it: refused, that answer left
+  /// the tick without a command (docs/robustness.md, "Hostile samples").
+  bool have_early = false;
+  msg::JointCommand early;
+  std::int64_t early_taken_ns = 0;
   /// Realtime: the newest command that came after its period (a motor
   /// driver applies the newest command it has, late or not).
   bool have_late = false;
@@ -174,7 +182,7 @@ struct Inbox {
   std::vector<TelemetryRow> rows;  ///< Latency fields and `use` are written under the mutex.
   /// The simulator's stage report: its counters, and rejected commands by reason.
   bus::StageReporter* reporter = nullptr;
-  long received = 0, stale = 0, duplicates = 0, rejected = 0, late_arrivals = 0;
+  long received = 0, stale = 0, duplicates = 0, rejected = 0, late_arrivals = 0, early_used = 0;
 
   void OnCommand(const msg::JointCommand& c, std::int64_t taken_ns) {
     const char* invalid = c.mode() > 2 ? "mode: not 0, 1 or 2"
@@ -205,6 +213,17 @@ struct Inbox {
       cv.notify_one();
       return;
     }
+    if (tick == awaited + 1 && tick < rows.size()) {
+      if (have_early) {  // of this tick: Await() empties it when the tick moves on
+        reporter->counters().stale.fetch_add(1, std::memory_order_relaxed);
+        ++duplicates;
+        return;
+      }
+      early = c;
+      early_taken_ns = taken_ns;
+      have_early = true;
+      return;
+    }
     reporter->counters().stale.fetch_add(1, std::memory_order_relaxed);
     if ((tick == awaited && have) || (tick == 0 && awaited > 0 && rows[0].use == CommandUse::kOnTime)) {
       // A second command for the awaited tick, or another answer to the
@@ -226,6 +245,24 @@ struct Inbox {
     } else {
       ++stale;  // any other tick: never used
     }
+  }
+
+  /// From now on the command of `tick` is awaited (mutex held): an early
+  /// one of it is taken into the slot, as if it came now; any other is stale.
+  void Await(std::uint64_t tick) {
+    awaited = tick;
+    if (!have_early) return;
+    have_early = false;
+    if (early.header().tick() != tick || have) {
+      ++stale;
+      reporter->counters().stale.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    slot = early;
+    bus::StampReceived(slot.header(), bus::Stage::kSimulator, early_taken_ns, instance);
+    bus::ChainLatencies(slot.header(), rows[tick].latency_us);
+    have = true;
+    ++early_used;
   }
 };
 
@@ -747,7 +784,7 @@ CommandUse SimNode::Impl::TakeCommand(long k, const std::function<bool()>& stop,
     }
   }
   inbox->rows[static_cast<std::size_t>(k)].use = use;
-  inbox->awaited = static_cast<std::uint64_t>(k + 1);
+  inbox->Await(static_cast<std::uint64_t>(k + 1));
   return use;
 }
 
@@ -883,6 +920,7 @@ void SimNode::Impl::CollectCommandCounts(bool realtime, SimSummary& sum) {
     sum.duplicate_commands = inbox->duplicates;
     sum.rejected_commands = inbox->rejected;
     sum.late_arrivals = inbox->late_arrivals;
+    sum.early_commands = inbox->early_used;
   }
   if (realtime) sum.missed_ticks = std::max<long>(0, sum.late_commands - sum.late_arrivals);
   sum.safe_ticks = sum.safe;
@@ -1057,6 +1095,7 @@ std::string ToJson(const SimSummary& s) {
   j["late_applied"] = s.late_applied;
   j["stale_commands"] = s.stale_commands;
   j["duplicate_commands"] = s.duplicate_commands;
+  j["early_commands"] = s.early_commands;
   j["startup_safe_commands"] = s.startup_safe_commands;
   j["rejected_commands"] = s.rejected_commands;
   j["max_consecutive_missed"] = s.max_consecutive_missed;

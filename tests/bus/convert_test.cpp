@@ -120,7 +120,7 @@ TEST(ConvertContactProblem, NoAllocationOnceSized) {
   EXPECT_EQ(count.count(), 0u);
 }
 
-TEST(ConvertRobotState, RoundTripAndJointCountCheck) {
+TEST(ConvertRobotState, RoundTripAndRefusalsOfAnotherJointCountOrAnEntryNoRobotHas) {
   RobotState s;
   s.time = 1.25;
   s.p_WB = Vector3(0.1, 0.2, 0.3);
@@ -139,7 +139,12 @@ TEST(ConvertRobotState, RoundTripAndJointCountCheck) {
   EXPECT_EQ(r.v, s.v);
   EXPECT_FALSE(Ok(FromMessage(m, 11, r)));
   m.q()[3] = std::numeric_limits<double>::infinity();
-  EXPECT_FALSE(Ok(FromMessage(m, 12, r)));
+  EXPECT_STREQ(FromMessage(m, 12, r), "state: entry not finite or beyond 1e10");
+  m.q()[3] = 0.0;
+  m.p_WB()[2] = 1e300;  // finite: a rogue's base height put every foot out of contact
+  EXPECT_STREQ(FromMessage(m, 12, r), "state: entry not finite or beyond 1e10");
+  m.p_WB()[2] = 0.3;
+  EXPECT_TRUE(Ok(FromMessage(m, 12, r)));
 }
 
 TEST(ConvertRobotState, JointsAloneForActuationLeaveTheLastUsableOnAFailure) {
@@ -157,9 +162,12 @@ TEST(ConvertRobotState, JointsAloneForActuationLeaveTheLastUsableOnAFailure) {
   EXPECT_STREQ(JointsFromMessage(*m, 4, q, qd), "robot_state: nq is not the robot's");
   m->q()[0] = 9.0;
   m->v()[8] = std::numeric_limits<double>::infinity();
-  EXPECT_STREQ(JointsFromMessage(*m, 3, q, qd), "robot_state: non-finite q or v");
+  EXPECT_STREQ(JointsFromMessage(*m, 3, q, qd), "robot_state: q or v not finite or beyond 1e10");
   EXPECT_EQ(q[0], 0.25) << "left as it was";
   EXPECT_EQ(qd[2], -3.0);
+  m->v()[8] = -2e10;  // finite, but no robot's
+  EXPECT_STREQ(JointsFromMessage(*m, 3, q, qd), "robot_state: q or v not finite or beyond 1e10");
+  EXPECT_EQ(q[0], 0.25);
 }
 
 TEST(ConvertSolution, TorquesAloneAreCopiedAndANonFiniteOneIsTold) {

@@ -4,9 +4,10 @@
 # at ownership strength 10⁶, which owns the topic while it writes) publishes
 # KINDS on TOPIC for 1 s, one a tick, cycled. Then it stops. No stage may
 # crash or publish a non-finite torque; actuation is in safe mode (or falls
-# back) while the rogue owns the topic and normal again after it; the stage
-# that reads the topic counts what it refused, by reason; the robot stands
-# (on a solution topic: does not fall, see below).
+# back) while the rogue owns the topic, never leaving the simulator without
+# a command for more than 5 ticks in a row, and normal again after it; the
+# stage that reads the topic counts what it refused, by reason; the robot
+# stands (on a solution topic: does not fall, see below).
 #   hostile_sample.sh TOPIC KIND[,KIND...] --bin BUILD/bin [--domain OFFSET] [--keep]
 TOPIC=$1
 KINDS=$2
@@ -17,13 +18,14 @@ it_init "$@"
 INJECT="$BIN/stance-inject"
 [ -x "$INJECT" ] || { it_log "FAIL: $INJECT not built"; exit 1; }
 
-# Unpaced (--lockstep-max-rtf 0), as the test was made. Paced at real time,
-# the rogue on robot_state (which writes state k as soon as command k-1
-# comes) always beat the simulator's own state k, and the chain stalled
-# instead of going to safe mode: an open finding (docs/robustness.md, "Not
-# done yet"). Unpaced, the simulator publishes state k at once after command
-# k-1, and the two race.
-start_set "$SETS/local-lockstep.json" --lockstep-max-rtf 0 --duration 8 --motion stand
+# Paced at real time (start_set), so that the rogue's second lasts a
+# simulated second. On robot_state the rogue writes state k as soon as
+# command k-1 comes, ahead of the simulator's own, which the exclusive
+# ownership then hides: its refused ticks stalled the chain (20 ticks without
+# a command, a gap of 1 s) until actuation answered a state refused by its
+# tick with a safe command at the deadline and the simulator kept an early
+# command for the next tick (docs/robustness.md, "Hostile samples on the bus").
+start_set "$SETS/local-lockstep.json" --duration 8 --motion stand
 sleep 1
 inject_rc=0
 # shellcheck disable=SC2046
@@ -53,6 +55,13 @@ check "every applied torque finite" \
 if [ "$TOPIC" != joint_command ]; then  # a rogue command never reaches actuation
   check "actuation left normal mode during the attack (safe or fallback ticks)" \
     'S.get("modes", {}).get("safe", 0) + S.get("modes", {}).get("fallback", 0) > 0'
+  # A refused input ends in a safe command at actuation's deadline (30 ms),
+  # before the simulator's timeout (50 ms): the chain does not stall. On
+  # robot_state it had, 20 ticks in a row (a gap of 1 s). The rogue's own
+  # commands (joint_command) hide actuation's, and each one the simulator
+  # refuses is a missed tick, by design.
+  check "no stall: at most 5 ticks in a row without a command" \
+    'S.get("max_consecutive_missed", 99) <= 5'
 fi
 case "$TOPIC" in
   robot_state) readers="estimator actuation" ;;

@@ -282,6 +282,59 @@ TEST(ActuationNode, SolutionOfAnOlderTickIsStaleAndNeverSent) {
       << "tick 1's torques were used for tick 2";
 }
 
+TEST(ActuationNode, AStateRefusedByItsTickGetsASafeCommandForTheNextTickAtTheDeadline) {
+  // The state after command 2 comes with an old tick, then the one after
+  // command 3 with a tick far ahead (a rogue's, the simulator's own hidden
+  // by ownership): each is the next tick's state, unusable. Safe mode from
+  // the last usable angles (tick 2's, at the posture: zero torque), not the
+  // refused ones.
+  Rig rig;
+  WarmUp(rig);
+  ASSERT_TRUE(rig.State(2, kAtPosture));
+  ASSERT_TRUE(rig.Solution(2, 2, PhaseStatus::kSolved, kOne));
+  ASSERT_EQ(rig.Commands(2).size(), 2u);
+  const std::uint64_t safe = rig.node().report().counters().safe.load();
+  const double off[kNq] = {kPosture[0] + 0.1, kPosture[1] - 0.2};
+  std::int64_t sent = bus::NowNs();
+  ASSERT_TRUE(rig.State(0, off));
+  auto got = rig.Commands(3);
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[2].command.header().tick(), 3u);
+  EXPECT_EQ(got[2].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kSafe));
+  EXPECT_NEAR(got[2].command.tau()[0], 0.0, 1e-9) << "from the refused state's angles";
+  EXPECT_NEAR(got[2].command.tau()[1], 0.0, 1e-9);
+  EXPECT_GE(got[2].at_ns - sent, Ms(kDeadlineMs)) << "safe before the deadline";
+  sent = bus::NowNs();
+  ASSERT_TRUE(rig.State(1000000000000ull, off));
+  got = rig.Commands(4);
+  ASSERT_EQ(got.size(), 4u);
+  EXPECT_EQ(got[3].command.header().tick(), 4u);
+  EXPECT_EQ(got[3].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kSafe));
+  EXPECT_GE(got[3].at_ns - sent, Ms(kDeadlineMs));
+  EXPECT_EQ(rig.node().report().counters().safe.load(), safe + 2);
+  // The simulator's own state 5 is answered as any.
+  ASSERT_TRUE(rig.State(5, kAtPosture));
+  ASSERT_TRUE(rig.Solution(2, 5, PhaseStatus::kSolved, kOne));
+  got = rig.Commands(5);
+  ASSERT_EQ(got.size(), 5u);
+  EXPECT_EQ(got[4].command.header().tick(), 5u);
+  EXPECT_EQ(got[4].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kNormal));
+}
+
+TEST(ActuationNode, AStateRefusedByItsTickWhileATickIsOpenAddsNoCommand) {
+  // State 2 waits for its solutions: a stale state then is no next tick.
+  Rig rig;
+  WarmUp(rig);
+  ASSERT_TRUE(rig.State(2, kAtPosture));
+  ASSERT_TRUE(rig.State(0, kAtPosture));
+  ASSERT_TRUE(rig.Solution(2, 2, PhaseStatus::kSolved, kOne));
+  ASSERT_EQ(rig.Commands(2).size(), 2u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int>(2 * kDeadlineMs)));
+  const auto got = rig.Commands(3, 0.0);
+  ASSERT_EQ(got.size(), 2u) << "a command for tick " << got.back().command.header().tick();
+  EXPECT_EQ(got[1].command.mode(), static_cast<std::uint32_t>(actuation::Mode::kNormal));
+}
+
 TEST(ActuationNode, StateRepeatedAfterItsCommandIsAnsweredWithThatCommandAgain) {
   Rig rig;
   WarmUp(rig);

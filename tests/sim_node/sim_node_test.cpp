@@ -267,6 +267,27 @@ TEST(SimNodeLockstep, CommandForAnotherTickIsStaleAndNotApplied) {
   EXPECT_EQ(run.row(41).use, CommandUse::kOnTime);
 }
 
+TEST(SimNodeLockstep, ACommandForTheNextTickIsKeptUntilThatTickIsAwaited) {
+  // State 40 answered as tick 41: the answer to a state 41 that came before
+  // ours (a rogue's). Tick 40 goes without a command; 41 takes the early one
+  // at once, and the answer to our own state 41 is stale (or a duplicate,
+  // when it comes before the simulator stepped; or never sent: the fake
+  // answers the newest state it has, and state 42 came right after 41).
+  SimNodeOptions o = Options();
+  o.command_timeout_ms = 30;
+  Rig run(67, 0.1, o, Torques::kPd, [](std::uint64_t tick, Answer& a) {
+    if (tick == 40) a.tick = 41;
+  });
+  const SimSummary s = run.Go();
+  EXPECT_EQ(s.ticks, 100);
+  EXPECT_EQ(s.early_commands, 1);
+  EXPECT_EQ(s.missed_ticks, 1);
+  EXPECT_LE(s.stale_commands + s.duplicate_commands, 1);
+  EXPECT_EQ(run.row(40).use, CommandUse::kMissed);
+  EXPECT_EQ(run.row(41).use, CommandUse::kOnTime);
+  EXPECT_FALSE(AllZero(run.row(41), run.nq()));
+}
+
 TEST(SimNodeLockstep, NonFiniteTorqueAndUnknownModeAreRejected) {
   SimNodeOptions o = Options();
   o.command_timeout_ms = 30;

@@ -17,11 +17,13 @@ bool AllFinite(const Array& a, std::size_t n) {
   return true;
 }
 
-/// The largest magnitude a contact problem's entry may have. Beyond it a
-/// value is no robot's: MuJoCo takes the same bound (mjMAXVAL, 1e10) as a
-/// diverged simulation. A finite 1e300 in f was solved into a command at
-/// every joint's effort limit, one tick in ten while a rogue owned the topic
-/// (docs/robustness.md, "Hostile samples on the bus").
+/// The largest magnitude a robot state's or contact problem's entry may
+/// have. Beyond it a value is no robot's: MuJoCo takes the same bound
+/// (mjMAXVAL, 1e10) as a diverged simulation. A finite 1e300 in a problem's
+/// f was solved into a command at every joint's effort limit, one tick in
+/// ten while a rogue owned the topic; a base height of 1e300 m in a state
+/// put every foot out of contact and was answered with zero torques, one
+/// tick in seven (docs/robustness.md, "Hostile samples on the bus").
 constexpr double kMaxMagnitude = 1e10;
 
 template <class Array>
@@ -57,9 +59,9 @@ ConvertError ToMessage(const RobotState& state, msg::RobotState& out) {
 ConvertError FromMessage(const msg::RobotState& in, Index nq, RobotState& state) {
   if (static_cast<Index>(in.nq()) != nq) return "nq: the state's joint count is not the model's";
   const std::size_t n = static_cast<std::size_t>(nq);
-  if (!AllFinite(in.p_WB(), 3) || !AllFinite(in.q_WB(), 4) || !AllFinite(in.q(), n) ||
-      !AllFinite(in.v(), n + 6)) {
-    return "state: non-finite value";
+  if (!AllBounded(in.p_WB(), 3) || !AllFinite(in.q_WB(), 4) || !AllBounded(in.q(), n) ||
+      !AllBounded(in.v(), n + 6)) {
+    return "state: entry not finite or beyond 1e10";
   }
   state.time = in.header().sim_time();
   state.p_WB = Vector3(in.p_WB()[0], in.p_WB()[1], in.p_WB()[2]);
@@ -76,8 +78,8 @@ ConvertError FromMessage(const msg::RobotState& in, Index nq, RobotState& state)
 ConvertError JointsFromMessage(const msg::RobotState& in, Index nq, double* q, double* qd) {
   if (static_cast<Index>(in.nq()) != nq) return "robot_state: nq is not the robot's";
   for (std::size_t j = 0; j < static_cast<std::size_t>(nq); ++j) {
-    if (!std::isfinite(in.q()[j]) || !std::isfinite(in.v()[6 + j])) {
-      return "robot_state: non-finite q or v";
+    if (!(std::abs(in.q()[j]) <= kMaxMagnitude) || !(std::abs(in.v()[6 + j]) <= kMaxMagnitude)) {
+      return "robot_state: q or v not finite or beyond 1e10";
     }
   }
   for (std::size_t j = 0; j < static_cast<std::size_t>(nq); ++j) {

@@ -40,7 +40,11 @@ class ActuationNode::Stage {
     std::lock_guard<std::mutex> lock(mutex_);
     const std::uint64_t tick = in.header().tick();
     // An older tick, or one far ahead (a stray sample), is dropped.
-    if (!state_input_.Take(join_, kState, in.header(), taken_ns)) return;
+    if (!state_input_.Take(join_, kState, in.header(), taken_ns)) {
+      RefusedByTick(in.header(), taken_ns);
+      return;
+    }
+    refused_pending_ = false;  // a state of its own tick: timed as any
     if (join_.consumed() && tick == join_.tick()) {
       // The state again after its command went out: the simulator re-sends a
       // state only while it waits for its command (docs/topics.md), so that
@@ -118,6 +122,16 @@ class ActuationNode::Stage {
   void Loop(const std::atomic<bool>& stop) {
     std::unique_lock<std::mutex> lock(mutex_);
     while (!stop.load()) {
+      if (refused_pending_) {
+        const std::int64_t now = bus::NowNs();
+        const std::int64_t due = refused_ns_ + static_cast<std::int64_t>(deadline_ms_ * 1e6);
+        if (now >= due) {
+          SendForRefusedState(now);
+        } else {
+          wake_.wait_for(lock, std::chrono::nanoseconds(due - now));
+        }
+        continue;
+      }
       if (!join_.has_tick() || join_.consumed()) {
         wake_.wait_for(lock, std::chrono::milliseconds(50));
         continue;
@@ -149,6 +163,42 @@ class ActuationNode::Stage {
     double x[msg::MAX_JOINTS] = {};
     msg::TickHeader header;
   };
+
+  // Mutex held. A state refused by its tick (stale, or a jump) after the
+  // command of tick k went out: the next state, k + 1, came unusable. Timed
+  // like a state of tick k + 1, it gets a safe command at the deadline.
+  // Under the default QoS's exclusive ownership a stronger writer's states
+  // are the only ones delivered, the simulator's own hidden: a rogue's tick
+  // 500 in the past once left 20 ticks without a command (20 timeouts of
+  // the lockstep simulator, a gap of 1 s) instead of one safe tick
+  // (docs/robustness.md, "Hostile samples on the bus").
+  void RefusedByTick(const msg::TickHeader& header, std::int64_t taken_ns) {
+    if (!join_.has_tick() || !join_.consumed() || refused_pending_) return;
+    refused_pending_ = true;
+    refused_ns_ = taken_ns;
+    refused_header_ = header;
+    wake_.notify_one();
+  }
+  // Mutex held; refused_pending_ and the deadline passed.
+  void SendForRefusedState(std::int64_t now) {
+    refused_pending_ = false;
+    const std::uint64_t tick = join_.tick() + 1;
+    ++refused_ticks_;
+    if (refused_ticks_ == 1 || refused_ticks_ % 1000 == 0) {
+      bus::Log(bus::LogLevel::kWarn,
+               "tick %llu: its state came with tick %llu (refused): safe command for tick %llu at "
+               "the deadline (%llu such ticks so far)",
+               static_cast<unsigned long long>(tick),
+               static_cast<unsigned long long>(refused_header_.tick()),
+               static_cast<unsigned long long>(tick),
+               static_cast<unsigned long long>(refused_ticks_));
+    }
+    join_.Put(kState, tick, refused_ns_);
+    state_header_ = refused_header_;
+    state_header_.tick(tick);
+    for (Index j = 0; j < nq_; ++j) qd_[j] = 0.0;  // at rest, as for a state refused by content
+    Send(false, false, now);
+  }
 
   // Mutex held. Phase II's solution of the state's tick is here: nothing is
   // left to wait for, so the command goes out at once on the thread that
@@ -232,6 +282,11 @@ class ActuationNode::Stage {
                             {report_.counters(), "phase2_solution"}};
   bool state_ok_ = false;
   bool sent_without_solutions_ = false;  // the last command had neither phase's solution
+  // A state refused by its tick after a command, not answered yet (RefusedByTick).
+  bool refused_pending_ = false;
+  std::int64_t refused_ns_ = 0;
+  msg::TickHeader refused_header_;
+  std::uint64_t refused_ticks_ = 0;  // safe commands sent for such states
   std::uint64_t skipped_ = 0, resent_ = 0;  // ticks moved past unanswered; commands re-sent
   double wait_ms_ = 0.0, deadline_ms_ = 0.0;  // of the state's timing mode
   msg::TickHeader state_header_;

@@ -208,6 +208,11 @@ struct SimSummary {
   long late_applied = 0;       ///< Realtime: late ticks stepped with such a late command.
   long stale_commands = 0;     ///< For a tick other than the one awaited.
   long duplicate_commands = 0;  ///< A second command for a tick (e.g. answers to state 0 re-sent).
+  /// Commands for tick k + 1 that came while the simulator awaited command
+  /// k, kept and applied at tick k + 1 (in commands_received): answers to a
+  /// state of tick k + 1 that this simulator had not published yet, a sign
+  /// of another writer on stance/robot_state.
+  long early_commands = 0;
   /// Commands 0 in safe mode for want of inputs before the run started (not
   /// the controller yet: state 0 was sent again); in commands_received.
   long startup_safe_commands = 0;

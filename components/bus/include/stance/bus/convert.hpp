@@ -25,12 +25,14 @@ inline bool Ok(ConvertError e) { return e == nullptr; }
 // --- RobotState (simulator → estimator, actuation) ---
 /// Pose, joints and velocities; the header and the ground truth are the caller's.
 ConvertError ToMessage(const RobotState& state, msg::RobotState& out);
-/// Into `state` (q sized nq, v sized 6 + nq). Fails on a different nq or
-/// non-finite values.
+/// Into `state` (q sized nq, v sized 6 + nq). Fails on a different nq, an
+/// entry of p_WB, q or v not finite or beyond 1e10, a non-finite or
+/// non-unit q_WB.
 ConvertError FromMessage(const msg::RobotState& in, Index nq, RobotState& state);
 /// The joint angles and velocities alone (actuation's safe mode), into `q`
 /// and `qd` (nq ≤ MAX_JOINTS each); left as they were on a failure:
-/// "robot_state: nq is not the robot's", "robot_state: non-finite q or v".
+/// "robot_state: nq is not the robot's", "robot_state: q or v not finite or
+/// beyond 1e10".
 ConvertError JointsFromMessage(const msg::RobotState& in, Index nq, double* q, double* qd);
 
 // --- ContactProblem (estimator → Phase I, Phase II) ---

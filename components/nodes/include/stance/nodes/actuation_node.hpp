@@ -7,6 +7,8 @@
 //   - Phase I's arrived and Phase II's has not come within the Phase II wait
 //                                                   (fallback: Phase I's torques)
 //   - the deadline passed since state k arrived     (safe: damping toward the posture)
+// A state refused by its tick (stale, far ahead) after command k − 1 went
+// out counts as state k, unusable: safe at its deadline.
 // What to send is stance::actuation::Actuation::Decide (pure, unit-tested);
 // this class only times it. Inputs of another tick are never used: older
 // ones are counted stale, a tick the simulator moved past before its command
