@@ -222,14 +222,18 @@ TEST(ActuationNode, NoSolutionIsSafeDampingTowardThePostureAtTheDeadline) {
   EXPECT_EQ(rig.node().report().counters().safe.load(), safe + 1);
 }
 
+// Tick k (after ticks 1..k-1, one command each) at the posture, answered
+// by Phase II with `tau`: its command is the k-th.
+void AnsweredByPhaseTwo(Rig& rig, std::uint64_t k, const double (&tau)[kNq]) {
+  ASSERT_TRUE(rig.State(k, kAtPosture));
+  ASSERT_TRUE(rig.Solution(2, k, PhaseStatus::kSolved, tau));
+  ASSERT_EQ(rig.Commands(k).size(), k);
+}
+
 // After WarmUp (tick 1): ticks 2..11 answered by Phase II with `tau`, so 11
 // commands from a solution in a row.
 void SteadyRun(Rig& rig, const double (&tau)[kNq]) {
-  for (std::uint64_t k = 2; k <= 11; ++k) {
-    ASSERT_TRUE(rig.State(k, kAtPosture));
-    ASSERT_TRUE(rig.Solution(2, k, PhaseStatus::kSolved, tau));
-    ASSERT_EQ(rig.Commands(k).size(), k);
-  }
+  for (std::uint64_t k = 2; k <= 11; ++k) AnsweredByPhaseTwo(rig, k, tau);
 }
 
 TEST(ActuationNode, SafeModeAfterASteadyRunKeepsItsLastTorquesAsFeedForward) {
@@ -290,9 +294,7 @@ TEST(ActuationNode, AStateRefusedByItsTickGetsASafeCommandForTheNextTickAtTheDea
   // refused ones.
   Rig rig;
   WarmUp(rig);
-  ASSERT_TRUE(rig.State(2, kAtPosture));
-  ASSERT_TRUE(rig.Solution(2, 2, PhaseStatus::kSolved, kOne));
-  ASSERT_EQ(rig.Commands(2).size(), 2u);
+  AnsweredByPhaseTwo(rig, 2, kOne);
   const std::uint64_t safe = rig.node().report().counters().safe.load();
   const double off[kNq] = {kPosture[0] + 0.1, kPosture[1] - 0.2};
   std::int64_t sent = bus::NowNs();
@@ -338,9 +340,7 @@ TEST(ActuationNode, AStateRefusedByItsTickWhileATickIsOpenAddsNoCommand) {
 TEST(ActuationNode, StateRepeatedAfterItsCommandIsAnsweredWithThatCommandAgain) {
   Rig rig;
   WarmUp(rig);
-  ASSERT_TRUE(rig.State(2, kAtPosture));
-  ASSERT_TRUE(rig.Solution(2, 2, PhaseStatus::kSolved, kOne));
-  ASSERT_EQ(rig.Commands(2).size(), 2u);
+  AnsweredByPhaseTwo(rig, 2, kOne);
   ASSERT_TRUE(rig.State(2, kAtPosture));  // the simulator's re-send: command 2 was lost
   const auto got = rig.Commands(3);
   ASSERT_EQ(got.size(), 3u);
