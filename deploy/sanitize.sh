@@ -10,7 +10,9 @@
 #         normal tree runs.
 #   tsan  TSan (${STANCE_TSAN_BUILD_DIR:-<repo>/build-tsan}): the bus tests
 #         (tests/bus: DDS in one process, failover QoS, conversions) and the
-#         stages' libraries on the bus (tests/nodes: threads and DDS).
+#         stages' libraries on the bus (tests/nodes: threads and DDS) and the
+#         simulator's node (tests/sim_node: its tick loop against the command
+#         reader's callback).
 #   all   both (the default).
 #
 # An undefined-behaviour report, an ASan or LSan error and a TSan warning each
@@ -54,7 +56,7 @@ run_mode() {
     tsan)
       sanitizers=thread
       build="${STANCE_TSAN_BUILD_DIR:-$here/build-tsan}"
-      targets=(stance_bus_convert_test stance_bus_dds_test stance_bus_failover_test stance_actuation_node_test stance_estimator_node_test stance_contact_nodes_test)
+      targets=(stance_bus_convert_test stance_bus_dds_test stance_bus_failover_test stance_actuation_node_test stance_estimator_node_test stance_contact_nodes_test sim_node_test)
       # Only these binaries are built here: the other GoogleTest binaries show
       # up in ctest as <target>_NOT_BUILT and are left out by name, as are the
       # CLI, interop and integration tests.
