@@ -348,7 +348,7 @@ struct TickLoop {
   std::int64_t pace_start;              ///< Lockstep with a maximum RTF: when tick 0 began.
   bool have_held = false;
   bool late_fresh = false;              ///< Realtime: a late command newer than the held one.
-  long consecutive = 0;                 ///< Ticks in a row without a command in time.
+  long consecutive = 0;                 ///< Ticks in a row without a new command (realtime: neither in time nor late).
   std::array<std::uint32_t, msg::STAGE_COUNT> last_instance{};
   std::int64_t last_arrival_ns = 0;     ///< Of the previous command applied in time.
   bool stopped = false, lost = false, diverged = false, fell = false;
@@ -822,8 +822,6 @@ void SimNode::Impl::ApplyOnTime(long k, TelemetryRow& row, TickLoop& loop, SimSu
 }
 
 void SimNode::Impl::ApplyWithoutCommand(TickLoop& loop, SimSummary& sum) {
-  ++loop.consecutive;
-  sum.max_consecutive_missed = std::max(sum.max_consecutive_missed, loop.consecutive);
   reporter.counters().failures.fetch_add(1, std::memory_order_relaxed);
   if (loop.realtime) {
     ++sum.late_commands;
@@ -831,6 +829,13 @@ void SimNode::Impl::ApplyWithoutCommand(TickLoop& loop, SimSummary& sum) {
       for (Index j = 0; j < nq; ++j) held[j] = command.tau()[static_cast<std::size_t>(j)];
       loop.have_held = true;
       ++sum.late_applied;
+      // A late command that came since the last tick: the controller is
+      // there, only slower than the period (a link whose round trip is
+      // longer than h makes every command late). Only ticks with no new
+      // command at all count toward controller_lost.
+      loop.consecutive = 0;
+    } else {
+      ++loop.consecutive;
     }
     if (loop.have_held) {
       tau = held;
@@ -838,9 +843,11 @@ void SimNode::Impl::ApplyWithoutCommand(TickLoop& loop, SimSummary& sum) {
       tau.setZero();
     }
   } else {
+    ++loop.consecutive;
     ++sum.missed_ticks;
     tau.setZero();  // the watchdog cuts torque
   }
+  sum.max_consecutive_missed = std::max(sum.max_consecutive_missed, loop.consecutive);
 }
 
 void SimNode::Impl::RecordStep(long k, const RobotState& now, double rate, Index rate_joint,

@@ -115,7 +115,8 @@ void AddSimOptions(CLI::App& app, SimCommandLine& c) {
       ->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--max-missed", c.options.max_missed,
-                 "Consecutive missing commands after which the controller is lost (run ends)")
+                 "Ticks in a row without a new command (realtime: neither in time nor "
+                 "late) after which the controller is lost (run ends)")
       ->check(stance::cli::Positive())
       ->capture_default_str();
   app.add_option("--start-timeout", c.options.start_timeout,

@@ -19,6 +19,9 @@
 //              command it has. Then publish state k+1. A step that ends after
 //              the next period start is an overrun; the clock then restarts
 //              from that moment (no back-to-back catch-up periods).
+//              max_missed ticks in a row with no new command, neither in
+//              time nor late, end the run (controller_lost); a controller
+//              whose every command is late but comes is not lost.
 //
 // Commands arrive on Fast DDS's thread and are copied into a slot guarded by
 // a mutex and a condition variable, keyed by tick: a command for a tick other
@@ -56,7 +59,7 @@ enum class RunVerdict : std::uint32_t {
   kStood = 0,           ///< Ran its duration; every stand criterion held.
   kOutOfBounds = 1,     ///< Ran its duration; a criterion was violated.
   kFell = 2,            ///< Beyond the fall limits (stopped early), or never landed.
-  kControllerLost = 3,  ///< max_missed consecutive commands did not come.
+  kControllerLost = 3,  ///< max_missed ticks in a row got no new command.
   kDiverged = 4,        ///< The simulation became non-finite.
   kInterrupted = 5,     ///< SIGINT/SIGTERM (or the caller's stop) before the end.
   kNoController = 6,    ///< No command for tick 0 within start_timeout.
@@ -101,7 +104,7 @@ struct SimNodeOptions {
   double duration = -1.0;                   ///< [s]; < 0: the robot config's.
   std::optional<config::MotionType> motion;  ///< Overrides the config's motion.
   double command_timeout_ms = 50.0;         ///< Lockstep: wait for command k.
-  long max_missed = 200;  ///< Consecutive missing commands → controller_lost.
+  long max_missed = 200;  ///< Consecutive ticks without a new command → controller_lost.
   double start_timeout = 30.0;     ///< [s] for command 0.
   double start_resend_ms = 20.0;   ///< State 0 is re-published this often at startup.
   /// Lockstep: while command k has not come, state k is re-published this
@@ -217,6 +220,8 @@ struct SimSummary {
   /// the controller yet: state 0 was sent again); in commands_received.
   long startup_safe_commands = 0;
   long rejected_commands = 0;   ///< Non-finite torque, wrong nq, mode not 0/1/2.
+  /// The longest run of ticks without a new command: lockstep, missed
+  /// ticks; realtime, late ticks on which no late command came either.
   long max_consecutive_missed = 0;
   long state_resends = 0;   ///< Lockstep: states re-published while waiting (state_resend_ms).
   long resent_ticks = 0;    ///< Ticks whose state was re-published at least once.
