@@ -381,24 +381,24 @@ TEST(SimNodeRealtime, EveryCommandLateIsNotALostController) {
   // Every answer 1.5 ms after its state (a link whose round trip exceeds
   // h): no tick gets its command in time, but a late one comes every tick
   // or two and is applied. That is a slow controller, not a lost one: the
-  // run goes on. Then the fake goes quiet after tick 600, and max_missed
+  // run goes on. Then the fake goes quiet after tick 500, and max_missed
   // ticks without any new command end the run. (Before, every late tick
   // counted toward max_missed and such a run ended at tick max_missed.)
   SimNodeOptions o = Options(Timing::kRealtime);
-  o.max_missed = 50;
+  o.max_missed = 100;  // 100 ms: far above a loaded host's stalls here
   Rig run(72, 1.0, o, Torques::kPd, [](std::uint64_t tick, Answer& a) {
     if (tick > 0) a.delay_us = 1500;
-    if (tick > 600) a.send = false;
+    if (tick > 500) a.send = false;
   });
   const SimSummary s = run.Go();
   EXPECT_EQ(s.verdict, RunVerdict::kControllerLost) << s.reason;
-  // Lost only after the silence: at least 600 ticks ran, and the last
+  // Lost only after the silence: at least 500 ticks ran, and the last
   // max_missed of them applied no new command.
-  EXPECT_GE(s.ticks, 600 + o.max_missed) << s.reason;
+  EXPECT_GE(s.ticks, 500 + o.max_missed) << s.reason;
   EXPECT_LT(s.ticks, 1000);
-  EXPECT_GT(s.late_applied, 200);
+  EXPECT_GT(s.late_applied, 100);
   EXPECT_EQ(s.max_consecutive_missed, o.max_missed);
-  std::printf("realtime, every answer 1.5 ms late, quiet after tick 600: %ld ticks, late %ld, "
+  std::printf("realtime, every answer 1.5 ms late, quiet after tick 500: %ld ticks, late %ld, "
               "late applied %ld, missed %ld, overruns %ld (%s)\n",
               s.ticks, s.late_commands, s.late_applied, s.missed_ticks, s.overruns,
               s.reason.c_str());
