@@ -206,10 +206,7 @@ struct Inbox {
     }
     const std::uint64_t tick = c.header().tick();
     if (tick == awaited && !have && tick < rows.size()) {
-      slot = c;
-      bus::StampReceived(slot.header(), bus::Stage::kSimulator, taken_ns, instance);
-      bus::ChainLatencies(slot.header(), rows[tick].latency_us);
-      have = true;
+      Fill(c, taken_ns);
       cv.notify_one();
       return;
     }
@@ -258,11 +255,17 @@ struct Inbox {
       reporter->counters().stale.fetch_add(1, std::memory_order_relaxed);
       return;
     }
-    slot = early;
-    bus::StampReceived(slot.header(), bus::Stage::kSimulator, early_taken_ns, instance);
-    bus::ChainLatencies(slot.header(), rows[tick].latency_us);
-    have = true;
+    Fill(early, early_taken_ns);
     ++early_used;
+  }
+
+  /// The slot takes `c`, the awaited tick's command, taken at `taken_ns`
+  /// (mutex held): stamped, and its chain latencies in its tick's row.
+  void Fill(const msg::JointCommand& c, std::int64_t taken_ns) {
+    slot = c;
+    bus::StampReceived(slot.header(), bus::Stage::kSimulator, taken_ns, instance);
+    bus::ChainLatencies(slot.header(), rows[slot.header().tick()].latency_us);
+    have = true;
   }
 };
 

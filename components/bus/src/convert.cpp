@@ -26,10 +26,12 @@ bool AllFinite(const Array& a, std::size_t n) {
 /// tick in seven (docs/robustness.md, "Hostile samples on the bus").
 constexpr double kMaxMagnitude = 1e10;
 
+inline bool Bounded(double x) { return std::abs(x) <= kMaxMagnitude; }  // NaN fails too
+
 template <class Array>
 bool AllBounded(const Array& a, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
-    if (!(std::abs(a[i]) <= kMaxMagnitude)) return false;  // NaN fails too
+    if (!Bounded(a[i])) return false;
   }
   return true;
 }
@@ -78,7 +80,7 @@ ConvertError FromMessage(const msg::RobotState& in, Index nq, RobotState& state)
 ConvertError JointsFromMessage(const msg::RobotState& in, Index nq, double* q, double* qd) {
   if (static_cast<Index>(in.nq()) != nq) return "robot_state: nq is not the robot's";
   for (std::size_t j = 0; j < static_cast<std::size_t>(nq); ++j) {
-    if (!(std::abs(in.q()[j]) <= kMaxMagnitude) || !(std::abs(in.v()[6 + j]) <= kMaxMagnitude)) {
+    if (!Bounded(in.q()[j]) || !Bounded(in.v()[6 + j])) {
       return "robot_state: q or v not finite or beyond 1e10";
     }
   }
