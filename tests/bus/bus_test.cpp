@@ -10,6 +10,7 @@
 #include <fastdds/dds/log/Log.hpp>
 
 #include "stance/bus/convert.hpp"
+#include "stance/bus/handoff.hpp"
 #include "stance/bus/motion_command_input.hpp"
 #include "stance/bus/node.hpp"
 
@@ -147,6 +148,114 @@ TEST(StageOutput, StampsWritesCountsAndTimesEachOutputAndResendsTheLast) {
   }
   EXPECT_EQ(report.counters().outputs.load(), 2u);
   EXPECT_NE(report.Json().find("\"window_ticks\":1"), std::string::npos) << report.Json();
+}
+
+TEST(Handoff, AnOutputHandsItsSamplesToThisProcesssReadersOnItsThreadAndTheyDropTheDdsCopies) {
+  Bus pub(Options("pub")), sub(Options("sub")), other(Options("other"));
+  struct Got {
+    std::uint64_t tick;
+    std::uint32_t instance;
+    std::thread::id thread;
+  };
+  std::mutex mutex;
+  std::vector<Got> got;
+  const auto phase2 = static_cast<std::size_t>(Stage::kPhase2);
+  auto reader = sub.MakeReader<msg::ContactSolution>(
+      [&](const msg::ContactSolution& s, std::int64_t) {
+        std::lock_guard<std::mutex> lock(mutex);
+        got.push_back({s.header().tick(), s.header().instance()[phase2], std::this_thread::get_id()});
+      },
+      kPhase2Topic);
+  auto count = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return got.size();
+  };
+  NodeOptions opt;
+  opt.bus = Options("pub");
+  opt.strength = 7;
+  opt.handoff = std::make_shared<Handoff>();
+  opt.handoff->AddInput(kPhase2Topic, reader, "sub");
+  StageReporter report(pub, Stage::kPhase2, opt);
+  StageOutput<msg::ContactSolution> out(pub, report, kPhase2Topic, Stage::kPhase2, opt);
+  EXPECT_EQ(out.handed_to(), 1u);
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0; }, 10.0)) << "no match";
+
+  // Only the reader in this process reads the topic: handed over, not
+  // written (Fast DDS delivers a write to a reader of the same process
+  // within write(), so a copy would have been skipped by now).
+  msg::TickHeader in;
+  BeginTick(in, 42, 0.042);
+  out.Begin(in, NowNs());
+  out.Publish();
+  ASSERT_EQ(count(), 1u) << "handed over before Publish() returned";
+  EXPECT_EQ(got[0].tick, 42u);
+  EXPECT_EQ(got[0].thread, std::this_thread::get_id()) << "on the writer's thread";
+  EXPECT_EQ(reader.counters().samples.load(), 1u);
+  EXPECT_EQ(reader.counters().handed.load(), 1u);
+  EXPECT_EQ(reader.counters().copies_skipped.load(), 0u) << "written although nobody else reads it";
+  EXPECT_EQ(report.counters().outputs.load(), 1u);
+
+  // An observer joins (stance-spy, a recording, a stage elsewhere): written
+  // too; the reader here drops DDS's copy.
+  std::atomic<int> observed{0};
+  auto observer = other.MakeReader<msg::ContactSolution>(
+      [&](const msg::ContactSolution& s, std::int64_t) {
+        if (s.header().tick() == 43) ++observed;
+      },
+      kPhase2Topic);
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 1; }, 10.0)) << "no match";
+  BeginTick(in, 43, 0.043);
+  out.Begin(in, NowNs());
+  out.Publish();
+  ASSERT_EQ(count(), 2u);
+  ASSERT_TRUE(WaitFor([&] { return observed.load() == 1; }, 5.0)) << "the observer got nothing";
+  ASSERT_TRUE(WaitFor([&] { return reader.counters().copies_skipped.load() == 1; }, 5.0))
+      << "DDS's copy of the sample never came";
+  EXPECT_EQ(count(), 2u) << "DDS's copy was taken too";
+  EXPECT_EQ(reader.counters().samples.load(), 2u);
+  EXPECT_EQ(report.counters().outputs.load(), 2u);
+
+  // Another writer's samples (a stronger instance elsewhere) still come over DDS.
+  auto stronger = other.MakeWriter<msg::ContactSolution>(kPhase2Topic, 20);
+  ASSERT_TRUE(WaitFor([&] { return stronger.matched() > 1; }, 10.0)) << "no match";
+  msg::ContactSolution s;
+  BeginTick(s.header(), 44, 0.044);
+  s.header().instance()[phase2] = 20;
+  ASSERT_TRUE(stronger.Write(s));
+  ASSERT_TRUE(WaitFor([&] { return count() == 3; }, 5.0)) << "the other writer's sample was dropped";
+  EXPECT_EQ(got[2].tick, 44u);
+  EXPECT_EQ(got[2].instance, 20u);
+  EXPECT_EQ(reader.counters().handed.load(), 2u);
+
+  // Once the reader's bus stopped, nothing is handed over.
+  sub.Stop();
+  BeginTick(in, 45, 0.045);
+  out.Begin(in, NowNs());
+  out.Publish();
+  EXPECT_EQ(count(), 3u);
+  EXPECT_EQ(reader.counters().handed.load(), 2u);
+}
+
+TEST(Handoff, AnOutputMadeBeforeTheReaderIsNotLinked) {
+  Bus pub(Options("pub")), sub(Options("sub"));
+  std::atomic<int> got{0};
+  NodeOptions opt;
+  opt.bus = Options("pub");
+  opt.handoff = std::make_shared<Handoff>();
+  StageReporter report(pub, Stage::kPhase2, opt);
+  StageOutput<msg::ContactSolution> out(pub, report, kPhase2Topic, Stage::kPhase2, opt);
+  auto reader = sub.MakeReader<msg::ContactSolution>(
+      [&](const msg::ContactSolution&, std::int64_t) { ++got; }, kPhase2Topic);
+  opt.handoff->AddInput(kPhase2Topic, reader, "sub");
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0; }, 10.0)) << "no match";
+  msg::TickHeader in;
+  BeginTick(in, 1, 0.001);
+  out.Begin(in, NowNs());
+  out.Publish();
+  ASSERT_TRUE(WaitFor([&] { return got.load() == 1; }, 5.0)) << "DDS did not deliver it";
+  EXPECT_EQ(out.handed_to(), 0u);
+  EXPECT_EQ(reader.counters().handed.load(), 0u);
+  EXPECT_EQ(reader.counters().copies_skipped.load(), 0u);
 }
 
 TEST(Bus, FastDdsOwnLogGoesToStderrNotStdout) {

@@ -5,7 +5,9 @@
 # sees each composed stage as its own participant on the usual topics; and a
 # stance-phase1 of its own process with a higher strength, started mid-run
 # (a composed stage swapped out into its own process), takes Phase I over
-# with no missed tick.
+# with no missed tick. The stages hand their outputs to each other
+# in-process (bus/handoff.hpp): the controller's log names each link, and the
+# stages' inputs counted what they were handed.
 #   composed_set.sh --bin BUILD/bin [--domain OFFSET] [--keep]
 source "$(dirname "$0")/lib.sh"
 it_init "$@"
@@ -25,6 +27,10 @@ check "launcher exit 0, verdict stood, 20000 ticks, 0 missed" \
   'rc == 0 and S.get("verdict") == "stood" and S.get("ticks") == 20000 and S.get("missed_ticks") == 0'
 check "one controller process ran the four stages (its ready line names them)" \
   '"estimator, phase1, phase2, actuation in one process" in log("controller") and [s["name"] for s in L["stages"]] == ["controller", "sim"]'
+check "each output is handed over in-process to the stages beside it" \
+  'all(l in log("controller") for l in ("stance/contact_problem: handed over in-process to phase2, phase1", "stance/phase1_solution: handed over in-process to actuation, phase2", "stance/phase2_solution: handed over in-process to actuation", "hand-off in-process"))'
+check "actuation took its solutions in-process (its exit line counts them)" \
+  're.search(r"phase1 (\d+)/\d+ \((\d+) in-process\), phase2 (\d+)/\d+ \((\d+) in-process\)", log("controller")) is not None'
 T='json.load(open(os.path.join(logs, "topics.json")))'
 check "stance-spy saw each composed stage as a participant of its own" \
   'all(any(p.get("participant", "") == "stance/controller/" + k for p in '"$T"'["participants"]) for k in ("estimator", "phase1", "phase2", "actuation"))'

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -91,20 +92,15 @@ void LoadProfiles(const std::string& file) {
 class Listener : public dds::DataReaderListener {
  public:
   Listener(std::function<void(dds::DataReader*)> on_data, std::shared_ptr<ReaderCounters> counters,
-           std::function<void()> on_owner_lost, const std::atomic<bool>* stopped,
-           std::atomic<int>* in_flight)
+           std::function<void()> on_owner_lost, CallbackGate* gate)
       : on_data_(std::move(on_data)),
         counters_(std::move(counters)),
         on_owner_lost_(std::move(on_owner_lost)),
-        stopped_(stopped),
-        in_flight_(in_flight) {}
+        gate_(gate) {}
 
-  // Counted in flight before `stopped` is read (both sequentially
-  // consistent), so Bus::Stop() either keeps this call out or waits for it.
   void on_data_available(dds::DataReader* reader) override {
-    in_flight_->fetch_add(1);
-    if (!stopped_->load()) on_data_(reader);
-    in_flight_->fetch_sub(1);
+    if (gate_->Enter()) on_data_(reader);
+    gate_->Leave();
   }
   void on_requested_deadline_missed(dds::DataReader*,
                                     const dds::RequestedDeadlineMissedStatus&) override {
@@ -132,16 +128,14 @@ class Listener : public dds::DataReaderListener {
  private:
   void OwnerLost() {
     if (!on_owner_lost_) return;
-    in_flight_->fetch_add(1);  // as in on_data_available
-    if (!stopped_->load()) on_owner_lost_();
-    in_flight_->fetch_sub(1);
+    if (gate_->Enter()) on_owner_lost_();
+    gate_->Leave();
   }
 
   std::function<void(dds::DataReader*)> on_data_;
   std::shared_ptr<ReaderCounters> counters_;
   std::function<void()> on_owner_lost_;
-  const std::atomic<bool>* stopped_;
-  std::atomic<int>* in_flight_;
+  CallbackGate* gate_;  // the bus's, which outlives its listeners
 };
 
 std::string GuidPrefix(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) {
@@ -200,7 +194,16 @@ class WriterListener : public dds::DataWriterListener {
                (s.current_count_change == 0 && s.current_count < known)) {
       matched_.erase(reader);
     }
+    CountOthers();
   }
+  /// `reader` takes the writer's samples in-process (Writer::HandsTo).
+  void HandsTo(const GUID_t& reader) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    handed_.insert(reader);
+    CountOthers();
+  }
+  /// Matched readers not handed to in-process.
+  int Others() const { return others_.load(std::memory_order_acquire); }
   /// Matched readers, watches included.
   int Matched() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -216,9 +219,17 @@ class WriterListener : public dds::DataWriterListener {
   }
 
  private:
+  void CountOthers() {  // under mutex_
+    int n = 0;
+    for (const GUID_t& reader : matched_) n += handed_.count(reader) == 0 ? 1 : 0;
+    others_.store(n, std::memory_order_release);
+  }
+
   WatchRegistry* registry_;
   mutable std::mutex mutex_;
   std::set<GUID_t> matched_;
+  std::set<GUID_t> handed_;
+  std::atomic<int> others_{0};
 };
 
 /// Records the watch readers discovery reports and turns Fast DDS's
@@ -314,8 +325,8 @@ struct Bus::Impl {
   dds::Subscriber* subscriber = nullptr;
   std::map<std::string, dds::Topic*> topics;
   std::vector<std::unique_ptr<Listener>> listeners;
-  std::atomic<bool> stopped{false};
-  std::atomic<int> in_flight{0};  // reader callbacks running now, on Fast DDS's threads
+  // Reader callbacks: Fast DDS's threads and the in-process hand-off's.
+  std::shared_ptr<CallbackGate> gate = std::make_shared<CallbackGate>();
   std::mutex stop_mutex;
   std::vector<std::function<void()>> stop_hooks;  // Bus::OnStop
   WatchRegistry watches;
@@ -537,7 +548,7 @@ void Bus::OnStop(std::function<void()> hook) {
 }
 
 void Bus::Stop() {
-  impl_->stopped.store(true);
+  impl_->gate->stopped.store(true);
   {
     std::lock_guard<std::mutex> lock(impl_->stop_mutex);
     for (auto& hook : impl_->stop_hooks) hook();
@@ -545,7 +556,7 @@ void Bus::Stop() {
   }
   // A callback that started before the flag finishes before Stop() returns,
   // so the caller may then destroy what its callbacks use.
-  while (impl_->in_flight.load() != 0) std::this_thread::yield();
+  while (impl_->gate->in_flight.load() != 0) std::this_thread::yield();
 }
 
 dds::DataWriter* Bus::CreateWriter(const std::string& topic_name, const std::string& type_name,
@@ -567,7 +578,7 @@ dds::DataWriter* Bus::CreateWriter(const std::string& topic_name, const std::str
   return writer;
 }
 
-void Bus::CreateReader(const std::string& topic_name, const std::string& type_name,
+Guid Bus::CreateReader(const std::string& topic_name, const std::string& type_name,
                        TypeFactory make_type, const std::string& profile, RawCallback on_data,
                        std::shared_ptr<ReaderCounters> counters,
                        std::function<void()> on_owner_lost) {
@@ -581,7 +592,7 @@ void Bus::CreateReader(const std::string& topic_name, const std::string& type_na
   if (watch) qos.user_data().data_vec(kWatchMark);
   impl_->listeners.push_back(
       std::make_unique<Listener>(std::move(on_data), std::move(counters), std::move(on_owner_lost),
-                                 &impl_->stopped, &impl_->in_flight));
+                                 impl_->gate.get()));
   dds::DataReader* reader =
       impl_->subscriber->create_datareader(topic, qos, impl_->listeners.back().get());
   if (reader == nullptr) {
@@ -589,6 +600,10 @@ void Bus::CreateReader(const std::string& topic_name, const std::string& type_na
   }
   // Discovery does not report a participant's own readers.
   if (watch) impl_->watches.Set(reader->guid(), true);
+  Guid id;
+  const dds::InstanceHandle_t handle(reader->guid());
+  std::memcpy(id.data(), handle.value, id.size());
+  return id;
 }
 
 bool Bus::WriteRaw(dds::DataWriter* writer, const void* sample) {
@@ -626,12 +641,40 @@ int Bus::DownstreamRaw(dds::DataWriter* writer) {
   return listener != nullptr ? listener->Downstream() : MatchedRaw(writer);
 }
 
-bool Bus::TakeRaw(dds::DataReader* reader, void* sample) {
+bool Bus::TakeRaw(dds::DataReader* reader, void* sample, Guid* writer) {
   dds::SampleInfo info;
   while (reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
-    if (info.valid_data) return true;
+    if (info.valid_data) {
+      std::memcpy(writer->data(), info.publication_handle.value, writer->size());
+      return true;
+    }
   }
   return false;
 }
+
+Guid Bus::IdRaw(const dds::DataWriter* writer) {
+  Guid id;
+  const dds::InstanceHandle_t handle = writer->get_instance_handle();
+  std::memcpy(id.data(), handle.value, id.size());
+  return id;
+}
+
+void Bus::HandsToRaw(dds::DataWriter* writer, const Guid& reader) {
+  dds::InstanceHandle_t handle;
+  std::memcpy(handle.value, reader.data(), reader.size());
+  GUID_t guid;
+  eprosima::fastrtps::rtps::iHandle2GUID(guid, handle);
+  // Fast DDS gives the listener back as const; it is ours (CreateWriter).
+  if (const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener())) {
+    const_cast<WriterListener*>(listener)->HandsTo(guid);
+  }
+}
+
+int Bus::OthersRaw(const dds::DataWriter* writer) {
+  const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener());
+  return listener != nullptr ? listener->Others() : MatchedRaw(const_cast<dds::DataWriter*>(writer));
+}
+
+std::shared_ptr<CallbackGate> Bus::gate() const { return impl_->gate; }
 
 }  // namespace stance::bus

@@ -82,11 +82,15 @@ void LogOwnerCover(const char* topic, const OwnerRule::Cover& c, double takeover
 std::string InputCounts(std::initializer_list<NamedReader> inputs) {
   std::string text;
   for (const NamedReader& r : inputs) {
-    char part[96];
+    char part[128];
     std::snprintf(part, sizeof part, "%s%s %llu/%d", text.empty() ? "" : ", ", r.name,
                   static_cast<unsigned long long>(r.counters.samples.load()),
                   r.counters.most_matched_writers.load());
     text += part;
+    if (const std::uint64_t handed = r.counters.handed.load(); handed > 0) {
+      std::snprintf(part, sizeof part, " (%llu in-process)", static_cast<unsigned long long>(handed));
+      text += part;
+    }
   }
   return text;
 }

@@ -2,12 +2,15 @@
 // as ROS 2's component containers). Each stage keeps its own DDS participant,
 // readers and writers on the same typed topics, so stance-spy, recordings,
 // ownership failover and a stronger instance started elsewhere work as with
-// one process per stage; what changes is the hand-off: Fast DDS delivers
-// between participants of one process without the shared-memory transport.
-// Each stage is served on a thread of its own (bus::ServeStage); SIGINT or
+// one process per stage; what changes is the hand-off: a stage's output
+// reaches the stages beside it in-process, as a call on the writer's thread
+// (bus/handoff.hpp), and is then written to DDS for everyone else; with
+// --handoff dds Fast DDS delivers it (between participants of one process,
+// without the shared-memory transport, but serialized). Each stage is served on a thread of its own (bus::ServeStage); SIGINT or
 // SIGTERM stops them all.
 #include <algorithm>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "stance/actuation/actuation.hpp"
+#include "stance/bus/handoff.hpp"
 #include "stance/bus/node.hpp"
 #include "stance/config/robot_setup.hpp"
 #include "stance/core/cli_checks.hpp"
@@ -29,8 +33,11 @@ using namespace stance;
 
 const std::vector<std::string> kStages = {"estimator", "phase1", "phase2", "actuation"};
 
+enum class HandoffKind { kInProcess, kDds };
+
 struct ControllerOptions {
   std::vector<std::string> stages = kStages;
+  HandoffKind handoff = HandoffKind::kInProcess;
   std::string robot;
   std::string motion;  // empty: the config's
   double command_timeout = 0.5;
@@ -67,8 +74,15 @@ class Composition {
         throw bus::InputError(c.robot + ": the robot has more joints than a JointCommand holds");
       }
     }
-    for (const std::string& stage : c.stages) {
-      const bus::NodeOptions o = StageOptions(opt, stage);
+    bus::NodeOptions with = opt;
+    if (c.handoff == HandoffKind::kInProcess) with.handoff = std::make_shared<bus::Handoff>();
+    // From the last stage to the first: an output links to the inputs made
+    // before it (bus::Handoff), and is made before its own stage's inputs,
+    // so it is linked before it can write its first sample.
+    for (auto it = kStages.rbegin(); it != kStages.rend(); ++it) {
+      const std::string& stage = *it;
+      if (!Has(c, stage.c_str())) continue;
+      const bus::NodeOptions o = StageOptions(with, stage);
       auto dds = std::make_unique<bus::Bus>(bus::ParticipantOptions(o, stage.c_str()));
       Served s;
       if (stage == "estimator") {
@@ -91,7 +105,7 @@ class Composition {
         s.node = node;
       }
       s.dds = std::move(dds);
-      served_.push_back(std::move(s));
+      served_.insert(served_.begin(), std::move(s));  // kept in the chain's order
     }
   }
 
@@ -131,8 +145,10 @@ int Run(const bus::NodeOptions& opt, const ControllerOptions& c, bus::Signals& s
   Composition composition(opt, c);
   std::string stages;
   for (const std::string& s : c.stages) stages += (stages.empty() ? "" : ", ") + s;
-  bus::Log(bus::LogLevel::kInfo, "ready: %s in one process, domain %d (%s), strength %d",
-           stages.c_str(), opt.bus.domain, opt.bus.transport.c_str(), opt.strength);
+  bus::Log(bus::LogLevel::kInfo,
+           "ready: %s in one process, domain %d (%s), strength %d, hand-off %s", stages.c_str(),
+           opt.bus.domain, opt.bus.transport.c_str(), opt.strength,
+           c.handoff == HandoffKind::kInProcess ? "in-process" : "dds");
   return composition.Serve(signals);
 }
 
@@ -152,6 +168,13 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::IsMember(kStages))
       ->default_str("estimator,phase1,phase2,actuation");
+  app.add_option("--handoff", c.handoff,
+                 "How a stage's output reaches the stages beside it: in-process (a call on the "
+                 "writer's thread, then written to DDS for the rest) or dds (Fast DDS delivers it)")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, HandoffKind>{{"in-process", HandoffKind::kInProcess},
+                                             {"dds", HandoffKind::kDds}}))
+      ->default_str("in-process");
   app.add_option("--robot", c.robot, "Robot config (the estimator's and actuation's)")
       ->capture_default_str();
   app.add_option("--motion", c.motion, "The estimator's motion, overriding the config's")

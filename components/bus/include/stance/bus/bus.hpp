@@ -17,6 +17,7 @@
 // writes its output from there, which keeps one thread hop per stage.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -121,6 +122,32 @@ struct ReaderCounters {
   std::atomic<int> matched_writers{0};       ///< Writers discovered and QoS-compatible now.
   std::atomic<int> most_matched_writers{0};  ///< The most matched at any time so far.
   std::atomic<std::uint64_t> liveliness_lost{0};  ///< Times a writer stopped being alive.
+  /// Of `samples`, those handed over in-process (Reader::Deliver, Handoff).
+  std::atomic<std::uint64_t> handed{0};
+  /// Samples DDS delivered from a writer whose samples are handed over
+  /// in-process (Reader::SkipCopiesOf): dropped, not in `samples`.
+  std::atomic<std::uint64_t> copies_skipped{0};
+};
+
+/// A DDS writer's or reader's GUID, as its instance handle holds it (a
+/// reader's SampleInfo names a sample's writer so).
+using Guid = std::array<std::uint8_t, 16>;
+
+/// Keeps a bus's reader callbacks out after Bus::Stop() and lets Stop()
+/// wait for those running: shared by the bus's listeners and by the
+/// in-process hand-off into its readers (Reader::Deliver), which may
+/// outlive the bus.
+struct CallbackGate {
+  std::atomic<bool> stopped{false};
+  std::atomic<int> in_flight{0};  ///< callbacks running now
+  /// Counted in flight before `stopped` is read (both sequentially
+  /// consistent), so Stop() either keeps the call out or waits for it.
+  /// Every Enter() is followed by one Leave(), whatever it returned.
+  bool Enter() {
+    in_flight.fetch_add(1);
+    return !stopped.load();
+  }
+  void Leave() { in_flight.fetch_sub(1); }
 };
 
 class Bus;
@@ -135,6 +162,14 @@ class Writer {
   /// without writing. Does nothing when the profile's liveliness is automatic.
   void AssertLiveliness();
   std::uint64_t failures() const { return failures_; }
+  /// Its GUID, as the samples it writes carry it (Reader::SkipCopiesOf).
+  Guid id() const;
+  /// Reader `reader` (Reader::id()) takes this writer's samples in-process
+  /// (Handoff): others() leaves it out.
+  void HandsTo(const Guid& reader);
+  /// Matched readers that do not take its samples in-process (HandsTo):
+  /// those of other processes, and any not linked. Lock-free.
+  int others() const;
   /// Waits up to `seconds` until every matched reliable reader acknowledged
   /// what was written; false on timeout (a writer about to be destroyed uses
   /// it so its last sample is delivered).
@@ -161,9 +196,30 @@ class Reader {
   using Callback = std::function<void(const Msg&, std::int64_t taken_ns)>;
   const ReaderCounters& counters() const { return *counters_; }
 
+  /// The in-process hand-off (handoff.hpp): calls the callback with
+  /// `sample`, written in this process, on the caller's thread, as DDS
+  /// delivers between participants of one process but without serializing
+  /// it (counted in `samples` and `handed`). Nothing after the reader's bus
+  /// stopped; its Stop() waits for a call running. Allocation-free.
+  void Deliver(const Msg& sample) const;
+  /// The samples DDS delivers from writer `writer` are dropped from now on
+  /// (counted in `copies_skipped`): that writer hands them over with
+  /// Deliver(). Set before the writer's first sample.
+  void SkipCopiesOf(const Guid& writer) const;
+  /// Its GUID (Writer::HandsTo).
+  const Guid& id() const { return shared_->self; }
+
  private:
   friend class Bus;
+  struct Shared {
+    Guid self{};
+    Callback callback;
+    std::shared_ptr<CallbackGate> gate;
+    std::atomic<bool> skipping{false};
+    Guid skip{};  // written before `skipping` is set
+  };
   std::shared_ptr<ReaderCounters> counters_ = std::make_shared<ReaderCounters>();
+  std::shared_ptr<Shared> shared_ = std::make_shared<Shared>();
 };
 
 /// One participant with its publisher and subscriber. Destroying it stops
@@ -220,7 +276,8 @@ class Bus {
                                                    TypeFactory make_type,
                                                    const std::string& profile, int strength);
   using RawCallback = std::function<void(eprosima::fastdds::dds::DataReader*)>;
-  void CreateReader(const std::string& topic, const std::string& type_name, TypeFactory make_type,
+  /// The new reader's GUID.
+  Guid CreateReader(const std::string& topic, const std::string& type_name, TypeFactory make_type,
                     const std::string& profile, RawCallback on_data,
                     std::shared_ptr<ReaderCounters> counters, std::function<void()> on_owner_lost);
   static bool WriteRaw(eprosima::fastdds::dds::DataWriter* writer, const void* sample);
@@ -228,8 +285,13 @@ class Bus {
   static int MatchedRaw(eprosima::fastdds::dds::DataWriter* writer);
   static bool WaitAckRaw(eprosima::fastdds::dds::DataWriter* writer, double seconds);
   static int DownstreamRaw(eprosima::fastdds::dds::DataWriter* writer);
-  /// Takes the next valid sample into `sample`; false when none is left.
-  static bool TakeRaw(eprosima::fastdds::dds::DataReader* reader, void* sample);
+  /// Takes the next valid sample into `sample` and its writer's id into
+  /// `writer`; false when none is left.
+  static bool TakeRaw(eprosima::fastdds::dds::DataReader* reader, void* sample, Guid* writer);
+  static Guid IdRaw(const eprosima::fastdds::dds::DataWriter* writer);
+  static void HandsToRaw(eprosima::fastdds::dds::DataWriter* writer, const Guid& reader);
+  static int OthersRaw(const eprosima::fastdds::dds::DataWriter* writer);
+  std::shared_ptr<CallbackGate> gate() const;
   template <class Msg>
   friend class Writer;
 
@@ -247,6 +309,38 @@ bool Writer<Msg>::Write(const Msg& sample) {
     return false;
   }
   return true;
+}
+
+template <class Msg>
+Guid Writer<Msg>::id() const {
+  return writer_ == nullptr ? Guid{} : Bus::IdRaw(writer_);
+}
+
+template <class Msg>
+void Writer<Msg>::HandsTo(const Guid& reader) {
+  if (writer_ != nullptr) Bus::HandsToRaw(writer_, reader);
+}
+
+template <class Msg>
+int Writer<Msg>::others() const {
+  return writer_ == nullptr ? 0 : Bus::OthersRaw(writer_);
+}
+
+template <class Msg>
+void Reader<Msg>::Deliver(const Msg& sample) const {
+  Shared& s = *shared_;
+  if (s.gate && s.gate->Enter()) {
+    counters_->samples.fetch_add(1, std::memory_order_relaxed);
+    counters_->handed.fetch_add(1, std::memory_order_relaxed);
+    s.callback(sample, NowNs());
+  }
+  if (s.gate) s.gate->Leave();
+}
+
+template <class Msg>
+void Reader<Msg>::SkipCopiesOf(const Guid& writer) const {
+  shared_->skip = writer;
+  shared_->skipping.store(true, std::memory_order_release);
 }
 
 template <class Msg>
@@ -288,14 +382,22 @@ Reader<Msg> Bus::MakeReader(typename Reader<Msg>::Callback callback, const std::
   // One preallocated sample per reader: plain types, so taking allocates nothing.
   auto sample = std::make_shared<Msg>();
   auto counters = r.counters_;
-  CreateReader(
+  auto shared = r.shared_;
+  shared->callback = std::move(callback);
+  shared->gate = gate();
+  shared->self = CreateReader(
       topic, typename Traits::PubSubType().getName(),
       []() -> eprosima::fastdds::dds::TopicDataType* { return new typename Traits::PubSubType(); },
       Traits::kProfile,
-      [sample, counters, cb = std::move(callback)](eprosima::fastdds::dds::DataReader* reader) {
-        while (TakeRaw(reader, sample.get())) {
+      [sample, counters, shared](eprosima::fastdds::dds::DataReader* reader) {
+        Guid from;
+        while (TakeRaw(reader, sample.get(), &from)) {
+          if (shared->skipping.load(std::memory_order_acquire) && from == shared->skip) {
+            counters->copies_skipped.fetch_add(1, std::memory_order_relaxed);
+            continue;
+          }
           counters->samples.fetch_add(1, std::memory_order_relaxed);
-          cb(*sample, NowNs());
+          shared->callback(*sample, NowNs());
         }
       },
       counters, std::move(on_owner_lost));

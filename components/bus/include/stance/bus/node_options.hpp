@@ -6,6 +6,7 @@
 //   3  DDS setup failed (profiles file, participant, topics)
 #pragma once
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -26,6 +27,8 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class Handoff;
+
 struct NodeOptions {
   BusOptions bus;
   /// Ownership strength of this instance's writers; also its id in the stamps.
@@ -42,6 +45,9 @@ struct NodeOptions {
   /// instance of the upstream stage has sent, before it takes that one and
   /// the other instance owns the input [ms] (OwnerArbiter).
   double takeover_ms = 3.0;
+  /// The in-process hand-off between the stages of one process
+  /// (handoff.hpp); null: every sample goes through DDS.
+  std::shared_ptr<Handoff> handoff;
 };
 
 /// Adds --domain, --qos, --transport, --strength, --name, --security DIR,

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "stance/bus/bus.hpp"
+#include "stance/bus/handoff.hpp"
 #include "stance/bus/log.hpp"
 #include "stance/bus/node_options.hpp"
 #include "stance/bus/owner_arbiter.hpp"
@@ -99,7 +100,9 @@ void LogOwnerCover(const char* topic, const OwnerRule::Cover& c, double takeover
 /// an OwnerArbiter (options.takeover_ms) before `callback` sees them: when a
 /// standby or a hot swap's old and new instance write the topic too, the
 /// stage takes one instance's output and changes instance only at a real
-/// failure. Each change of owner and each cover is logged.
+/// failure. Each change of owner and each cover is logged. With
+/// options.handoff the reader is registered there (as stage
+/// options.bus.identity's input), for this process's outputs made later.
 template <class Msg>
 Reader<Msg> MakeStageInput(Bus& bus, typename Reader<Msg>::Callback callback,
                            const std::string& topic, Stage producer, const NodeOptions& options) {
@@ -112,13 +115,16 @@ Reader<Msg> MakeStageInput(Bus& bus, typename Reader<Msg>::Callback callback,
         LogOwnerCover(topic.c_str(), c, takeover_ms);
       });
   bus.OnStop([arbiter] { arbiter->Stop(); });
-  return bus.MakeReader<Msg>(
+  Reader<Msg> reader = bus.MakeReader<Msg>(
       [arbiter](const Msg& sample, std::int64_t taken_ns) { arbiter->OnSample(sample, taken_ns); },
       topic);
+  if (options.handoff) options.handoff->AddInput(topic, reader, options.bus.identity);
+  return reader;
 }
 
-/// "robot_state 1200/1, phase1 1199/2": per input, the samples its reader
-/// took and the most writers it matched at once (a stage's exit line: an
+/// "robot_state 1200/1, phase1 1199/2 (1199 in-process)": per input, the
+/// samples its reader took (of them, those handed over in-process: Handoff)
+/// and the most writers it matched at once (a stage's exit line: an
 /// instance that never served shows which input never came, and whether its
 /// reader had found a writer at all).
 struct NamedReader {
