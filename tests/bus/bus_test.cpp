@@ -258,6 +258,61 @@ TEST(Handoff, AnOutputMadeBeforeTheReaderIsNotLinked) {
   EXPECT_EQ(reader.counters().copies_skipped.load(), 0u);
 }
 
+TEST(Handoff, ALaterInputOfATopicTakesItsSamplesFromTheFirstInputsReaderAfterIt) {
+  Bus first(Options("first")), later(Options("later")), writer_bus(Options("writer"));
+  std::mutex mutex;
+  std::vector<std::pair<std::string, std::thread::id>> calls;
+  auto note = [&](const char* who) {
+    std::lock_guard<std::mutex> lock(mutex);
+    calls.emplace_back(who, std::this_thread::get_id());
+  };
+  auto count = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return calls.size();
+  };
+  Handoff handoff;
+  std::string stage;
+  EXPECT_EQ(handoff.FeederOf<msg::RobotState>(TopicOf<msg::RobotState>::kDefaultTopic, &stage), nullptr);
+  auto reader = first.MakeReader<msg::RobotState>([&](const msg::RobotState&, std::int64_t) { note("first"); });
+  handoff.AddInput(TopicOf<msg::RobotState>::kDefaultTopic, reader, "actuation");
+  auto feeder = handoff.FeederOf<msg::RobotState>(TopicOf<msg::RobotState>::kDefaultTopic, &stage);
+  ASSERT_NE(feeder, nullptr);
+  EXPECT_EQ(stage, "actuation");
+  auto fed = later.MakeLocalReader<msg::RobotState>([&](const msg::RobotState&, std::int64_t) { note("later"); });
+  feeder->Feed(fed);
+  handoff.AddInput(TopicOf<msg::RobotState>::kDefaultTopic, fed, "estimator", false);
+  EXPECT_EQ(handoff.FeederOf<msg::RobotState>(TopicOf<msg::RobotState>::kDefaultTopic, &stage)->id(),
+            reader.id())
+      << "a reader without DDS feeds nobody";
+
+  auto w = writer_bus.MakeWriter<msg::RobotState>();
+  ASSERT_TRUE(WaitFor([&] { return w.matched() == 1; }, 10.0)) << "no match (or the fed reader matched)";
+  msg::RobotState state;
+  BeginTick(state.header(), 3, 0.003);
+  ASSERT_TRUE(w.Write(state));
+  ASSERT_TRUE(WaitFor([&] { return count() == 2; }, 5.0));
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(calls[0].first, "first");
+    EXPECT_EQ(calls[1].first, "later");
+    EXPECT_EQ(calls[0].second, calls[1].second) << "on the first reader's thread";
+  }
+  EXPECT_EQ(fed.counters().samples.load(), 1u);
+  EXPECT_EQ(fed.counters().handed.load(), 1u);
+  EXPECT_EQ(reader.counters().handed.load(), 0u);
+
+  // The later input's bus stopped: the first still takes its samples.
+  later.Stop();
+  BeginTick(state.header(), 4, 0.004);
+  ASSERT_TRUE(w.Write(state));
+  ASSERT_TRUE(WaitFor([&] { return reader.counters().samples.load() == 2; }, 5.0));
+  EXPECT_EQ(count(), 3u);
+  EXPECT_EQ(fed.counters().samples.load(), 1u);
+
+  for (int i = 1; i < Reader<msg::RobotState>::kMaxFed; ++i) reader.Feed(later.MakeLocalReader<msg::RobotState>({}));
+  EXPECT_THROW(reader.Feed(fed), BusError);
+}
+
 TEST(Bus, FastDdsOwnLogGoesToStderrNotStdout) {
   // stdout is the programs' data (stance-spy's JSON lines): a Fast DDS error
   // line among them broke a reader of them (integration.security_capture).

@@ -7,7 +7,8 @@
 # (a composed stage swapped out into its own process), takes Phase I over
 # with no missed tick. The stages hand their outputs to each other
 # in-process (bus/handoff.hpp): the controller's log names each link, and the
-# stages' inputs counted what they were handed.
+# stages' inputs counted what they were handed; and one DDS reader per topic
+# takes the process's samples from the other processes (Reader::Feed).
 #   composed_set.sh --bin BUILD/bin [--domain OFFSET] [--keep]
 source "$(dirname "$0")/lib.sh"
 it_init "$@"
@@ -29,6 +30,8 @@ check "one controller process ran the four stages (its ready line names them)" \
   '"estimator, phase1, phase2, actuation in one process" in log("controller") and [s["name"] for s in L["stages"]] == ["controller", "sim"]'
 check "each output is handed over in-process to the stages beside it" \
   'all(l in log("controller") for l in ("stance/contact_problem: handed over in-process to phase2, phase1", "stance/phase1_solution: handed over in-process to actuation, phase2", "stance/phase2_solution: handed over in-process to actuation", "hand-off in-process"))'
+check "one DDS reader per topic in the process: a later input takes the samples from the first" \
+  'all(l in log("controller") for l in ("stance/robot_state: estimator takes it from actuation\x27s reader in-process", "stance/phase1_solution: phase2 takes it from actuation\x27s reader in-process", "stance/contact_problem: phase1 takes it from phase2\x27s reader in-process"))'
 check "actuation took its solutions in-process (its exit line counts them)" \
   're.search(r"phase1 (\d+)/\d+ \((\d+) in-process\), phase2 (\d+)/\d+ \((\d+) in-process\)", log("controller")) is not None'
 T='json.load(open(os.path.join(logs, "topics.json")))'

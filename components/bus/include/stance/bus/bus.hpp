@@ -206,18 +206,33 @@ class Reader {
   /// (counted in `copies_skipped`): that writer hands them over with
   /// Deliver(). Set before the writer's first sample.
   void SkipCopiesOf(const Guid& writer) const;
-  /// Its GUID (Writer::HandsTo).
+  /// Its GUID (Writer::HandsTo); zero for a reader without DDS (Bus::MakeLocalReader).
   const Guid& id() const { return shared_->self; }
+  /// Reader `other` of this process (Bus::MakeLocalReader) takes every
+  /// sample this reader takes from DDS, after this reader's callback, on the
+  /// same thread: one DDS reader of a topic per process (Handoff). At most
+  /// kMaxFed; throws BusError beyond.
+  void Feed(const Reader& other) const;
+  static constexpr int kMaxFed = 4;
 
  private:
   friend class Bus;
+  struct Shared;
+  struct Fed {
+    std::shared_ptr<Shared> shared;
+    std::shared_ptr<ReaderCounters> counters;
+  };
   struct Shared {
     Guid self{};
     Callback callback;
     std::shared_ptr<CallbackGate> gate;
     std::atomic<bool> skipping{false};
     Guid skip{};  // written before `skipping` is set
+    std::array<Fed, kMaxFed> fed;
+    std::atomic<int> fed_count{0};  // fed[i] written before it is counted
   };
+  /// Deliver() into reader (s, c).
+  static void DeliverTo(Shared& s, ReaderCounters& c, const Msg& sample);
   std::shared_ptr<ReaderCounters> counters_ = std::make_shared<ReaderCounters>();
   std::shared_ptr<Shared> shared_ = std::make_shared<Shared>();
 };
@@ -249,6 +264,10 @@ class Bus {
   Reader<Msg> MakeReader(typename Reader<Msg>::Callback callback,
                          const std::string& topic = TopicOf<Msg>::kDefaultTopic,
                          std::function<void()> on_owner_lost = {});
+  /// A reader without a DDS entity: its samples come from this process only
+  /// (Reader::Deliver, Reader::Feed), its callback under this bus's Stop().
+  template <class Msg>
+  Reader<Msg> MakeLocalReader(typename Reader<Msg>::Callback callback);
 
   /// Stops delivering samples to callbacks (first step of a clean shutdown)
   /// and waits for the callbacks already running to return, so that what
@@ -327,14 +346,26 @@ int Writer<Msg>::others() const {
 }
 
 template <class Msg>
-void Reader<Msg>::Deliver(const Msg& sample) const {
-  Shared& s = *shared_;
+void Reader<Msg>::DeliverTo(Shared& s, ReaderCounters& c, const Msg& sample) {
   if (s.gate && s.gate->Enter()) {
-    counters_->samples.fetch_add(1, std::memory_order_relaxed);
-    counters_->handed.fetch_add(1, std::memory_order_relaxed);
+    c.samples.fetch_add(1, std::memory_order_relaxed);
+    c.handed.fetch_add(1, std::memory_order_relaxed);
     s.callback(sample, NowNs());
   }
   if (s.gate) s.gate->Leave();
+}
+
+template <class Msg>
+void Reader<Msg>::Deliver(const Msg& sample) const {
+  DeliverTo(*shared_, *counters_, sample);
+}
+
+template <class Msg>
+void Reader<Msg>::Feed(const Reader& other) const {
+  const int n = shared_->fed_count.load(std::memory_order_relaxed);
+  if (n >= kMaxFed) throw BusError("a reader feeds at most " + std::to_string(kMaxFed) + " others");
+  shared_->fed[static_cast<std::size_t>(n)] = {other.shared_, other.counters_};
+  shared_->fed_count.store(n + 1, std::memory_order_release);
 }
 
 template <class Msg>
@@ -398,9 +429,22 @@ Reader<Msg> Bus::MakeReader(typename Reader<Msg>::Callback callback, const std::
           }
           counters->samples.fetch_add(1, std::memory_order_relaxed);
           shared->callback(*sample, NowNs());
+          const int fed = shared->fed_count.load(std::memory_order_acquire);
+          for (int i = 0; i < fed; ++i) {
+            const auto& f = shared->fed[static_cast<std::size_t>(i)];
+            Reader<Msg>::DeliverTo(*f.shared, *f.counters, *sample);
+          }
         }
       },
       counters, std::move(on_owner_lost));
+  return r;
+}
+
+template <class Msg>
+Reader<Msg> Bus::MakeLocalReader(typename Reader<Msg>::Callback callback) {
+  Reader<Msg> r;
+  r.shared_->callback = std::move(callback);
+  r.shared_->gate = gate();
   return r;
 }
 

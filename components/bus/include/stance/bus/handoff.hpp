@@ -36,10 +36,27 @@ class Handoff {
  public:
   /// `reader` (a stage's input on `topic`) takes this process's samples of
   /// `topic` from the outputs made after this call.
+  /// `dds`: the reader has a DDS entity (else Bus::MakeLocalReader's).
   template <class Msg>
-  void AddInput(const std::string& topic, const Reader<Msg>& reader, const std::string& stage) {
+  void AddInput(const std::string& topic, const Reader<Msg>& reader, const std::string& stage,
+                bool dds = true) {
     std::lock_guard<std::mutex> lock(mutex_);
-    inputs_.push_back({topic, &typeid(Msg), stage, std::make_shared<Reader<Msg>>(reader)});
+    inputs_.push_back({topic, &typeid(Msg), stage, dds, std::make_shared<Reader<Msg>>(reader)});
+  }
+
+  /// The first input on `topic` registered with a DDS reader, and its
+  /// stage's name in `stage`; null when none is. A later input of the topic
+  /// takes its samples from it (Reader::Feed): one DDS reader per topic and
+  /// process, so a sample from another process wakes one thread here.
+  template <class Msg>
+  std::shared_ptr<const Reader<Msg>> FeederOf(const std::string& topic, std::string* stage) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const Input& in : inputs_) {
+      if (in.topic != topic || *in.type != typeid(Msg) || !in.dds) continue;
+      *stage = in.stage;
+      return std::static_pointer_cast<const Reader<Msg>>(in.reader);
+    }
+    return nullptr;
   }
 
   /// The inputs on `topic` registered so far, and the names of their stages
@@ -61,6 +78,7 @@ class Handoff {
     std::string topic;
     const std::type_info* type;
     std::string stage;
+    bool dds;
     std::shared_ptr<const void> reader;  // a Reader<Msg>
   };
   mutable std::mutex mutex_;

@@ -115,9 +115,21 @@ Reader<Msg> MakeStageInput(Bus& bus, typename Reader<Msg>::Callback callback,
         LogOwnerCover(topic.c_str(), c, takeover_ms);
       });
   bus.OnStop([arbiter] { arbiter->Stop(); });
-  Reader<Msg> reader = bus.MakeReader<Msg>(
-      [arbiter](const Msg& sample, std::int64_t taken_ns) { arbiter->OnSample(sample, taken_ns); },
-      topic);
+  auto on_sample = [arbiter](const Msg& sample, std::int64_t taken_ns) {
+    arbiter->OnSample(sample, taken_ns);
+  };
+  if (options.handoff) {
+    std::string feeder_stage;
+    if (auto feeder = options.handoff->template FeederOf<Msg>(topic, &feeder_stage)) {
+      Reader<Msg> reader = bus.MakeLocalReader<Msg>(on_sample);
+      feeder->Feed(reader);
+      options.handoff->AddInput(topic, reader, options.bus.identity, false);
+      Log(LogLevel::kInfo, "%s: %s takes it from %s's reader in-process", topic.c_str(),
+          options.bus.identity.c_str(), feeder_stage.c_str());
+      return reader;
+    }
+  }
+  Reader<Msg> reader = bus.MakeReader<Msg>(on_sample, topic);
   if (options.handoff) options.handoff->AddInput(topic, reader, options.bus.identity);
   return reader;
 }
