@@ -14,7 +14,10 @@
 //
 // Reader callbacks run on Fast DDS's receive thread, one sample at a time,
 // into a preallocated sample: a stage does its work inside the callback and
-// writes its output from there, which keeps one thread hop per stage.
+// writes its output from there, which keeps one thread hop per stage. In a
+// composed process (handoff.hpp) a callback may also run on the thread of a
+// writer of the same process (Reader::Deliver) or of the topic's first
+// reader there (Reader::Feed).
 #pragma once
 
 #include <array>
