@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <memory>
 #include <mutex>
 #include <random>
@@ -108,13 +110,20 @@ TEST(Phase1Node, AnswersEachProblemWithTheLibrarysSolution) {
   for (int i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
     ASSERT_TRUE(problems.Write(ProblemMessage(problem, 0)));
   }
-  const std::size_t before = solutions.Wait(1).size();
-  ASSERT_GE(before, 1u);
+  ASSERT_GE(solutions.Wait(1).size(), 1u);
   ASSERT_TRUE(problems.Write(ProblemMessage(problem, 1)));
-  const auto got = solutions.Wait(before + 1);
-  ASSERT_EQ(got.size(), before + 1);
+  // Wait for tick 1's answer itself: on a loaded host an answer to one of
+  // the re-sent problems 0 could still be on its way (an ASan CI run, 2026-12-25).
+  std::vector<msg::ContactSolution> got;
+  ASSERT_TRUE(WaitFor([&] {
+    got = solutions.Wait(0, 0.0);
+    return !got.empty() && got.back().header().tick() == 1u;
+  }, 5.0)) << "tick 1 was not answered";
+  EXPECT_EQ(std::count_if(got.begin(), got.end(),
+                          [](const msg::ContactSolution& m) { return m.header().tick() == 1u; }),
+            1)
+      << "tick 1 answered more than once";
   const msg::ContactSolution& s = got.back();
-  EXPECT_EQ(s.header().tick(), 1u);
   EXPECT_EQ(s.header().instance()[static_cast<std::size_t>(bus::Stage::kEstimator)], kUpstream);
 
   contact::Phase1Workspace workspace(msg::MAX_DOF, msg::MAX_CONTACTS);
