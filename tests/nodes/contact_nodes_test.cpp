@@ -230,7 +230,7 @@ TEST(Phase2Node, InputsOfDifferentTicksAreNotMixedButCountedMismatched) {
     ASSERT_TRUE(problems.Write(ProblemMessage(problem, 0)));
     ASSERT_TRUE(write_phase1(0));
   }
-  const std::size_t before = solutions.Wait(1).size();
+  ASSERT_GE(solutions.Wait(1).size(), 1u);
   const std::uint64_t mismatched = node.report().counters().mismatched.load();
   const std::uint64_t inputs = node.report().counters().inputs.load();
   ASSERT_TRUE(problems.Write(ProblemMessage(problem, 2)));  // its Phase I solution never comes
@@ -239,9 +239,17 @@ TEST(Phase2Node, InputsOfDifferentTicksAreNotMixedButCountedMismatched) {
   ASSERT_TRUE(WaitFor([&] { return node.report().counters().mismatched.load() > mismatched; }, 5.0))
       << node.report().Json();
   ASSERT_TRUE(problems.Write(ProblemMessage(problem, 3)));
-  const auto got = solutions.Wait(before + 1);
-  ASSERT_EQ(got.size(), before + 1);
+  // The first answer after tick 0's (on a loaded host a re-sent problem 0
+  // may still be answered after the loop above).
+  std::vector<msg::ContactSolution> got;
+  ASSERT_TRUE(WaitFor([&] {
+    got = solutions.Wait(0, 0.0);
+    return !got.empty() && got.back().header().tick() > 0;
+  }, 5.0)) << "nothing answered after tick 0";
   EXPECT_EQ(got.back().header().tick(), 3u) << "tick 2's problem was solved with tick 3's Phase I";
+  EXPECT_EQ(std::count_if(got.begin(), got.end(),
+                          [](const msg::ContactSolution& m) { return m.header().tick() > 0; }),
+            1);
 }
 
 }  // namespace
