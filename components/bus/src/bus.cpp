@@ -232,6 +232,19 @@ class WriterListener : public dds::DataWriterListener {
   std::atomic<int> others_{0};
 };
 
+/// A DDS instance handle (a writer's or reader's GUID) as a Guid.
+Guid ToGuid(const dds::InstanceHandle_t& handle) {
+  Guid id;
+  std::memcpy(id.data(), handle.value, id.size());
+  return id;
+}
+
+/// The bus's listener of `writer` (CreateWriter gives every writer one);
+/// Fast DDS hands it back as const.
+WriterListener* ListenerOf(const dds::DataWriter* writer) {
+  return const_cast<WriterListener*>(dynamic_cast<const WriterListener*>(writer->get_listener()));
+}
+
 /// Records the watch readers discovery reports and turns Fast DDS's
 /// discovery callbacks into DiscoveryEvents (when there is a callback).
 class DiscoveryListener : public dds::DomainParticipantListener {
@@ -600,10 +613,7 @@ Guid Bus::CreateReader(const std::string& topic_name, const std::string& type_na
   }
   // Discovery does not report a participant's own readers.
   if (watch) impl_->watches.Set(reader->guid(), true);
-  Guid id;
-  const dds::InstanceHandle_t handle(reader->guid());
-  std::memcpy(id.data(), handle.value, id.size());
-  return id;
+  return ToGuid(dds::InstanceHandle_t(reader->guid()));
 }
 
 bool Bus::WriteRaw(dds::DataWriter* writer, const void* sample) {
@@ -621,9 +631,7 @@ void Bus::AssertRaw(dds::DataWriter* writer) {
 int Bus::MatchedRaw(dds::DataWriter* writer) {
   // Not get_publication_matched_status(): it would race with the listener
   // (WriterListener, above). Every writer the bus makes has one.
-  if (const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener())) {
-    return listener->Matched();
-  }
+  if (const WriterListener* listener = ListenerOf(writer)) return listener->Matched();
   dds::PublicationMatchedStatus status;
   writer->get_publication_matched_status(status);
   return status.current_count;
@@ -637,7 +645,7 @@ bool Bus::WaitAckRaw(dds::DataWriter* writer, double seconds) {
 }
 
 int Bus::DownstreamRaw(dds::DataWriter* writer) {
-  const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener());
+  const WriterListener* listener = ListenerOf(writer);
   return listener != nullptr ? listener->Downstream() : MatchedRaw(writer);
 }
 
@@ -645,33 +653,25 @@ bool Bus::TakeRaw(dds::DataReader* reader, void* sample, Guid* writer) {
   dds::SampleInfo info;
   while (reader->take_next_sample(sample, &info) == ReturnCode_t::RETCODE_OK) {
     if (info.valid_data) {
-      std::memcpy(writer->data(), info.publication_handle.value, writer->size());
+      *writer = ToGuid(info.publication_handle);
       return true;
     }
   }
   return false;
 }
 
-Guid Bus::IdRaw(const dds::DataWriter* writer) {
-  Guid id;
-  const dds::InstanceHandle_t handle = writer->get_instance_handle();
-  std::memcpy(id.data(), handle.value, id.size());
-  return id;
-}
+Guid Bus::IdRaw(const dds::DataWriter* writer) { return ToGuid(writer->get_instance_handle()); }
 
 void Bus::HandsToRaw(dds::DataWriter* writer, const Guid& reader) {
   dds::InstanceHandle_t handle;
   std::memcpy(handle.value, reader.data(), reader.size());
   GUID_t guid;
   eprosima::fastrtps::rtps::iHandle2GUID(guid, handle);
-  // Fast DDS gives the listener back as const; it is ours (CreateWriter).
-  if (const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener())) {
-    const_cast<WriterListener*>(listener)->HandsTo(guid);
-  }
+  if (WriterListener* listener = ListenerOf(writer)) listener->HandsTo(guid);
 }
 
 int Bus::OthersRaw(const dds::DataWriter* writer) {
-  const auto* listener = dynamic_cast<const WriterListener*>(writer->get_listener());
+  const WriterListener* listener = ListenerOf(writer);
   return listener != nullptr ? listener->Others() : MatchedRaw(const_cast<dds::DataWriter*>(writer));
 }
 

@@ -350,12 +350,13 @@ int Writer<Msg>::others() const {
 
 template <class Msg>
 void Reader<Msg>::DeliverTo(Shared& s, ReaderCounters& c, const Msg& sample) {
-  if (s.gate && s.gate->Enter()) {
+  if (!s.gate) return;  // a default-constructed reader: nothing to call
+  if (s.gate->Enter()) {
     c.samples.fetch_add(1, std::memory_order_relaxed);
     c.handed.fetch_add(1, std::memory_order_relaxed);
     s.callback(sample, NowNs());
   }
-  if (s.gate) s.gate->Leave();
+  s.gate->Leave();
 }
 
 template <class Msg>
