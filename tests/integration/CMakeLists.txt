@@ -145,6 +145,9 @@ stance_launch_test(logs_unwritable 26 300 ${IT}/logs_unwritable.sh)
 # A simulator alive long after its start timeout without the controller
 # (starved): the launcher stops the set itself (issue 19), offset 36.
 stance_launch_test(sim_start_stuck 36 150 ${IT}/sim_start_stuck.sh)
+# A stage spinning under SCHED_FIFO is stopped by the kernel (RLIMIT_RTTIME,
+# the set's rt_guard_s), offset 37; root (skipped, 77, without).
+stance_launch_test(rt_guard 37 120 ${IT}/rt_guard.sh)
 # A stage on a host reached by ssh (issue 22): sshd in a netns of the pair,
 # offset 9; root (skipped, 77, without).
 stance_launch_test(ssh_host 9 300 ${IT}/ssh_host.sh)

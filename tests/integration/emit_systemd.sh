@@ -68,6 +68,9 @@ check "actuation: SCHED_FIFO 70 on CPUs 0 1" \
   grep -q -x "CPUSchedulingPriority=70" "$u-actuation.service"
 grep -q -x "CPUSchedulingPolicy=fifo" "$u-actuation.service" && grep -q -x "CPUAffinity=0 1" "$u-actuation.service" ||
   { echo "FAIL  actuation: policy or CPUs"; fails=$((fails + 1)); }
+check "actuation: the kernel's guard on a real-time stage, 5 s soft, 6 s hard (the default rt_guard_s)" \
+  grep -q -x "LimitRTTIME=5000000:6000000" "$u-actuation.service"
+check "sim: no priority, no guard" bash -c "! grep -q 'LimitRTTIME' '$u-sim.service'"
 check "phase1: in the namespace, its own env, CPU 1" grep -q -x "NetworkNamespacePath=/run/netns/stance-ctrl" "$u-phase1.service"
 grep -q -x "Environment=MALLOC_ARENA_MAX=1" "$u-phase1.service" && grep -q -x "CPUAffinity=1" "$u-phase1.service" ||
   { echo "FAIL  phase1: env or CPUs"; fails=$((fails + 1)); }

@@ -81,6 +81,7 @@ if [ "$(grep -c -- "--security $tmp/mine --identity" <<<"$out")" -eq 2 ]; then e
 expect 2 "set\.json: 'stages\[0\]\.host' must be a host name" '{"stages": [{"name": "sim", "host": ["a"]}]}'
 expect 2 "set\.json: 'duration' must be a positive number of seconds, got Infinity" '{"duration": 1e400, "stages": [{"name": "sim"}]}'
 expect 2 "set\.json: 'stop_timeout' must be a positive number of seconds, got NaN" '{"stop_timeout": NaN, "stages": [{"name": "sim"}]}'
+expect 2 "set\.json: 'rt_guard_s' must be a number of seconds ≥ 0 \(0: no guard\), got -1" '{"rt_guard_s": -1, "stages": [{"name": "sim"}]}'
 expect 2 "set\.json: 'env' must be an object of strings \(variable names without '='\)" '{"env": {"A=B": "1"}, "stages": [{"name": "sim"}]}'
 expect 2 "set\.json: 'stages\[0\]\.args\[0\]': a string with a NUL character" '{"stages": [{"name": "sim", "args": ["a\u0000b"]}]}'
 expect 2 "set\.json: the top level \(the set config\) must be an object, got an array" '[{"name": "sim"}]'
