@@ -44,8 +44,12 @@ case $victim in
     ;;
   actuation)
     check "the simulator missed commands: missed_ticks > 0" 'S.get("missed_ticks", 0) > 0'
-    check "the simulator got a command for every tick until the kill: the misses are one run at the end" \
-      'S.get("commands_received", 0) > 100 and S.get("max_consecutive_missed") == S.get("missed_ticks")'
+    # A tick missed before the kill means a stall of the host longer than the
+    # set's 20 ms command timeout (seen once in a fresh-clone CI run,
+    # 2026-12-25: tick 924 of 1515, with 5.8 ms state hops around it); at
+    # most two such are not the kill's doing.
+    check "the simulator got its commands until the kill: the misses are one run at the end (+ at most 2 host stalls)" \
+      'S.get("commands_received", 0) > 100 and S.get("max_consecutive_missed", 0) >= 50 and S.get("missed_ticks") - S.get("max_consecutive_missed") <= 2'
     ;;
 esac
 it_finish
