@@ -39,4 +39,27 @@ check "stance-spy saw each composed stage as a participant of its own" \
   'all(any(p.get("participant", "") == "stance/controller/" + k for p in '"$T"'["participants"]) for k in ("estimator", "phase1", "phase2", "actuation"))'
 check "the own-process phase1 (strength 20) took Phase I over; every tick answered" \
   'get(S, "instances.phase1", {}).get("20", 0) > 1000 and S.get("missed_ticks") == 0 and S.get("safe_ticks") == 0'
+
+# The same set with Fast DDS's own delivery between the stages
+# (stance-controller --handoff dds, as deploy/bench-set measures it): no
+# link made, the robot stands, every tick answered.
+first_logs=$logs
+logs="$first_logs/handoff-dds"
+mkdir -p "$logs"
+"$PY" - "$SETS/local-composed.json" "$logs/dds.json" <<'PYEOF'
+import json, os, sys
+s = json.load(open(sys.argv[1]))
+s["robot"] = os.path.join(os.path.dirname(sys.argv[1]), s["robot"])
+for st in s["stages"]:
+    if st["name"] == "controller":
+        st["args"] = st.get("args", []) + ["--handoff", "dds"]
+json.dump(s, open(sys.argv[2], "w"))
+PYEOF
+run_set "$logs/dds.json" --duration 4
+show_results
+check "--handoff dds: launcher exit 0, verdict stood, 4000 ticks, 0 missed" \
+  'rc == 0 and S.get("verdict") == "stood" and S.get("ticks") == 4000 and S.get("missed_ticks") == 0'
+check "--handoff dds: its ready line says so; no output linked, no reader fed in-process" \
+  '"hand-off dds" in log("controller") and "handed over in-process" not in log("controller") and "reader in-process" not in log("controller")'
+logs=$first_logs
 it_finish
