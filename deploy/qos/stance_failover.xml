@@ -191,7 +191,7 @@
          is swapped in) while a driver runs gets the driver's last command at
          once instead of at its next send. SHARED ownership: every driver's
          commands get through (the newest wins); no deadline or liveliness:
-         the estimator times a silent driver out itself (--command-timeout). -->
+         the estimator times a silent driver out itself (its command-timeout option). -->
     <data_writer profile_name="motion_command_writer">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>

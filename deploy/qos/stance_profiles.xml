@@ -12,8 +12,18 @@
     udp  UDPv4 only: stages on different hosts or network namespaces.
 
   Control topics (robot_state, contact_problem, contact_solution, joint_command):
-    RELIABLE, KEEP_LAST 2: the newest tick matters, and a stage detects a stale
-      or missing tick by its number (TickHeader.tick) rather than by queueing.
+    BEST_EFFORT, KEEP_LAST 2: the newest tick matters, and a stage detects a
+      stale or missing tick by its number (TickHeader.tick) rather than by
+      queueing. A reliable sample was three messages (DATA, HEARTBEAT,
+      ACKNACK; docs/security.md) and woke the writer's process again for the
+      ACKNACK: one hop cost 30-49 us reliable against 14 us best effort here
+      (stance-bus-bench, medians), and the composed set's state -> command
+      median went from 189-195 to 110-123 us (docs/topics.md, "Reliability").
+      A retransmission would come a heartbeat later, ticks too late to be
+      used; a lost sample costs its tick either way, and is counted (the
+      sim's missed ticks, the stages' stale inputs). stance_failover.xml
+      stays RELIABLE for now: its arbiter's takeover was measured reliable,
+      not yet best effort.
     EXCLUSIVE ownership: the strongest alive writer owns a topic, so a
       hot-swapped instance with a higher "strength" option takes over (issue 5).
     No Deadline, no liveliness: their timers cost about 60 us per hop on a
@@ -83,7 +93,7 @@
 
     <data_writer profile_name="robot_state_writer">
       <qos>
-        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
@@ -95,7 +105,7 @@
     </data_writer>
     <data_reader profile_name="robot_state_reader">
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -105,7 +115,7 @@
     </data_reader>
     <data_writer profile_name="contact_problem_writer">
       <qos>
-        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
@@ -117,7 +127,7 @@
     </data_writer>
     <data_reader profile_name="contact_problem_reader">
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -127,7 +137,7 @@
     </data_reader>
     <data_writer profile_name="contact_solution_writer">
       <qos>
-        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
@@ -139,7 +149,7 @@
     </data_writer>
     <data_reader profile_name="contact_solution_reader">
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -149,7 +159,7 @@
     </data_reader>
     <data_writer profile_name="joint_command_writer">
       <qos>
-        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <ownershipStrength><value>10</value></ownershipStrength>
@@ -161,7 +171,7 @@
     </data_writer>
     <data_reader profile_name="joint_command_reader">
       <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <ownership><kind>EXCLUSIVE</kind></ownership>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -194,7 +204,7 @@
          is swapped in) while a driver runs gets the driver's last command at
          once instead of at its next send. SHARED ownership: every driver's
          commands get through (the newest wins); no deadline or liveliness:
-         the estimator times a silent driver out itself (--command-timeout). -->
+         the estimator times a silent driver out itself (its command-timeout option). -->
     <data_writer profile_name="motion_command_writer">
       <qos>
         <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>1000000</nanosec></max_blocking_time></reliability>

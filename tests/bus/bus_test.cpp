@@ -83,7 +83,11 @@ TEST(Bus, SampleArrivesIntactWithItsTick) {
     ++got;
   });
   auto writer = pub.MakeWriter<msg::RobotState>();
-  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0; }, 10.0)) << "no match";
+  // Both sides: the control topics are best effort, and a reader drops what
+  // a writer sent before the reader knew it.
+  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0 && reader.counters().matched_writers.load() >= 1; },
+                      10.0))
+      << "no match";
   msg::RobotState s;
   BeginTick(s.header(), 42, 0.042);
   s.q()[3] = 1.5;
@@ -113,7 +117,11 @@ TEST(StageOutput, StampsWritesCountsAndTimesEachOutputAndResendsTheLast) {
   StageReporter report(pub, Stage::kPhase2, opt);
   StageOutput<msg::ContactSolution> out(pub, report, kPhase2Topic, Stage::kPhase2, opt);
   EXPECT_FALSE(out.again().enabled());
-  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0; }, 10.0)) << "no match";
+  // Both sides matched: the control topics are best effort, and a reader
+  // drops what a writer sent before the reader knew it.
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && reader.counters().matched_writers.load() >= 1; },
+                      10.0))
+      << "no match";
   const auto phase1 = static_cast<std::size_t>(Stage::kPhase1);
   const auto phase2 = static_cast<std::size_t>(Stage::kPhase2);
   msg::TickHeader in;
@@ -178,7 +186,11 @@ TEST(Handoff, AnOutputHandsItsSamplesToThisProcesssReadersOnItsThreadAndTheyDrop
   StageReporter report(pub, Stage::kPhase2, opt);
   StageOutput<msg::ContactSolution> out(pub, report, kPhase2Topic, Stage::kPhase2, opt);
   EXPECT_EQ(out.handed_to(), 1u);
-  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0; }, 10.0)) << "no match";
+  // Both sides matched: the control topics are best effort, and a reader
+  // drops what a writer sent before the reader knew it.
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && reader.counters().matched_writers.load() >= 1; },
+                      10.0))
+      << "no match";
 
   // Only the reader in this process reads the topic: handed over, not
   // written (Fast DDS delivers a write to a reader of the same process
@@ -203,7 +215,9 @@ TEST(Handoff, AnOutputHandsItsSamplesToThisProcesssReadersOnItsThreadAndTheyDrop
         if (s.header().tick() == 43) ++observed;
       },
       kPhase2Topic);
-  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 1; }, 10.0)) << "no match";
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 1 && observer.counters().matched_writers.load() >= 1; },
+                      10.0))
+      << "no match";
   BeginTick(in, 43, 0.043);
   out.Begin(in, NowNs());
   out.Publish();
@@ -217,7 +231,9 @@ TEST(Handoff, AnOutputHandsItsSamplesToThisProcesssReadersOnItsThreadAndTheyDrop
 
   // Another writer's samples (a stronger instance elsewhere) still come over DDS.
   auto stronger = other.MakeWriter<msg::ContactSolution>(kPhase2Topic, 20);
-  ASSERT_TRUE(WaitFor([&] { return stronger.matched() > 1; }, 10.0)) << "no match";
+  ASSERT_TRUE(WaitFor([&] { return stronger.matched() > 1 && reader.counters().matched_writers.load() >= 2; },
+                      10.0))
+      << "no match";
   msg::ContactSolution s;
   BeginTick(s.header(), 44, 0.044);
   s.header().instance()[phase2] = 20;
@@ -247,7 +263,11 @@ TEST(Handoff, AnOutputMadeBeforeTheReaderIsNotLinked) {
   auto reader = sub.MakeReader<msg::ContactSolution>(
       [&](const msg::ContactSolution&, std::int64_t) { ++got; }, kPhase2Topic);
   opt.handoff->AddInput(kPhase2Topic, reader, "sub");
-  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0; }, 10.0)) << "no match";
+  // Both sides matched: the control topics are best effort, and a reader
+  // drops what a writer sent before the reader knew it.
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && reader.counters().matched_writers.load() >= 1; },
+                      10.0))
+      << "no match";
   msg::TickHeader in;
   BeginTick(in, 1, 0.001);
   out.Begin(in, NowNs());
@@ -286,7 +306,8 @@ TEST(Handoff, ALaterInputOfATopicTakesItsSamplesFromTheFirstInputsReaderAfterIt)
       << "a reader without DDS feeds nobody";
 
   auto w = writer_bus.MakeWriter<msg::RobotState>();
-  ASSERT_TRUE(WaitFor([&] { return w.matched() == 1; }, 10.0)) << "no match (or the fed reader matched)";
+  ASSERT_TRUE(WaitFor([&] { return w.matched() == 1 && reader.counters().matched_writers.load() == 1; }, 10.0))
+      << "no match (or the fed reader matched)";
   msg::RobotState state;
   BeginTick(state.header(), 3, 0.003);
   ASSERT_TRUE(w.Write(state));
@@ -423,7 +444,9 @@ TEST(Republisher, ResendsTheLastOutputOnceAfterTheDelayUnlessANewerOneFollowed) 
     ++got;
   });
   auto writer = pub.MakeWriter<msg::JointCommand>();
-  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0; }, 10.0)) << "no match";
+  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0 && reader.counters().matched_writers.load() >= 1; },
+                      10.0))
+      << "no match";
   constexpr double kDelayMs = 20.0;
   Republisher<msg::JointCommand> again(writer, kDelayMs);
   ASSERT_TRUE(again.enabled());

@@ -72,8 +72,12 @@ check "every tick is accounted for: normal + fallback + safe + missed == ticks" 
   'get(S, "modes.normal", -1) + get(S, "modes.fallback", 0) + get(S, "modes.safe", 0) + S.get("missed_ticks", 0) == S.get("ticks")'
 check "the simulator's re-sends are counted: state_resends >= resent_ticks > 0 (loss did happen on its ticks)" \
   'S.get("state_resends", 0) >= S.get("resent_ticks", 0) > 0'
-check "actuation answered repeated states by re-sending (repeats > 0), and the simulator counted the extra commands (duplicate_commands > 0)" \
-  'counters("actuation").get("repeats", 0) > 0 and S.get("duplicate_commands", 0) > 0'
+# The control topics are best effort (2026-12-25): a lost command is not
+# sent again by Fast DDS, so the simulator gets a tick's command twice only
+# when the first was late rather than lost (it counted some while they were
+# reliable, none in the first best-effort run).
+check "actuation answered repeated states by re-sending (repeats > 0); the simulator got no more extra commands than that (duplicate_commands <= repeats)" \
+  'counters("actuation").get("repeats", 0) > 0 and S.get("duplicate_commands", 0) <= counters("actuation").get("repeats", 0)'
 "$PY" - "$logs" <<'EOF'
 import json, os, re, sys
 logs = sys.argv[1]

@@ -363,11 +363,12 @@ int main(int argc, char **argv) {
     fprintf(stderr, "stance-cyclone-echo: dds_create_topic: %s\n", dds_strretcode(topic));
     goto done;
   }
-  /* Requested QoS compatible with every stance writer profile: reliable,
-   * volatile, default (infinite) deadline and automatic liveliness (a
-   * request weaker than any offer), and the ownership kind must be equal. */
+  /* Requested QoS compatible with every stance writer profile: best effort
+   * (the control topics' writers offer it, the others reliable), volatile,
+   * default (infinite) deadline and automatic liveliness (a request weaker
+   * than any offer), and the ownership kind must be equal. */
   dds_qos_t *qos = dds_create_qos();
-  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 256);
   dds_qset_ownership(qos, ownership ? DDS_OWNERSHIP_EXCLUSIVE : DDS_OWNERSHIP_SHARED);

@@ -78,6 +78,9 @@ class Solutions {
     std::lock_guard<std::mutex> lock(got_->mutex);
     return got_->samples;
   }
+  /// The reader's side of the match: the control topics are best effort,
+  /// and a reader drops what a writer sent before the reader knew it.
+  bool Matched() const { return reader_.counters().matched_writers.load() >= 1; }
 
  private:
   struct Got {
@@ -104,7 +107,9 @@ TEST(Phase1Node, AnswersEachProblemWithTheLibrarysSolution) {
   Phase1Node node(node_bus, NodeOn("phase1"), Phase1Cold());
   auto problems = peer.MakeWriter<msg::ContactProblem>();
   Solutions solutions(peer, bus::kPhase1Topic);
-  ASSERT_TRUE(WaitFor([&] { return problems.matched() >= 1 && node.out().downstream() >= 1; }, 10.0));
+  ASSERT_TRUE(WaitFor(
+      [&] { return problems.matched() >= 1 && node.out().downstream() >= 1 && solutions.Matched(); },
+      10.0));
   const contact::ContactProblem problem = Problem(3);
   // Problem 0 again until answered: the node's reader matches in its own time.
   for (int i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
@@ -141,7 +146,9 @@ TEST(Phase1Node, ProblemTheEstimatorMarkedBadIsAnsweredAsBadInput) {
   Phase1Node node(node_bus, NodeOn("phase1"), Phase1Cold());
   auto problems = peer.MakeWriter<msg::ContactProblem>();
   Solutions solutions(peer, bus::kPhase1Topic);
-  ASSERT_TRUE(WaitFor([&] { return problems.matched() >= 1 && node.out().downstream() >= 1; }, 10.0));
+  ASSERT_TRUE(WaitFor(
+      [&] { return problems.matched() >= 1 && node.out().downstream() >= 1 && solutions.Matched(); },
+      10.0));
   msg::ContactProblem bad = ProblemMessage(Problem(4), 0);
   bad.status(1);  // EstimateStatus::kBadState
   for (int i = 0; i < 100 && solutions.Wait(1, 0.05).empty(); ++i) {
@@ -166,7 +173,8 @@ struct Phase2Rig {
 
   bool Matched() {
     return WaitFor([&] {
-      return problems.matched() >= 1 && phase1.matched() >= 1 && node.out().downstream() >= 1;
+      return problems.matched() >= 1 && phase1.matched() >= 1 && node.out().downstream() >= 1 &&
+             solutions.Matched();
     }, 10.0);
   }
   /// Phase I's result `p1` as tick `tick`'s solution, written.

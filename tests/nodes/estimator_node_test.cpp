@@ -61,7 +61,12 @@ class Rig {
   ~Rig() { peer_.Stop(); }  // no callback into got_ after this
 
   bool Matched() {
-    return WaitFor([&] { return states_.matched() >= 1 && node_.out().downstream() >= 1; }, 10.0);
+    // Both sides: the control topics are best effort, and a reader drops
+    // what a writer sent before the reader knew it.
+    return WaitFor([&] {
+      return states_.matched() >= 1 && node_.out().downstream() >= 1 &&
+             reader_.counters().matched_writers.load() >= 1;
+    }, 10.0);
   }
   /// `state` as tick `tick`'s robot state, written.
   bool Write(std::uint64_t tick, const RobotState& state) {
