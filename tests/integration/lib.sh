@@ -30,6 +30,18 @@ it_log() { echo "[$it_name] $*"; }
 # participant of another run on this machine keeps its own).
 clean_shm() { it_log "$("$REPO/deploy/clean-shm.sh")"; }
 
+# stand_in PROGRAM < SCRIPT: $logs/bin holds every stance-* program of $BIN
+# (links) but PROGRAM, which is SCRIPT (stdin); BIN points there from now on.
+stand_in() {
+  local dir="$logs/bin" prog
+  mkdir -p "$dir"
+  for prog in "$BIN"/stance-*; do ln -sf "$prog" "$dir/$(basename "$prog")"; done
+  rm -f "$dir/$1"
+  cat > "$dir/$1"
+  chmod +x "$dir/$1"
+  BIN=$dir
+}
+
 it_cleanup_hooks=()
 it_on_exit() {
   local rc=$?

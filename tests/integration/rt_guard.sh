@@ -18,17 +18,12 @@ if [ "$(id -u)" -ne 0 ]; then
   exit 77
 fi
 
-spin_bin="$logs/bin"
-mkdir -p "$spin_bin"
-for prog in "$BIN"/stance-*; do ln -s "$prog" "$spin_bin/$(basename "$prog")"; done
-rm "$spin_bin/stance-controller"
-cat > "$spin_bin/stance-controller" <<'CONTROLLER'
+stand_in stance-controller <<'CONTROLLER'
 #!/usr/bin/env bash
 echo "$(date +%H:%M:%S.%N) controller INFO ready: stand-in that spins without blocking"
 grep -i "realtime timeout" /proc/$$/limits
 while :; do :; done
 CONTROLLER
-chmod +x "$spin_bin/stance-controller"
 "$PY" - "$SETS/local-composed-realtime.json" "$logs/spin.json" <<'PYEOF'
 import json, os, sys
 s = json.load(open(sys.argv[1]))
@@ -41,7 +36,6 @@ for st in s["stages"]:  # CPU 1 as the set has it, else the last one this test m
 json.dump(s, open(sys.argv[2], "w"))
 PYEOF
 
-BIN=$spin_bin
 t0=$(date +%s.%N)
 run_set "$logs/spin.json" --duration 20 2> "$logs/launcher.err"
 took=$("$PY" -c "import sys; print('%.1f' % ($(date +%s.%N) - $t0))")

@@ -12,16 +12,11 @@ source "$(dirname "$0")/lib.sh"
 it_name="sim_start_stuck"
 it_init "$@"
 
-stuck_bin="$logs/bin"
-mkdir -p "$stuck_bin"
-for prog in "$BIN"/stance-*; do ln -s "$prog" "$stuck_bin/$(basename "$prog")"; done
-rm "$stuck_bin/stance-sim"
-cat > "$stuck_bin/stance-sim" <<'SIM'
+stand_in stance-sim <<'SIM'
 #!/usr/bin/env bash
 echo "$(date +%H:%M:%S.%N) sim INFO stand-in: never finds the controller, never gives up"
 exec sleep 3600
 SIM
-chmod +x "$stuck_bin/stance-sim"
 "$PY" - "$SETS/local-lockstep.json" "$logs/stuck.json" <<'PYEOF'
 import json, os, sys
 s = json.load(open(sys.argv[1]))
@@ -30,7 +25,6 @@ s["start_timeout"] = 2
 json.dump(s, open(sys.argv[2], "w"))
 PYEOF
 
-BIN=$stuck_bin
 t0=$(date +%s)
 run_set "$logs/stuck.json" --duration 3 2> "$logs/launcher.err"
 took=$(( $(date +%s) - t0 ))
