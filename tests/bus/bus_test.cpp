@@ -42,6 +42,7 @@ const int kTestDomain = stance::testing::TestDomain(31);  // STANCE_TEST_DOMAIN_
 namespace {
 using testing::Options;
 using testing::TwoWriters;
+using testing::KnowsWriters;
 using testing::WaitFor;
 
 
@@ -83,11 +84,7 @@ TEST(Bus, SampleArrivesIntactWithItsTick) {
     ++got;
   });
   auto writer = pub.MakeWriter<msg::RobotState>();
-  // Both sides: the control topics are best effort, and a reader drops what
-  // a writer sent before the reader knew it.
-  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0 && reader.counters().matched_writers.load() >= 1; },
-                      10.0))
-      << "no match";
+  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0 && KnowsWriters(reader); }, 10.0)) << "no match";
   msg::RobotState s;
   BeginTick(s.header(), 42, 0.042);
   s.q()[3] = 1.5;
@@ -117,11 +114,7 @@ TEST(StageOutput, StampsWritesCountsAndTimesEachOutputAndResendsTheLast) {
   StageReporter report(pub, Stage::kPhase2, opt);
   StageOutput<msg::ContactSolution> out(pub, report, kPhase2Topic, Stage::kPhase2, opt);
   EXPECT_FALSE(out.again().enabled());
-  // Both sides matched: the control topics are best effort, and a reader
-  // drops what a writer sent before the reader knew it.
-  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && reader.counters().matched_writers.load() >= 1; },
-                      10.0))
-      << "no match";
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && KnowsWriters(reader); }, 10.0)) << "no match";
   const auto phase1 = static_cast<std::size_t>(Stage::kPhase1);
   const auto phase2 = static_cast<std::size_t>(Stage::kPhase2);
   msg::TickHeader in;
@@ -186,11 +179,7 @@ TEST(Handoff, AnOutputHandsItsSamplesToThisProcesssReadersOnItsThreadAndTheyDrop
   StageReporter report(pub, Stage::kPhase2, opt);
   StageOutput<msg::ContactSolution> out(pub, report, kPhase2Topic, Stage::kPhase2, opt);
   EXPECT_EQ(out.handed_to(), 1u);
-  // Both sides matched: the control topics are best effort, and a reader
-  // drops what a writer sent before the reader knew it.
-  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && reader.counters().matched_writers.load() >= 1; },
-                      10.0))
-      << "no match";
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && KnowsWriters(reader); }, 10.0)) << "no match";
 
   // Only the reader in this process reads the topic: handed over, not
   // written (Fast DDS delivers a write to a reader of the same process
@@ -215,9 +204,7 @@ TEST(Handoff, AnOutputHandsItsSamplesToThisProcesssReadersOnItsThreadAndTheyDrop
         if (s.header().tick() == 43) ++observed;
       },
       kPhase2Topic);
-  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 1 && observer.counters().matched_writers.load() >= 1; },
-                      10.0))
-      << "no match";
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 1 && KnowsWriters(observer); }, 10.0)) << "no match";
   BeginTick(in, 43, 0.043);
   out.Begin(in, NowNs());
   out.Publish();
@@ -231,9 +218,7 @@ TEST(Handoff, AnOutputHandsItsSamplesToThisProcesssReadersOnItsThreadAndTheyDrop
 
   // Another writer's samples (a stronger instance elsewhere) still come over DDS.
   auto stronger = other.MakeWriter<msg::ContactSolution>(kPhase2Topic, 20);
-  ASSERT_TRUE(WaitFor([&] { return stronger.matched() > 1 && reader.counters().matched_writers.load() >= 2; },
-                      10.0))
-      << "no match";
+  ASSERT_TRUE(WaitFor([&] { return stronger.matched() > 1 && KnowsWriters(reader, 2); }, 10.0)) << "no match";
   msg::ContactSolution s;
   BeginTick(s.header(), 44, 0.044);
   s.header().instance()[phase2] = 20;
@@ -263,11 +248,7 @@ TEST(Handoff, AnOutputMadeBeforeTheReaderIsNotLinked) {
   auto reader = sub.MakeReader<msg::ContactSolution>(
       [&](const msg::ContactSolution&, std::int64_t) { ++got; }, kPhase2Topic);
   opt.handoff->AddInput(kPhase2Topic, reader, "sub");
-  // Both sides matched: the control topics are best effort, and a reader
-  // drops what a writer sent before the reader knew it.
-  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && reader.counters().matched_writers.load() >= 1; },
-                      10.0))
-      << "no match";
+  ASSERT_TRUE(WaitFor([&] { return out.downstream() > 0 && KnowsWriters(reader); }, 10.0)) << "no match";
   msg::TickHeader in;
   BeginTick(in, 1, 0.001);
   out.Begin(in, NowNs());
@@ -444,9 +425,7 @@ TEST(Republisher, ResendsTheLastOutputOnceAfterTheDelayUnlessANewerOneFollowed) 
     ++got;
   });
   auto writer = pub.MakeWriter<msg::JointCommand>();
-  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0 && reader.counters().matched_writers.load() >= 1; },
-                      10.0))
-      << "no match";
+  ASSERT_TRUE(WaitFor([&] { return writer.matched() > 0 && KnowsWriters(reader); }, 10.0)) << "no match";
   constexpr double kDelayMs = 20.0;
   Republisher<msg::JointCommand> again(writer, kDelayMs);
   ASSERT_TRUE(again.enabled());

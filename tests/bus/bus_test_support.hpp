@@ -13,6 +13,7 @@
 
 namespace stance::bus::testing {
 
+using stance::testing::KnowsWriters;
 using stance::testing::WaitFor;
 
 /// The DDS domain of this test binary (each binary defines its own, so that

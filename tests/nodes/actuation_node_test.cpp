@@ -25,6 +25,7 @@
 namespace stance::nodes {
 namespace {
 
+using stance::testing::KnowsWriters;
 using stance::testing::WaitFor;
 
 const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
@@ -73,13 +74,12 @@ class Rig {
 
   /// Both sides of every topic matched: the node's readers each see one
   /// writer (its exit line's counts) and the test's reader sees the node
-  /// (both sides: the control topics are best effort, and a reader drops
-  /// what a writer sent before the reader knew it).
+  /// (testing::KnowsWriters: both sides, the control topics are best effort).
   bool Matched() {
     static const std::regex all("robot_state \\d+/1, phase1 \\d+/1, phase2 \\d+/1");
     return WaitFor([&] {
       return states_.matched() >= 1 && phase1_.matched() >= 1 && phase2_.matched() >= 1 &&
-             node_.out().downstream() >= 1 && reader_.counters().matched_writers.load() >= 1 &&
+             node_.out().downstream() >= 1 && KnowsWriters(reader_) &&
              std::regex_search(node_.Detail(), all);
     }, 10.0);
   }

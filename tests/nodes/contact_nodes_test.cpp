@@ -28,6 +28,7 @@
 namespace stance::nodes {
 namespace {
 
+using stance::testing::KnowsWriters;
 using stance::testing::WaitFor;
 
 const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
@@ -78,9 +79,8 @@ class Solutions {
     std::lock_guard<std::mutex> lock(got_->mutex);
     return got_->samples;
   }
-  /// The reader's side of the match: the control topics are best effort,
-  /// and a reader drops what a writer sent before the reader knew it.
-  bool Matched() const { return reader_.counters().matched_writers.load() >= 1; }
+  /// The reader's side of the match (testing::KnowsWriters).
+  bool Matched() const { return KnowsWriters(reader_); }
 
  private:
   struct Got {

@@ -28,6 +28,7 @@
 namespace stance::nodes {
 namespace {
 
+using stance::testing::KnowsWriters;
 using stance::testing::WaitFor;
 
 const auto* const kShm = ::testing::AddGlobalTestEnvironment(new stance::testing::ShmCleanup);
@@ -61,11 +62,8 @@ class Rig {
   ~Rig() { peer_.Stop(); }  // no callback into got_ after this
 
   bool Matched() {
-    // Both sides: the control topics are best effort, and a reader drops
-    // what a writer sent before the reader knew it.
     return WaitFor([&] {
-      return states_.matched() >= 1 && node_.out().downstream() >= 1 &&
-             reader_.counters().matched_writers.load() >= 1;
+      return states_.matched() >= 1 && node_.out().downstream() >= 1 && KnowsWriters(reader_);
     }, 10.0);
   }
   /// `state` as tick `tick`'s robot state, written.

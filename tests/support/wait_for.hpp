@@ -18,4 +18,14 @@ bool WaitFor(Predicate done, double seconds) {
   return done();
 }
 
+/// Whether `reader` (a bus::Reader) knows at least `writers` writers: the
+/// reader's side of a match. The control topics are best effort, and a
+/// reader drops what a writer sent before it knew that writer, so a test
+/// that writes once waits for this as well as for the writer's side
+/// (Writer::matched(), StageOutput::downstream()).
+template <class Reader>
+bool KnowsWriters(const Reader& reader, int writers = 1) {
+  return reader.counters().matched_writers.load() >= writers;
+}
+
 }  // namespace stance::testing
